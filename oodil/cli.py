@@ -1,0 +1,61 @@
+"""The `oodil` command: check and inspect the pipeline's files from a shell."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from oodil.data.demos import validate_file
+from oodil.inspect import demo_summary, format_table
+
+
+def _validate(args: argparse.Namespace) -> int:
+    problems, demos = validate_file(args.path, obs_dim=args.obs_dim, min_length=args.min_length)
+    if problems:
+        for p in problems:
+            print(f"INVALID {args.path}: {p}")
+        return 1
+    assert demos is not None
+    print(f"OK {args.path}: {demos.n_trajectories} trajectories, {demos.obs.shape[0]} states, "
+          f"{demos.n_transitions} transitions, obs_dim {demos.obs_dim}")
+    return 0
+
+
+def _inspect_demos(args: argparse.Namespace) -> int:
+    problems, demos = validate_file(args.path)
+    if problems:
+        for p in problems:
+            print(f"INVALID {args.path}: {p}", file=sys.stderr)
+        return 1
+    assert demos is not None
+    print(format_table(demo_summary(demos)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    v = sub.add_parser("validate", help="check a demonstrations Parquet file against the contract")
+    v.add_argument("path")
+    v.add_argument("--obs-dim", type=int, default=None, help="required observation size")
+    v.add_argument("--min-length", type=int, default=2,
+                   help="fewest states per trajectory (default 2: one transition)")
+    v.set_defaults(func=_validate)
+
+    inspect = sub.add_parser("inspect", help="print a summary table of a pipeline file")
+    what = inspect.add_subparsers(dest="what", required=True)
+    d = what.add_parser("demos", help="per source: trajectories, steps, share transferable")
+    d.add_argument("path", nargs="?", default="data/demos/demos.parquet")
+    d.set_defaults(func=_inspect_demos)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

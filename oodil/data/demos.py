@@ -1,0 +1,395 @@
+"""Demonstrations: the Parquet contract (one row per state), its validator, reader and writer.
+
+Columns (DESIGN.md): ``traj_id`` int64, ``t`` int32 (0..T, contiguous), ``obs``
+fixed_size_list<float32>[obs_dim] are required; ``source`` string, ``transferable`` bool (ground
+truth for evaluation only), ``sim_state`` list<float64>, ``action`` list<float32> and ``reward``
+float32 are optional. In memory a trajectory is a contiguous block of rows, so the method works
+on flat numpy arrays plus row offsets, with no per-trajectory Python objects.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+
+from oodil.data.atomic import atomic_path
+
+FORMAT_VERSION = "1"
+REQUIRED = ("traj_id", "t", "obs")
+DEFAULT_SOURCE = "unknown"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One reason a file is refused, named by column and the first offending trajectory."""
+
+    column: str
+    message: str
+    traj_id: int | None = None
+
+    def __str__(self) -> str:
+        where = f" (first offending traj_id {self.traj_id})" if self.traj_id is not None else ""
+        return f"column '{self.column}': {self.message}{where}"
+
+
+class DataError(ValueError):
+    """A demonstration or weights file breaks the contract; ``problems`` lists every reason."""
+
+    def __init__(self, path: str | os.PathLike, problems: list[Problem]) -> None:
+        self.path = str(path)
+        self.problems = problems
+        lines = "\n".join(f"  - {p}" for p in problems)
+        super().__init__(f"{self.path} is not a valid file:\n{lines}")
+
+
+@dataclass
+class Demonstrations:
+    """State-only demonstrations as flat arrays; trajectory i is rows offsets[i]:offsets[i+1]."""
+
+    traj_id: np.ndarray  # (n_traj,) int64
+    offsets: np.ndarray  # (n_traj + 1,) int64
+    obs: np.ndarray  # (n_states, obs_dim) float32
+    source: np.ndarray  # (n_traj,) str
+    transferable: np.ndarray | None = None  # (n_traj,) bool, evaluation only
+    sim_state: np.ndarray | None = None  # (n_states, k) float64
+    action: np.ndarray | None = None  # (n_states, a) float32, NaN on each last state
+    reward: np.ndarray | None = None  # (n_states,) float32, NaN on each last state
+    metadata: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def n_trajectories(self) -> int:
+        return int(self.traj_id.shape[0])
+
+    @property
+    def obs_dim(self) -> int:
+        return int(self.obs.shape[1])
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """States per trajectory (T_i + 1 for T_i transitions)."""
+        return np.diff(self.offsets)
+
+    @property
+    def n_transitions(self) -> int:
+        return int(self.lengths.sum() - self.n_trajectories)
+
+    def trajectory(self, i: int) -> np.ndarray:
+        return self.obs[self.offsets[i]:self.offsets[i + 1]]
+
+    def row_traj_index(self) -> np.ndarray:
+        """Trajectory index (0..n_traj-1) of every state row."""
+        return np.repeat(np.arange(self.n_trajectories), self.lengths)
+
+    def transition_index(self) -> tuple[np.ndarray, np.ndarray]:
+        """(row of s, trajectory index) for every transition s -> s', in file order.
+
+        Trajectory i with T_i + 1 states contributes exactly T_i transitions (t = 0..T_i - 1);
+        s' is always row + 1.
+        """
+        rows = np.arange(self.obs.shape[0])
+        last = np.zeros(self.obs.shape[0], dtype=bool)
+        last[self.offsets[1:] - 1] = True
+        keep = ~last
+        return rows[keep], self.row_traj_index()[keep]
+
+    def select(self, traj_indices: np.ndarray) -> Demonstrations:
+        """A new set holding only the given trajectories (by index), in that order."""
+        idx = np.asarray(traj_indices, dtype=np.int64)
+        rows = np.concatenate([np.arange(self.offsets[i], self.offsets[i + 1]) for i in idx]) \
+            if len(idx) else np.zeros(0, dtype=np.int64)
+        lengths = self.lengths[idx]
+
+        def take(a: np.ndarray | None) -> np.ndarray | None:
+            return None if a is None else a[rows]
+
+        return Demonstrations(
+            traj_id=self.traj_id[idx], offsets=np.concatenate([[0], np.cumsum(lengths)]),
+            obs=self.obs[rows], source=self.source[idx],
+            transferable=None if self.transferable is None else self.transferable[idx],
+            sim_state=take(self.sim_state), action=take(self.action), reward=take(self.reward),
+            metadata=dict(self.metadata))
+
+    @staticmethod
+    def concatenate(parts: list[Demonstrations]) -> Demonstrations:
+        """Join sets with disjoint traj_ids (optional columns kept only if all parts have them)."""
+        def cat(name: str) -> np.ndarray | None:
+            arrays = [getattr(p, name) for p in parts]
+            return None if any(a is None for a in arrays) else np.concatenate(arrays)
+
+        lengths = np.concatenate([p.lengths for p in parts])
+        return Demonstrations(
+            traj_id=np.concatenate([p.traj_id for p in parts]),
+            offsets=np.concatenate([[0], np.cumsum(lengths)]),
+            obs=np.concatenate([p.obs for p in parts]),
+            source=np.concatenate([p.source for p in parts]),
+            transferable=cat("transferable"), sim_state=cat("sim_state"),
+            action=cat("action"), reward=cat("reward"),
+            metadata=dict(parts[0].metadata) if parts else {})
+
+    def to_table(self) -> pa.Table:
+        n = self.obs.shape[0]
+        row_traj = self.row_traj_index()
+        t = (np.arange(n) - np.repeat(self.offsets[:-1], self.lengths)).astype(np.int32)
+        cols: dict[str, pa.Array] = {
+            "traj_id": pa.array(self.traj_id[row_traj], pa.int64()),
+            "t": pa.array(t, pa.int32()),
+            "obs": _fixed_list(self.obs.astype(np.float32), pa.float32()),
+            "source": pa.array(self.source[row_traj].astype(str), pa.string()),
+        }
+        if self.transferable is not None:
+            cols["transferable"] = pa.array(self.transferable[row_traj].astype(bool), pa.bool_())
+        if self.sim_state is not None:
+            cols["sim_state"] = _var_list(self.sim_state.astype(np.float64), pa.float64())
+        if self.action is not None:
+            cols["action"] = _var_list(self.action.astype(np.float32), pa.float32(),
+                                       null=np.isnan(self.action).any(axis=1))
+        if self.reward is not None:
+            cols["reward"] = pa.array(self.reward.astype(np.float32), pa.float32(),
+                                      mask=np.isnan(self.reward))
+        meta = {"oodil.format_version": FORMAT_VERSION, "oodil.obs_dim": str(self.obs_dim),
+                **self.metadata}
+        return pa.table(cols).replace_schema_metadata({k: str(v) for k, v in meta.items()})
+
+
+def _fixed_list(values: np.ndarray, value_type: pa.DataType) -> pa.Array:
+    return pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(-1), value_type),
+                                             values.shape[1])
+
+
+def _var_list(values: np.ndarray, value_type: pa.DataType,
+              null: np.ndarray | None = None) -> pa.Array:
+    n, k = values.shape
+    offsets = pa.array(np.arange(0, n * k + 1, k, dtype=np.int32), pa.int32())
+    flat = pa.array(np.nan_to_num(values).reshape(-1), value_type)
+    arr = pa.ListArray.from_arrays(offsets, flat,
+                                   mask=None if null is None else pa.array(null, pa.bool_()))
+    return arr
+
+
+def write_demos(path: str | os.PathLike, demos: Demonstrations) -> None:
+    """Write atomically, sorted by (traj_id, t) as the contract requires."""
+    order = np.argsort(demos.traj_id, kind="stable")
+    if not np.array_equal(order, np.arange(len(order))):
+        demos = demos.select(order)
+    with atomic_path(path) as tmp:
+        pq.write_table(demos.to_table(), tmp, compression="zstd")
+
+
+def _first_tid(tids: np.ndarray, bad_rows: np.ndarray) -> int:
+    return int(tids[np.flatnonzero(bad_rows)[0]])
+
+
+def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
+    if not path.exists():
+        return None, [Problem("<file>", f"no such file: {path}")]
+    if path.is_dir():
+        return None, [Problem("<file>", f"{path} is a directory, expected a Parquet file")]
+    try:
+        return pq.read_table(path), []
+    except (pa.ArrowInvalid, OSError) as exc:
+        return None, [Problem("<file>", f"not a Parquet file ({exc})")]
+
+
+def validate_table(table: pa.Table, obs_dim: int | None = None,
+                   min_length: int = 2) -> tuple[list[Problem], Demonstrations | None]:
+    """Check a table against the contract; returns (problems, demos) with demos None if any.
+
+    ``min_length`` is the fewest states a trajectory may have (the clustering stage needs a
+    whole sub-trajectory, the weights need at least one transition).
+    """
+    problems: list[Problem] = []
+    if table.num_rows == 0:
+        return [Problem("<file>", "the file has no rows")], None
+    missing = [c for c in REQUIRED if c not in table.column_names]
+    if missing:
+        return [Problem(c, "required column is missing") for c in missing], None
+
+    def is_int(t: pa.DataType) -> bool:
+        return pa.types.is_integer(t)
+
+    obs_type = table.schema.field("obs").type
+    list_like = (pa.types.is_list(obs_type) or pa.types.is_large_list(obs_type)
+                 or pa.types.is_fixed_size_list(obs_type))
+    if not is_int(table.schema.field("traj_id").type):
+        problems.append(Problem("traj_id", f"must be an integer, found {table['traj_id'].type}"))
+    if not is_int(table.schema.field("t").type):
+        problems.append(Problem("t", f"must be an integer, found {table['t'].type}"))
+    if not list_like or not (pa.types.is_floating(obs_type.value_type)
+                             or pa.types.is_integer(obs_type.value_type)):
+        problems.append(Problem("obs", f"must be a list of floats, found {obs_type}"))
+    if problems:
+        return problems, None
+
+    tid_col = table["traj_id"]
+    if tid_col.null_count:
+        return [Problem("traj_id", f"{tid_col.null_count} null values")], None
+    tids = tid_col.to_numpy().astype(np.int64)
+    for name in ("t", "obs"):
+        col = table[name]
+        if col.null_count:
+            bad = pc.is_null(col).to_numpy(zero_copy_only=False)
+            problems.append(Problem(name, f"{col.null_count} null values", _first_tid(tids, bad)))
+    if problems:
+        return problems, None
+
+    obs_col = table["obs"].combine_chunks()
+    lengths = pc.list_value_length(obs_col).to_numpy(zero_copy_only=False)
+    dim = int(lengths[0])
+    ragged = lengths != dim
+    if ragged.any():
+        problems.append(Problem("obs", f"ragged: rows have {sorted(set(lengths.tolist()))[:5]} "
+                                       f"values, all must have the same obs_dim",
+                                _first_tid(tids, ragged)))
+        return problems, None
+    if dim == 0:
+        return [Problem("obs", "obs_dim is 0")], None
+    if obs_dim is not None and dim != obs_dim:
+        problems.append(Problem("obs", f"obs_dim is {dim}, the environment needs {obs_dim}",
+                                int(tids[0])))
+    obs = np.asarray(obs_col.flatten().to_numpy(zero_copy_only=False),
+                     dtype=np.float32).reshape(-1, dim)
+    not_finite = ~np.isfinite(obs).all(axis=1)
+    if not_finite.any():
+        problems.append(Problem("obs", f"{int(not_finite.sum())} rows hold NaN or inf",
+                                _first_tid(tids, not_finite)))
+
+    t = table["t"].to_numpy().astype(np.int64)
+    order = np.lexsort((t, tids))
+    stids, st = tids[order], t[order]
+    same_traj = stids[1:] == stids[:-1]
+    dup = same_traj & (st[1:] == st[:-1])
+    if dup.any():
+        problems.append(Problem("t", "duplicate (traj_id, t) rows", int(stids[1:][dup][0])))
+    starts = np.concatenate([[True], ~same_traj])
+    gap = np.zeros(len(st), dtype=bool)
+    gap[starts] = st[starts] != 0
+    gap[1:][same_traj] |= (st[1:] - st[:-1])[same_traj] != 1
+    gap[1:] &= ~np.concatenate([dup])  # a duplicate is reported once, as a duplicate
+    if gap.any():
+        problems.append(Problem("t", "t must run 0, 1, 2, ... without gaps in each trajectory",
+                                int(stids[np.flatnonzero(gap)[0]])))
+    start_rows = np.flatnonzero(starts)
+    offsets = np.concatenate([start_rows, [len(st)]]).astype(np.int64)
+    traj_lengths = np.diff(offsets)
+    uniq = stids[start_rows]
+    short = traj_lengths < min_length
+    if short.any():
+        problems.append(Problem("t", f"{int(short.sum())} trajectories have fewer than "
+                                     f"{min_length} states", int(uniq[np.flatnonzero(short)[0]])))
+
+    def per_traj(name: str, values: np.ndarray) -> np.ndarray | None:
+        v = values[order]
+        changes = same_traj & (v[1:] != v[:-1])
+        if changes.any():
+            problems.append(Problem(name, "must be constant within a trajectory",
+                                    int(stids[1:][changes][0])))
+            return None
+        return v[start_rows]
+
+    source = np.full(len(uniq), DEFAULT_SOURCE, dtype=object)
+    if "source" in table.column_names:
+        col = table["source"]
+        if not (pa.types.is_string(col.type) or pa.types.is_large_string(col.type)
+                or pa.types.is_dictionary(col.type)):
+            problems.append(Problem("source", f"must be a string, found {col.type}"))
+        else:
+            vals = np.asarray(col.cast(pa.string()).fill_null(DEFAULT_SOURCE)
+                              .to_numpy(zero_copy_only=False), dtype=object)
+            source = per_traj("source", vals)
+    transferable = None
+    if "transferable" in table.column_names:
+        col = table["transferable"]
+        if not pa.types.is_boolean(col.type):
+            problems.append(Problem("transferable", f"must be bool, found {col.type}"))
+        elif col.null_count:
+            bad = pc.is_null(col).to_numpy(zero_copy_only=False)
+            problems.append(Problem("transferable", f"{col.null_count} null values",
+                                    _first_tid(tids, bad)))
+        else:
+            transferable = per_traj("transferable", col.to_numpy(zero_copy_only=False))
+    sim_state = _optional_matrix(table, "sim_state", tids, problems, np.float64)
+    action = _optional_matrix(table, "action", tids, problems, np.float32, nullable=True)
+    reward = None
+    if "reward" in table.column_names:
+        col = table["reward"]
+        if not (pa.types.is_floating(col.type) or pa.types.is_integer(col.type)):
+            problems.append(Problem("reward", f"must be a number, found {col.type}"))
+        else:
+            reward = np.asarray(col.cast(pa.float32()).fill_null(np.nan)
+                                .to_numpy(zero_copy_only=False), dtype=np.float32)
+    if problems:
+        return problems, None
+
+    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()
+            if k.decode().startswith("oodil.")}
+    meta["oodil.obs_dim"] = str(dim)
+    demos = Demonstrations(
+        traj_id=uniq, offsets=offsets, obs=obs[order], source=np.asarray(source, dtype=object),
+        transferable=None if transferable is None else np.asarray(transferable, dtype=bool),
+        sim_state=None if sim_state is None else sim_state[order],
+        action=None if action is None else action[order],
+        reward=None if reward is None else reward[order], metadata=meta)
+    return [], demos
+
+
+def _optional_matrix(table: pa.Table, name: str, tids: np.ndarray, problems: list[Problem],
+                     dtype: type, nullable: bool = False) -> np.ndarray | None:
+    """A list column as a dense matrix (null rows become NaN where ``nullable``)."""
+    if name not in table.column_names:
+        return None
+    col = table[name].combine_chunks()
+    typ = col.type
+    if not ((pa.types.is_list(typ) or pa.types.is_large_list(typ)
+             or pa.types.is_fixed_size_list(typ)) and (pa.types.is_floating(typ.value_type)
+                                                       or pa.types.is_integer(typ.value_type))):
+        problems.append(Problem(name, f"must be a list of numbers, found {typ}"))
+        return None
+    null = pc.is_null(col).to_numpy(zero_copy_only=False)
+    if null.any() and not nullable:
+        problems.append(Problem(name, f"{int(null.sum())} null values", _first_tid(tids, null)))
+        return None
+    lengths = pc.list_value_length(col).to_numpy(zero_copy_only=False)
+    valid = lengths[~null]
+    if valid.size == 0:
+        return None
+    k = int(valid[0])
+    ragged = ~null & (lengths != k)
+    if ragged.any():
+        problems.append(Problem(name, "ragged: every row must have the same length",
+                                _first_tid(tids, ragged)))
+        return None
+    out = np.full((len(col), k), np.nan, dtype=dtype)
+    flat = np.asarray(pc.list_flatten(col).to_numpy(zero_copy_only=False), dtype=dtype)
+    out[~null] = flat.reshape(-1, k)
+    return out
+
+
+def validate_file(path: str | os.PathLike, obs_dim: int | None = None, min_length: int = 2
+                  ) -> tuple[list[Problem], Demonstrations | None]:
+    table, problems = open_parquet(Path(path))
+    if table is None:
+        return problems, None
+    return validate_table(table, obs_dim=obs_dim, min_length=min_length)
+
+
+def read_demos(path: str | os.PathLike, obs_dim: int | None = None,
+               min_length: int = 2) -> Demonstrations:
+    """Read and validate; raises ``DataError`` listing every problem."""
+    problems, demos = validate_file(path, obs_dim=obs_dim, min_length=min_length)
+    if problems:
+        raise DataError(path, problems)
+    assert demos is not None
+    return demos
+
+
+def metadata_json(demos: Demonstrations, key: str, default: object = None) -> object:
+    """A JSON-valued ``oodil.*`` metadata entry, decoded."""
+    raw = demos.metadata.get(key)
+    return default if raw is None else json.loads(raw)

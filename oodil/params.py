@@ -1,0 +1,41 @@
+"""Reading params.yaml and running a stage with clear failures (no DVC knowledge here)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import yaml
+
+from oodil.data.demos import DataError
+
+
+class ParamsError(ValueError):
+    """params.yaml is missing, unreadable or lacks a setting."""
+
+
+def load_params(path: str | os.PathLike = "params.yaml") -> dict:
+    path = Path(path)
+    if not path.exists():
+        raise ParamsError(f"no {path} here: run the stage from the repository root")
+    try:
+        params = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ParamsError(f"{path} is not valid YAML: {exc}") from exc
+    if not isinstance(params, dict):
+        raise ParamsError(f"{path} must hold a mapping of settings")
+    return params
+
+
+def run_stage(main: Callable[[], None]) -> None:
+    """Run a stage; user-caused failures print one clear message and exit with status 2."""
+    try:
+        main()
+    except (DataError, ParamsError, ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except KeyError as exc:
+        print(f"error: params.yaml lacks the setting {exc}", file=sys.stderr)
+        sys.exit(2)

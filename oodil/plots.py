@@ -1,0 +1,56 @@
+"""Figures people would rather look at than read (matplotlib, Agg backend, atomic saves)."""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Rectangle
+
+from oodil.data.atomic import save_figure
+from oodil.data.demos import Demonstrations
+from oodil.envs import driving_world as world
+from oodil.envs.driving_world import DrivingDynamics
+
+MAX_PATHS_PER_GROUP = 80
+
+
+def _driving_axes(ax: plt.Axes, target: DrivingDynamics) -> None:
+    for x_lo, x_hi, y_lo, y_hi in target.obstacles():
+        ax.add_patch(Rectangle((x_lo, y_lo), x_hi - x_lo, y_hi - y_lo, color="0.35", zorder=3))
+    ax.axhline(world.GOAL_Y, color="tab:green", lw=1.5, ls="--", zorder=2)
+    ax.set_xlim(0, world.WIDTH)
+    ax.set_ylim(0, world.HEIGHT)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+
+
+def _subsample(indices: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    if len(indices) <= MAX_PATHS_PER_GROUP:
+        return indices
+    return np.sort(rng.choice(indices, MAX_PATHS_PER_GROUP, replace=False))
+
+
+def plot_driving_demos(demos: Demonstrations, target: DrivingDynamics,
+                       path: str | os.PathLike) -> None:
+    """Demonstration paths coloured by source over the target's obstacles (paper Fig. 3a)."""
+    rng = np.random.default_rng(0)
+    fig, ax = plt.subplots(figsize=(7, 6))
+    _driving_axes(ax, target)
+    colours = plt.get_cmap("tab10")
+    for k, name in enumerate(dict.fromkeys(demos.source.tolist())):
+        idx = _subsample(np.flatnonzero(demos.source == name), rng)
+        for j, i in enumerate(idx):
+            xy = world.obs_to_xy(demos.trajectory(int(i)))
+            ax.plot(xy[:, 0], xy[:, 1], color=colours(k % 10), lw=0.7, alpha=0.6,
+                    label=name if j == 0 else None)
+    ax.set_title("Demonstrations by source over the target's obstacles (grey)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncol=1)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

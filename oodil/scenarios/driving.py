@@ -1,0 +1,186 @@
+"""The Driving scenario: rule-based demonstrators for each source dynamics, and the demo pool.
+
+A demonstrator is a handmade rule, as in the paper: pick the gap of *its own* obstacles nearest
+to the start, choose a crossing point inside it at random, and steer through three waypoints
+(below the gap, above the gap, the goal line) with a proportional heading controller. Only
+episodes that succeed in the demonstrator's own dynamics are kept, as for any expert.
+
+Each kept trajectory is flagged ``transferable`` by ``path_is_transferable`` against the target's
+dynamics: computed from the states, never guessed from the source's name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from oodil.data.demos import Demonstrations
+from oodil.envs import driving_world as world
+from oodil.envs.driving_world import DrivingDynamics
+
+GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
+APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
+EXIT_ABOVE = 1.0  # second waypoint this far above them
+HEADING_GAIN = 3.0  # steering command per radian of heading error
+BATCH_CARS = 512
+
+
+@dataclass(frozen=True)
+class DrivingSource:
+    """One demonstrator: its dynamics and how many interaction steps it contributes."""
+
+    name: str
+    dynamics: DrivingDynamics
+    steps: int
+
+
+def source_name(dynamics: DrivingDynamics) -> str:
+    w1, w2 = dynamics.obstacle_widths
+    return f"obstacles_{w1:g}_{w2:g}_speed_{dynamics.speed:g}"
+
+
+def _crossing_points(dynamics: DrivingDynamics, start_x: np.ndarray,
+                     rng: np.random.Generator) -> np.ndarray:
+    """The rule's choice per car: the gap nearest the start, a random x inside it."""
+    gaps = [(lo, hi) for lo, hi in dynamics.gaps() if hi - lo > 2 * GAP_MARGIN]
+    if not gaps:
+        raise ValueError(f"obstacles {dynamics.obstacle_widths} leave no gap to drive through")
+    centres = np.array([(lo + hi) / 2 for lo, hi in gaps])
+    choice = np.abs(start_x[:, None] - centres[None, :]).argmin(axis=1)
+    lo = np.array([g[0] for g in gaps])[choice] + GAP_MARGIN
+    hi = np.array([g[1] for g in gaps])[choice] - GAP_MARGIN
+    return rng.uniform(lo, hi)
+
+
+def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generator,
+                 max_steps: int = world.MAX_EPISODE_STEPS
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Drive ``n_cars`` rule-based episodes at once.
+
+    Returns (states (steps+1, n, 3), obs (steps+1, n, obs_dim), actions (steps, n),
+    rewards (steps, n), lengths (n,) in transitions, success (n,)). Steps past an episode's end
+    are padding.
+    """
+    state = np.stack([world.sample_start(rng) for _ in range(n_cars)])
+    cross_x = _crossing_points(dynamics, state[:, 0], rng)
+    y_lo, y_hi = world.OBSTACLE_Y
+    waypoints = np.stack([
+        np.stack([cross_x, np.full(n_cars, y_lo - APPROACH_BELOW)], axis=1),
+        np.stack([cross_x, np.full(n_cars, y_hi + EXIT_ABOVE)], axis=1),
+        np.stack([cross_x, np.full(n_cars, world.GOAL_Y + 5.0)], axis=1),
+    ])  # (3, n, 2)
+    stage = np.zeros(n_cars, dtype=np.int64)
+    obstacles = dynamics.obstacles()
+    states = [state]
+    obs = [world.observe(state, world.rest_kinematics(state, dynamics.speed))]
+    actions, rewards = [], []
+    alive = np.ones(n_cars, dtype=bool)
+    lengths = np.full(n_cars, max_steps, dtype=np.int64)
+    success = np.zeros(n_cars, dtype=bool)
+    cars = np.arange(n_cars)
+    for step in range(max_steps):
+        target = waypoints[stage, cars]
+        passed = state[:, 1] >= target[:, 1] - 0.5
+        stage = np.minimum(stage + passed, 2)
+        target = waypoints[stage, cars]
+        desired = np.arctan2(target[:, 1] - state[:, 1], target[:, 0] - state[:, 0])
+        action = np.clip(HEADING_GAIN * world.wrap_angle(desired - state[:, 2]), -1.0, 1.0)
+        state, kin = world.bicycle_step(state, action, dynamics.speed)
+        reward, done = world.outcome(state, obstacles)
+        states.append(state)
+        obs.append(world.observe(state, kin))
+        actions.append(action)
+        rewards.append(reward)
+        ended = alive & done
+        lengths[ended] = step + 1
+        success[ended] = world.reached_goal(reward[ended])
+        alive &= ~done
+        if not alive.any():
+            break
+    return (np.stack(states), np.stack(obs), np.stack(actions), np.stack(rewards), lengths,
+            success)
+
+
+def generate_source(source: DrivingSource, target: DrivingDynamics, rng: np.random.Generator,
+                    first_traj_id: int = 0, on_steps: Callable[[int], None] | None = None
+                    ) -> Demonstrations:
+    """Successful rule-based demonstrations from one source until ``source.steps`` transitions."""
+    parts: list[dict[str, np.ndarray]] = []
+    total = 0
+    while total < source.steps:
+        states, obs, actions, rewards, lengths, success = rollout_rule(
+            source.dynamics, BATCH_CARS, rng)
+        for car in np.flatnonzero(success):
+            if total >= source.steps:
+                break
+            n = int(lengths[car])
+            xy = states[:n + 1, car, :2]
+            parts.append({
+                "obs": obs[:n + 1, car], "sim_state": states[:n + 1, car],
+                "action": np.append(actions[:n, car], np.nan)[:, None].astype(np.float32),
+                "reward": np.append(rewards[:n, car], np.nan).astype(np.float32),
+                "transferable": np.array(world.path_is_transferable(xy, target)),
+            })
+            if on_steps is not None:
+                on_steps(min(n, source.steps - total))
+            total += n
+        if not success.any():
+            raise RuntimeError(f"the rule for source {source.name} never reaches the goal")
+    lengths = np.array([len(p["obs"]) for p in parts], dtype=np.int64)
+    return Demonstrations(
+        traj_id=np.arange(first_traj_id, first_traj_id + len(parts), dtype=np.int64),
+        offsets=np.concatenate([[0], np.cumsum(lengths)]),
+        obs=np.concatenate([p["obs"] for p in parts]).astype(np.float32),
+        source=np.full(len(parts), source.name, dtype=object),
+        transferable=np.array([bool(p["transferable"]) for p in parts]),
+        sim_state=np.concatenate([p["sim_state"] for p in parts]),
+        action=np.concatenate([p["action"] for p in parts]),
+        reward=np.concatenate([p["reward"] for p in parts]),
+    )
+
+
+def generate_pool(sources: list[DrivingSource], target: DrivingDynamics, seed: int,
+                  on_steps: Callable[[int], None] | None = None) -> Demonstrations:
+    """The multimodal demonstration pool: every source in turn, traj_ids consecutive."""
+    parts: list[Demonstrations] = []
+    next_id = 0
+    for i, source in enumerate(sources):
+        rng = np.random.default_rng([seed, i])
+        part = generate_source(source, target, rng, first_traj_id=next_id, on_steps=on_steps)
+        next_id += part.n_trajectories
+        parts.append(part)
+    return Demonstrations.concatenate(parts)
+
+
+@dataclass(frozen=True)
+class DrivingScenario:
+    """The paper's Driving setting: one target car and the demonstrators of the pool."""
+
+    target: DrivingDynamics
+    sources: tuple[DrivingSource, ...]
+
+    @classmethod
+    def from_params(cls, p: dict, fraction: float = 1.0) -> DrivingScenario:
+        """From the ``driving`` block of params.yaml; ``fraction`` scales every source's steps."""
+        if not 0 < fraction <= 1:
+            raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+        sources = []
+        for s in p["sources"]:
+            dyn = DrivingDynamics.from_dict(s)
+            sources.append(DrivingSource(name=s.get("name") or source_name(dyn), dynamics=dyn,
+                                         steps=max(1, round(float(s["steps"]) * fraction))))
+        return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources))
+
+    def generate(self, seed: int, on_steps: Callable[[int], None] | None = None
+                 ) -> Demonstrations:
+        demos = generate_pool(list(self.sources), self.target, seed, on_steps=on_steps)
+        demos.metadata.update({"oodil.scenario": "driving", "oodil.env_id": "oodil/Driving-v0",
+                               "oodil.obs_names": ",".join(world.OBS_NAMES)})
+        return demos
+
+    def describe(self) -> dict:
+        return {"target": self.target.to_dict(),
+                "sources": {s.name: {**s.dynamics.to_dict(), "requested_steps": s.steps}
+                            for s in self.sources}}
