@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from oodil.data.demos import validate_file
+from oodil.data.demos import DataError, validate_file
 from oodil.inspect import demo_summary, format_table
 
 
@@ -33,6 +33,17 @@ def _inspect_demos(args: argparse.Namespace) -> int:
     return 0
 
 
+def _inspect_clusters(args: argparse.Namespace) -> int:
+    from oodil.clustering.report import cluster_source_table
+    from oodil.data.assignments import read_assignments
+
+    a = read_assignments(args.path)
+    print(format_table(cluster_source_table(a.cluster, a.source)))
+    if a.far.any():
+        print(f"{int(a.far.sum())} trajectories lie far from every centre (column 'far')")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -49,12 +60,19 @@ def build_parser() -> argparse.ArgumentParser:
     d = what.add_parser("demos", help="per source: trajectories, steps, share transferable")
     d.add_argument("path", nargs="?", default="data/demos/demos.parquet")
     d.set_defaults(func=_inspect_demos)
+    c = what.add_parser("clusters", help="cluster x source count table")
+    c.add_argument("path", nargs="?", default="data/clusters/assignments.parquet")
+    c.set_defaults(func=_inspect_clusters)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except (DataError, ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

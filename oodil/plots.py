@@ -54,3 +54,29 @@ def plot_driving_demos(demos: Demonstrations, target: DrivingDynamics,
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
+
+
+def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray,
+                  path: str | os.PathLike) -> None:
+    """2-D PCA of the trajectory representations, coloured by source and by cluster (Fig. 1b)."""
+    from sklearn.decomposition import PCA
+
+    if embedding.shape[1] >= 2 and len(embedding) >= 2:
+        xy = PCA(n_components=2, random_state=0).fit_transform(embedding)
+    else:
+        xy = np.column_stack([embedding[:, 0] if embedding.shape[1] else np.zeros(len(source)),
+                              np.zeros(len(source))])
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
+    colours = plt.get_cmap("tab10")
+    for ax, labels, title in ((axes[0], source, "by source"), (axes[1], cluster, "by cluster")):
+        for k, name in enumerate(dict.fromkeys(np.asarray(labels).tolist())):
+            m = labels == name
+            ax.scatter(xy[m, 0], xy[m, 1], s=8, alpha=0.6, color=colours(k % 10),
+                       label=f"{name} ({int(m.sum())})")
+        ax.set_title(f"Trajectory representations {title}")
+        ax.set_xlabel("PC 1")
+        ax.set_ylabel("PC 2")
+        ax.legend(fontsize=7, markerscale=2, loc="best")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

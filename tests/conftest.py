@@ -30,3 +30,33 @@ def make_table(lengths=(5, 4, 6), obs_dim=3, seed=0, **overrides) -> pa.Table:
 @pytest.fixture
 def repo() -> Path:
     return REPO
+
+
+def tiny_params(**overrides) -> dict:
+    """params.yaml with tiny budgets, for running stages in a few seconds."""
+    import yaml
+
+    params = yaml.safe_load((REPO / "params.yaml").read_text())
+    params["demos"]["fraction"] = 0.002
+    params["cluster"].update(hidden=32, batch_size=32, pretrain_iters=10, joint_iters=20,
+                             n_clusters=4)
+    for key, value in overrides.items():
+        node = params
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node[p]
+        node[leaf] = value
+    return params
+
+
+def run_stage(workdir: Path, stage: str, params: dict | None = None):
+    """Run ``stages/<stage>.py`` as DVC would, in ``workdir`` with the given params."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    if params is not None:
+        (workdir / "params.yaml").write_text(yaml.safe_dump(params))
+    return subprocess.run([sys.executable, str(REPO / "stages" / f"{stage}.py")], cwd=workdir,
+                          capture_output=True, text=True)

@@ -7,22 +7,18 @@ import sys
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-import yaml
-from conftest import REPO, make_table
+from conftest import make_table, run_stage, tiny_params
 
 from oodil.data import read_demos
 
 
-def run_stage(workdir, **demos_params):
-    params = yaml.safe_load((REPO / "params.yaml").read_text())
-    params["demos"].update(demos_params)
-    (workdir / "params.yaml").write_text(yaml.safe_dump(params))
-    return subprocess.run([sys.executable, str(REPO / "stages" / "demos.py")], cwd=workdir,
-                          capture_output=True, text=True)
+def run_demos(workdir, **demos_params):
+    params = tiny_params(**{f"demos.{k}": v for k, v in demos_params.items()})
+    return run_stage(workdir, "demos", params)
 
 
 def test_generates_small_driving_pool(tmp_path):
-    run = run_stage(tmp_path, fraction=0.002)
+    run = run_demos(tmp_path, fraction=0.002)
     assert run.returncode == 0, run.stderr
     demos = read_demos(tmp_path / "data/demos/demos.parquet", obs_dim=6, min_length=15)
     info = json.loads((tmp_path / "data/demos/sources.json").read_text())
@@ -39,7 +35,7 @@ def test_generates_small_driving_pool(tmp_path):
 def test_imports_a_users_file_with_only_required_columns(tmp_path):
     table = make_table(lengths=(20, 16, 30), obs_dim=6).drop_columns(["source"])
     pq.write_table(table, tmp_path / "mine.parquet")
-    run = run_stage(tmp_path, path="mine.parquet")
+    run = run_demos(tmp_path, path="mine.parquet")
     assert run.returncode == 0, run.stderr
     demos = read_demos(tmp_path / "data/demos/demos.parquet")
     assert demos.traj_id.tolist() == [10, 11, 12]
@@ -50,7 +46,7 @@ def test_imports_a_users_file_with_only_required_columns(tmp_path):
 
 def test_refuses_a_bad_users_file_and_writes_nothing(tmp_path):
     pq.write_table(make_table(lengths=(20, 16), obs_dim=4), tmp_path / "bad.parquet")
-    run = run_stage(tmp_path, path="bad.parquet")
+    run = run_demos(tmp_path, path="bad.parquet")
     assert run.returncode == 2
     assert "column 'obs'" in run.stderr and "obs_dim is 4" in run.stderr
     assert not (tmp_path / "data/demos/demos.parquet").exists()
@@ -59,13 +55,13 @@ def test_refuses_a_bad_users_file_and_writes_nothing(tmp_path):
 def test_refuses_trajectories_shorter_than_the_sub_trajectory(tmp_path):
     table = make_table(lengths=(20, 8), obs_dim=6)
     pq.write_table(table, tmp_path / "short.parquet")
-    run = run_stage(tmp_path, path="short.parquet")
+    run = run_demos(tmp_path, path="short.parquet")
     assert run.returncode == 2 and "fewer than 15 states" in run.stderr
     assert "traj_id 11" in run.stderr
 
 
 def test_refuses_a_missing_file(tmp_path):
-    run = run_stage(tmp_path, path="nope.parquet")
+    run = run_demos(tmp_path, path="nope.parquet")
     assert run.returncode == 2 and "no such file" in run.stderr
 
 
