@@ -35,3 +35,83 @@ stages:
     plots:
       - data/plots/clusters.png:
           cache: false
+  transfer:
+    cmd: python stages/transfer.py
+    deps:
+      - stages/transfer.py
+      - oodil/adversarial
+      - oodil/transfer.py
+      - oodil/methods.py
+      - data/demos/demos.parquet
+      - data/clusters/assignments.parquet
+    params:
+      - seed
+      - scenario
+      - methods
+      - n_workers
+      - driving.target
+      - driving.max_episode_steps
+      - gail
+      - transfer
+    outs:
+      - data/weights
+      - data/models/transfer
+  imitate:
+    cmd: python stages/imitate.py
+    deps:
+      - stages/imitate.py
+      - oodil/adversarial
+      - oodil/imitation.py
+      - data/demos/demos.parquet
+      - data/weights
+    params:
+      - scenario
+      - methods
+      - n_workers
+      - driving.target
+      - driving.max_episode_steps
+      - gail
+      - imitate
+    outs:
+      - data/models/policy
+    plots:
+      - data/plots/learning_curve_ours.csv:
+          cache: false
+          x: step
+          y: return_mean
+      - data/plots/learning_curve_naive_gail.csv:
+          cache: false
+          x: step
+          y: return_mean
+      - data/plots/learning_curve_ours_no_cluster.csv:
+          cache: false
+          x: step
+          y: return_mean
+  evaluate:
+    cmd: python stages/evaluate.py
+    deps:
+      - stages/evaluate.py
+      - oodil/evaluation.py
+      - oodil/reporting.py
+      - data/demos/demos.parquet
+      - data/weights
+      - data/models/policy
+      - data/models/transfer/cost.json
+      - data/metrics/cluster.json
+    params:
+      - scenario
+      - methods
+      - driving.target
+      - driving.max_episode_steps
+      - imitate.seeds
+      - evaluate
+    metrics:
+      - data/metrics/evaluate.json:
+          cache: false
+      - data/metrics/transfer.json:
+          cache: false
+    plots:
+      - data/plots/learning_curves.png:
+          cache: false
+      - data/plots/weights.png:
+          cache: false

@@ -2,7 +2,9 @@
 # parameter reference explains each one. The paper's own settings are noted beside ours.
 
 scenario: driving        # driving (more scenarios arrive with later stages)
-seed: 0                  # seeds demonstration generation and every training run
+seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
+methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate
+n_workers: auto          # parallel training jobs (auto = one per core)
 
 demos:
   path: null             # a Parquet file of your own demonstrations (traj_id, t, obs at least);
@@ -15,6 +17,7 @@ driving:                 # the paper's Driving setting (§5.2)
     - {obstacles: [0.1, 0.5], speed: 1.0, steps: 500000}
     - {obstacles: [0.5, 0.25], speed: 1.0, steps: 2500000}
     - {obstacles: [0.25, 0.25], speed: 5.0, steps: 2500000}
+  max_episode_steps: 700 # time limit of the target env while training and evaluating
 
 cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)
   method: contrastive    # contrastive (paper) | kmeans (Appendix C.6) | none (w/o Cluster)
@@ -36,3 +39,38 @@ cluster:                 # sequence-based contrastive clustering (§4.1, Appendi
   kmeans_max_windows: 20000  # sub-trajectories given to k-means (method kmeans)
   far_quantile: 0.99     # a new trajectory farther from its centre than this quantile of the
                          # training distances is flagged "far"
+
+gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s, s')
+  n_envs: 32             # cars stepped together (numpy-vectorised env)
+  n_steps: 128           # steps per car and rollout
+  batch_size: 1024
+  n_epochs: 5
+  learning_rate: 0.0003
+  anneal_lr: true        # linear decay to 0 over training: a stable final policy
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  log_std_init: -1.0
+  policy_hidden: [64, 64]
+  normalise_reward: true # PPO sees the GAIL reward scaled by its running return std
+  reward: positive       # positive: -log D (>= 0) | logit: log(1 - D) - log D
+  reward_clip: 10.0
+  disc_hidden: [64, 64]
+  disc_lr: 0.001
+  disc_updates: 16       # discriminator steps per rollout
+  disc_batch: 1024       # demonstration and policy transitions per discriminator step
+
+transfer:                # one GAIL per cluster in the target env (§4.2)
+  steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
+
+imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
+  steps: 1000000         # env steps per method and seed
+  seeds: [0, 1, 2]
+  eval_every: 100000     # learning-curve point every this many steps (true reward, plot only)
+  eval_episodes: 30
+  eval_seed: 5000
+
+evaluate:
+  episodes: 100          # evaluation episodes per policy, deterministic actions
+  seed: 10000            # the fixed evaluation seeds are seed, seed + 1, ...

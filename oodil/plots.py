@@ -80,3 +80,51 @@ def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
+
+
+def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike) -> None:
+    """Evaluation return and success rate against environment steps, mean ± std over seeds."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for k, (method, rows) in enumerate(curves.items()):
+        if not rows:
+            continue
+        step = np.array([r["step"] for r in rows], dtype=float)
+        for ax, key in ((axes[0], "return"), (axes[1], "success")):
+            mean = np.array([r[f"{key}_mean" if key == "return" else "success_rate"]
+                             for r in rows], dtype=float)
+            std = np.array([r[f"{key}_std"] for r in rows], dtype=float)
+            colour = plt.get_cmap("tab10")(k % 10)
+            ax.plot(step, mean, color=colour, label=method)
+            ax.fill_between(step, mean - std, mean + std, color=colour, alpha=0.2)
+    axes[0].set_ylabel("return on the target (true reward)")
+    axes[1].set_ylabel("success rate on the target")
+    for ax in axes:
+        ax.set_xlabel("environment steps of the final imitation")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+
+
+def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                         target: DrivingDynamics, path: str | os.PathLike) -> None:
+    """Demonstration paths coloured by their mean transferability, one panel per method."""
+    rng = np.random.default_rng(0)
+    n = len(traj_weight)
+    fig, axes = plt.subplots(1, n, figsize=(6 * n, 5.6), squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    groups = [np.flatnonzero(demos.source == s) for s in dict.fromkeys(demos.source.tolist())]
+    shown = np.concatenate([_subsample(g, rng) for g in groups])
+    for ax, (method, w) in zip(axes[0], traj_weight.items(), strict=True):
+        _driving_axes(ax, target)
+        hi = float(w.max()) if w.max() > 0 else 1.0
+        for i in shown[np.argsort(w[shown])]:  # high weights drawn last, on top
+            xy = world.obs_to_xy(demos.trajectory(int(i)))
+            ax.plot(xy[:, 0], xy[:, 1], color=cmap(w[i] / hi), lw=0.8, alpha=0.8)
+        sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, hi))
+        fig.colorbar(sm, ax=ax, fraction=0.04, label="mean weight of the trajectory")
+        ax.set_title(f"{method}: transferability of each demonstration")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)

@@ -30,8 +30,8 @@ class SequenceEncoder(nn.Module):
 
     The contrastive loss only sees directions (cosine similarity), so the length of the raw
     output is unconstrained noise; unit length makes the Euclidean distances of Eqs. 2-4 measure
-    exactly what the contrastive loss shaped (on Driving this lifts source purity from about
-    0.86 to 0.999; the figures are in the issue note of the cluster stage).
+    exactly what the contrastive loss shaped (the issue note of the cluster stage gives the
+    Driving figures with and without it).
     """
 
     def __init__(self, obs_dim: int, hidden: int) -> None:

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+
+from gymnasium.vector import VectorEnv
 
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world
@@ -78,3 +81,26 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None
             "trajectories": demos.n_trajectories, "steps": demos.n_transitions,
             "sources": sources}
     return demos, info
+
+
+@dataclass(frozen=True)
+class TargetEnv:
+    """A picklable recipe for the target environment (worker processes build their own)."""
+
+    scenario: str
+    dynamics: dict
+    max_episode_steps: int
+
+    def make(self, n: int) -> VectorEnv:
+        from oodil.envs import DrivingVectorEnv
+
+        return DrivingVectorEnv(n, obstacles=tuple(self.dynamics["obstacles"]),
+                                speed=float(self.dynamics["speed"]),
+                                max_episode_steps=self.max_episode_steps)
+
+
+def target_env(params: dict, max_episode_steps: int) -> TargetEnv:
+    """The imitator's environment of the configured scenario."""
+    name = params["scenario"]
+    check_scenario(name)
+    return TargetEnv(name, dict(params[name]["target"]), int(max_episode_steps))

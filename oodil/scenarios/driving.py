@@ -23,7 +23,8 @@ from oodil.envs.driving_world import DrivingDynamics
 GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
 APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
 EXIT_ABOVE = 1.0  # second waypoint this far above them
-HEADING_GAIN = 3.0  # steering command per radian of heading error
+HEADING_GAIN = 1.5  # steering command per radian of heading error
+STEER_NOISE = 0.1  # std of the Gaussian noise added to every steering command
 BATCH_CARS = 512
 
 
@@ -55,7 +56,8 @@ def _crossing_points(dynamics: DrivingDynamics, start_x: np.ndarray,
 
 
 def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generator,
-                 max_steps: int = world.MAX_EPISODE_STEPS
+                 max_steps: int = world.MAX_EPISODE_STEPS, gain: float = HEADING_GAIN,
+                 noise: float = STEER_NOISE
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Drive ``n_cars`` rule-based episodes at once.
 
@@ -86,7 +88,8 @@ def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generato
         stage = np.minimum(stage + passed, 2)
         target = waypoints[stage, cars]
         desired = np.arctan2(target[:, 1] - state[:, 1], target[:, 0] - state[:, 0])
-        action = np.clip(HEADING_GAIN * world.wrap_angle(desired - state[:, 2]), -1.0, 1.0)
+        action = gain * world.wrap_angle(desired - state[:, 2])
+        action = np.clip(action + noise * rng.standard_normal(n_cars), -1.0, 1.0)
         state, kin = world.bicycle_step(state, action, dynamics.speed)
         reward, done = world.outcome(state, obstacles)
         states.append(state)

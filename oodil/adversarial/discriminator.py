@@ -1,0 +1,83 @@
+"""The state-only GAIL discriminator D(s, s') (paper Eqs. 5-8).
+
+Labels follow the paper: 0 for demonstration transitions, 1 for the policy's. So D(s, s') is the
+probability that a transition comes from the imitator, which is exactly the transferability
+score w(s, s') = D_k(s, s') of Eq. 6; the policy's reward is high where a transition looks like a
+demonstration (D small).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+
+class TransitionDiscriminator(nn.Module):
+    """MLP on (s, s') normalised by the demonstrations' state statistics; outputs a logit."""
+
+    def __init__(self, obs_dim: int, hidden: tuple[int, ...], mean: np.ndarray,
+                 std: np.ndarray) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        width = 2 * obs_dim
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.Tanh()]
+            width = h
+        layers.append(nn.Linear(width, 1))
+        self.net = nn.Sequential(*layers)
+        self.register_buffer("mean", torch.as_tensor(np.concatenate([mean, mean]),
+                                                     dtype=torch.float32))
+        self.register_buffer("std", torch.as_tensor(np.concatenate([std, std]),
+                                                    dtype=torch.float32))
+
+    def logits(self, s: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
+        x = (torch.cat([s, s_next], dim=-1) - self.mean) / self.std
+        return self.net(x).squeeze(-1)
+
+    @torch.no_grad()
+    def probability_policy(self, s: np.ndarray, s_next: np.ndarray,
+                           batch: int = 65536) -> np.ndarray:
+        """D(s, s') in [0, 1]: how likely the imitator produced the transition."""
+        out = []
+        for i in range(0, len(s), batch):
+            logit = self.logits(torch.as_tensor(s[i:i + batch], dtype=torch.float32),
+                                torch.as_tensor(s_next[i:i + batch], dtype=torch.float32))
+            out.append(torch.sigmoid(logit).numpy())
+        return np.concatenate(out) if out else np.zeros(0, dtype=np.float32)
+
+    @torch.no_grad()
+    def reward(self, s: np.ndarray, s_next: np.ndarray, form: str = "positive") -> np.ndarray:
+        """The policy's reward per transition: ``positive`` -log D (>= 0, GAIL's original form,
+        which never makes ending an episode early attractive) or ``logit`` log(1 - D) - log D."""
+        logit = self.logits(torch.as_tensor(s, dtype=torch.float32),
+                            torch.as_tensor(s_next, dtype=torch.float32))
+        if form == "logit":
+            return (-logit).numpy()
+        return F.softplus(-logit).numpy()
+
+
+def discriminator_loss(disc: TransitionDiscriminator, demo: tuple[torch.Tensor, torch.Tensor],
+                       policy: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
+    """Binary cross-entropy with the paper's labels: demonstrations 0, policy 1 (Eq. 5)."""
+    d_logit = disc.logits(*demo)
+    p_logit = disc.logits(*policy)
+    return (F.binary_cross_entropy_with_logits(d_logit, torch.zeros_like(d_logit))
+            + F.binary_cross_entropy_with_logits(p_logit, torch.ones_like(p_logit)))
+
+
+def save_discriminator(path: str, disc: TransitionDiscriminator) -> None:
+    """Weights and the shape needed to rebuild it (``load_discriminator``)."""
+    hidden = tuple(m.out_features for m in disc.net if isinstance(m, nn.Linear))[:-1]
+    torch.save({"obs_dim": disc.mean.shape[0] // 2, "hidden": hidden,
+                "state": disc.state_dict()}, path)
+
+
+def load_discriminator(path: str) -> TransitionDiscriminator:
+    blob = torch.load(path, weights_only=True)
+    d = blob["obs_dim"]
+    disc = TransitionDiscriminator(d, tuple(blob["hidden"]), np.zeros(d), np.ones(d))
+    disc.load_state_dict(blob["state"])
+    disc.eval()
+    return disc

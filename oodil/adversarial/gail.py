@@ -1,0 +1,183 @@
+"""Weighted state-only GAIL: SB3 PPO as the policy optimiser, our discriminator as the reward.
+
+Written here (rather than taken from the `imitation` library) because the method needs two
+things that library does not offer: a state-only discriminator D(s, s') with the paper's labels
+(read out afterwards as transferability), and demonstration batches drawn with per-transition
+weights (Eq. 7). Everything else is stock stable-baselines3 PPO on a vectorised environment.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, fields
+
+import numpy as np
+import torch
+from gymnasium.vector import VectorEnv
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecNormalize
+
+from oodil.adversarial.discriminator import TransitionDiscriminator, discriminator_loss
+from oodil.adversarial.sampler import WeightedTransitionSampler
+from oodil.adversarial.vec_env import ImitationVecEnv
+
+EnvFactory = Callable[[int], VectorEnv]
+Evaluator = Callable[[PPO], dict]
+
+
+@dataclass(frozen=True)
+class GAILConfig:
+    """PPO and discriminator settings (``gail`` in params.yaml)."""
+
+    n_envs: int = 32
+    n_steps: int = 128  # per env and rollout: a rollout is n_envs * n_steps transitions
+    batch_size: int = 1024
+    n_epochs: int = 5
+    learning_rate: float = 3e-4
+    anneal_lr: bool = True  # PPO's learning rate falls linearly to 0 (a stable end point)
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    log_std_init: float = -1.0  # initial log standard deviation of the Gaussian policy
+    policy_hidden: tuple[int, ...] = (64, 64)
+    disc_hidden: tuple[int, ...] = (64, 64)
+    disc_lr: float = 1e-3
+    disc_updates: int = 16  # discriminator gradient steps per rollout
+    disc_batch: int = 1024  # demonstration and policy transitions per discriminator step
+    normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
+    reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
+    reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
+
+    @classmethod
+    def from_params(cls, p: dict) -> GAILConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = set(p) - known
+        if unknown:
+            raise ValueError(f"unknown gail settings: {sorted(unknown)}")
+        p = {k: tuple(v) if k.endswith("_hidden") else v for k, v in p.items()}
+        return cls(**p)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class GAILResult:
+    model: PPO
+    discriminator: TransitionDiscriminator
+    curve: list[dict] = field(default_factory=list)  # evaluations during training
+    env_steps: int = 0
+    seconds: float = 0.0
+
+
+class _GAILCallback(BaseCallback):
+    """After every rollout: discriminator steps on that rollout against weighted demo batches.
+    Every ``eval_every`` steps: the evaluator (true reward, evaluation only) on a separate env."""
+
+    def __init__(self, venv: ImitationVecEnv, disc: TransitionDiscriminator,
+                 demo_s: torch.Tensor, demo_next: torch.Tensor,
+                 sampler: WeightedTransitionSampler, cfg: GAILConfig, rng: np.random.Generator,
+                 evaluator: Evaluator | None, eval_every: int,
+                 progress: Callable[[int, dict], None] | None) -> None:
+        super().__init__()
+        self.venv, self.disc, self.cfg, self.rng = venv, disc, cfg, rng
+        self.demo_s, self.demo_next, self.sampler = demo_s, demo_next, sampler
+        self.opt = torch.optim.Adam(disc.parameters(), lr=cfg.disc_lr)
+        self.evaluator, self.eval_every, self.progress = evaluator, eval_every, progress
+        self.curve: list[dict] = []
+        self.next_eval = 0
+        self.last_loss = float("nan")
+
+    def _evaluate(self) -> None:
+        if self.evaluator is not None:
+            row = {"step": int(self.num_timesteps), **self.evaluator(self.model)}
+            self.curve.append(row)
+
+    def _on_training_start(self) -> None:
+        if self.eval_every:
+            self._evaluate()
+            self.next_eval = self.eval_every
+
+    def _on_step(self) -> bool:
+        if self.eval_every and self.num_timesteps >= self.next_eval:
+            self._evaluate()
+            self.next_eval += self.eval_every
+        return True
+
+    def _on_rollout_end(self) -> None:
+        s, s_next = self.venv.pop_transitions()
+        s_t, n_t = torch.from_numpy(s), torch.from_numpy(s_next)
+        batch = min(self.cfg.disc_batch, len(s))
+        for _ in range(self.cfg.disc_updates):
+            p_idx = torch.from_numpy(self.rng.integers(0, len(s), batch))
+            d_idx = torch.from_numpy(self.sampler.sample(batch))
+            loss = discriminator_loss(self.disc, (self.demo_s[d_idx], self.demo_next[d_idx]),
+                                      (s_t[p_idx], n_t[p_idx]))
+            self.opt.zero_grad()
+            loss.backward()
+            self.opt.step()
+        self.last_loss = loss.item()
+        if self.progress is not None:
+            info = {"disc_loss": self.last_loss}
+            if self.curve:
+                info.update({k: v for k, v in self.curve[-1].items() if k != "step"})
+            self.progress(int(self.num_timesteps), info)
+
+
+def _linear(start: float) -> Callable[[float], float]:
+    return lambda progress_remaining: start * progress_remaining
+
+
+def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
+               weights: np.ndarray | None, cfg: GAILConfig, total_steps: int, seed: int,
+               evaluator: Evaluator | None = None, eval_every: int = 0,
+               progress: Callable[[int, dict], None] | None = None,
+               init_policy: PPO | None = None) -> GAILResult:
+    """GAIL in ``make_env``'s environment imitating the weighted demonstration transitions.
+
+    ``weights`` None means uniform (plain GAIL). The environment's reward never reaches PPO:
+    ``ImitationVecEnv`` replaces it with the discriminator's.
+    """
+    start = time.perf_counter()
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    demo_s = np.ascontiguousarray(demo_s, dtype=np.float32)
+    demo_next = np.ascontiguousarray(demo_next, dtype=np.float32)
+    weights = np.ones(len(demo_s)) if weights is None else np.asarray(weights, dtype=np.float64)
+    sampler = WeightedTransitionSampler(weights, rng)
+    both = np.concatenate([demo_s, demo_next])
+    std = both.std(axis=0)
+    std[std < 1e-6] = 1.0
+    disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0), std)
+
+    def reward_fn(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
+        return np.clip(disc.reward(s, s_next, cfg.reward), -cfg.reward_clip, cfg.reward_clip)
+
+    venv = ImitationVecEnv(make_env(cfg.n_envs), reward_fn)
+    venv.seed(seed)
+    learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
+                   if cfg.normalise_reward else venv)
+    if init_policy is None:
+        model = PPO("MlpPolicy", learner_env, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                    n_epochs=cfg.n_epochs, gamma=cfg.gamma,
+                    learning_rate=(_linear(cfg.learning_rate) if cfg.anneal_lr
+                                   else cfg.learning_rate),
+                    gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
+                    ent_coef=cfg.ent_coef, seed=seed, verbose=0, device="cpu",
+                    policy_kwargs={"net_arch": list(cfg.policy_hidden),
+                                   "log_std_init": cfg.log_std_init})
+    else:
+        model = init_policy
+        model.set_env(learner_env)
+    callback = _GAILCallback(venv, disc, torch.from_numpy(demo_s), torch.from_numpy(demo_next),
+                             sampler, cfg, rng, evaluator, eval_every, progress)
+    model.learn(total_timesteps=total_steps, callback=callback,
+                reset_num_timesteps=init_policy is None)
+    if eval_every:
+        callback._evaluate()
+    disc.eval()
+    return GAILResult(model=model, discriminator=disc, curve=callback.curve,
+                      env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start)

@@ -1,0 +1,83 @@
+"""A gymnasium vector env seen by stable-baselines3, with the GAIL reward in place of the true one.
+
+SB3 trains on ``VecEnv``; our environments are gymnasium ``VectorEnv``s with same-step autoreset
+(numpy-vectorised, no per-env Python objects), so this adapter converts the API and, on every
+step, records the transitions (s, s') (with the true last state at episode ends) and replaces the
+environment's reward with the discriminator's, computed for all N envs in one batch. The true
+reward is dropped here and never reaches the learner.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import VectorEnv
+from stable_baselines3.common.vec_env import VecEnv
+
+RewardFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+class ImitationVecEnv(VecEnv):
+    def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None) -> None:
+        super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
+        self.env = env
+        self.reward_fn = reward_fn
+        self._actions: np.ndarray | None = None
+        self._last_obs: np.ndarray | None = None
+        self._s: list[np.ndarray] = []
+        self._s_next: list[np.ndarray] = []
+
+    def reset(self) -> np.ndarray:
+        seed = self._seeds[0]
+        obs, _ = self.env.reset(seed=seed) if seed is not None else self.env.reset()
+        self._reset_seeds()
+        self._last_obs = obs
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        assert self._last_obs is not None, "reset() before step()"
+        obs, _true_reward, terminated, truncated, info = self.env.step(self._actions)
+        done = terminated | truncated
+        s_next = obs.copy()
+        if done.any():
+            s_next[done] = info["final_obs"][done]
+        self._s.append(self._last_obs)
+        self._s_next.append(s_next)
+        reward = (np.zeros(self.num_envs, dtype=np.float32) if self.reward_fn is None
+                  else self.reward_fn(self._last_obs, s_next).astype(np.float32))
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(done):
+            infos[i] = {"terminal_observation": s_next[i],
+                        "TimeLimit.truncated": bool(truncated[i] and not terminated[i])}
+        self._last_obs = obs
+        return obs, reward, done, infos
+
+    def pop_transitions(self) -> tuple[np.ndarray, np.ndarray]:
+        """The (s, s') pairs visited since the last call, flattened over envs and steps."""
+        if not self._s:
+            d = self.observation_space.shape[0]
+            return np.zeros((0, d), np.float32), np.zeros((0, d), np.float32)
+        s, s_next = np.concatenate(self._s), np.concatenate(self._s_next)
+        self._s, self._s_next = [], []
+        return s, s_next
+
+    def close(self) -> None:
+        self.env.close()
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self.env, attr_name)] * self.num_envs
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self.env, attr_name, value)
+
+    def env_method(self, method_name: str, *args: Any, indices: Any = None,
+                   **kwargs: Any) -> list[Any]:
+        return [getattr(self.env, method_name)(*args, **kwargs)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> Sequence[bool]:
+        return [False] * self.num_envs

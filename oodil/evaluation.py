@@ -1,0 +1,48 @@
+"""Evaluation on the target environment: deterministic policy, fixed seeds, true reward.
+
+This is the only place where the environment's reward is read.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium.vector import VectorEnv
+
+Act = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    returns: np.ndarray  # (episodes,)
+    success: np.ndarray  # (episodes,) bool
+    lengths: np.ndarray  # (episodes,)
+
+    def summary(self) -> dict:
+        return {"return_mean": float(self.returns.mean()), "return_std": float(self.returns.std()),
+                "success_rate": float(self.success.mean()),
+                "episode_length_mean": float(self.lengths.mean()), "episodes": len(self.returns)}
+
+
+def evaluate(act: Act, make_env: Callable[[int], VectorEnv], episodes: int, seed: int
+             ) -> EvalResult:
+    """One episode per car of an ``episodes``-car vector env seeded with ``seed``, every car
+    driven by ``act`` (deterministic), each episode counted once from its start to its end."""
+    env = make_env(episodes)
+    obs, _ = env.reset(seed=seed)
+    returns = np.zeros(episodes)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    success = np.zeros(episodes, dtype=bool)
+    running = np.ones(episodes, dtype=bool)
+    while running.any():
+        obs, reward, terminated, truncated, info = env.step(act(obs))
+        returns[running] += reward[running]
+        lengths[running] += 1
+        done = (terminated | truncated) & running
+        if done.any() and "success" in info:
+            success[done] = info["success"][done]
+        running &= ~done
+    env.close()
+    return EvalResult(returns=returns, success=success, lengths=lengths)

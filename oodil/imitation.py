@@ -1,0 +1,83 @@
+"""The final policy (paper Eqs. 7-8): GAIL whose demonstration batches follow p_w ∝ w.
+
+One job per (method, seed). The learning curve evaluates the deterministic policy on the
+target's true reward at fixed steps and fixed seeds: for plotting only, never for choosing what
+is kept (the policy saved is the one at the end of training).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3 import PPO
+
+from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+from oodil.evaluation import evaluate
+from oodil.progress import step_printer
+from oodil.scenarios import TargetEnv
+
+
+@dataclass(frozen=True)
+class ImitateJob:
+    method: str
+    seed: int
+    s: np.ndarray
+    s_next: np.ndarray
+    weights: np.ndarray  # one per transition, aligned with (s, s_next)
+    env: TargetEnv
+    gail: GAILConfig
+    steps: int
+    eval_every: int
+    eval_episodes: int
+    eval_seed: int
+    out_path: str  # the SB3 zip to write
+    init_policy: str | None = None  # an SB3 zip to fine-tune instead of starting afresh
+
+
+@dataclass(frozen=True)
+class ImitateResult:
+    method: str
+    seed: int
+    curve: list[dict]
+    env_steps: int
+    seconds: float
+
+
+def aligned_transitions(demos: Demonstrations, weights: Weights
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(s, s', w) for every transition, checking the weights file matches the demonstrations."""
+    rows, traj = demos.transition_index()
+    t = rows - demos.offsets[traj]
+    if (len(weights.weight) != len(rows) or not np.array_equal(weights.traj_id,
+                                                                demos.traj_id[traj])
+            or not np.array_equal(weights.t, t)):
+        raise ValueError("the weights file does not match the demonstrations (one row per "
+                         "transition, same traj_id and t order); re-run the transfer stage")
+    return demos.obs[rows], demos.obs[rows + 1], weights.weight.astype(np.float64)
+
+
+def run_imitate_job(job: ImitateJob) -> ImitateResult:
+    def evaluator(model: PPO) -> dict:
+        r = evaluate(lambda o: model.predict(o, deterministic=True)[0], job.env.make,
+                     job.eval_episodes, job.eval_seed)
+        s = r.summary()
+        return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
+
+    init = PPO.load(job.init_policy, device="cpu") if job.init_policy else None
+    result = train_gail(job.env.make, job.s, job.s_next, job.weights, job.gail, job.steps,
+                        job.seed, evaluator=evaluator if job.eval_every else None,
+                        eval_every=job.eval_every, init_policy=init,
+                        progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
+                                              every=0.2))
+    out = Path(job.out_path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    result.model.save(out)
+    out.with_suffix(".json").write_text(json.dumps({
+        "method": job.method, "seed": job.seed, "env_steps": result.env_steps,
+        "seconds": round(result.seconds, 2)}, indent=2) + "\n")
+    return ImitateResult(job.method, job.seed, result.curve, result.env_steps, result.seconds)

@@ -1,0 +1,110 @@
+"""Transferability (paper §4.2, Eqs. 5-6): one state-only GAIL per cluster in the target env.
+
+The discriminator D_k of cluster k, trained against the imitator's own policy, scores every
+transition of that cluster: w(s, s') = D_k(s, s'), the probability that the imitator produced it.
+Clusters are independent jobs, run side by side on the local cores.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from oodil.adversarial.discriminator import save_discriminator
+from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+from oodil.parallel import run_jobs
+from oodil.progress import step_printer
+from oodil.scenarios import TargetEnv
+
+
+@dataclass(frozen=True)
+class TransferJob:
+    method: str
+    cluster: int
+    s: np.ndarray  # (n, obs_dim) demonstration states of this cluster's transitions
+    s_next: np.ndarray  # (n, obs_dim) the states that follow them
+    env: TargetEnv
+    gail: GAILConfig
+    steps: int
+    seed: int
+    out_dir: str  # where this job saves its policy and discriminator
+
+
+@dataclass(frozen=True)
+class TransferResult:
+    method: str
+    cluster: int
+    weights: np.ndarray  # D_k(s, s') for the job's transitions, in order
+    env_steps: int
+    seconds: float
+
+
+def run_transfer_job(job: TransferJob) -> TransferResult:
+    """GAIL on one cluster; returns D_k on that cluster's transitions and saves both models."""
+    result = train_gail(job.env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
+                        progress=step_printer(f"transfer {job.method} cluster {job.cluster}",
+                                              job.steps, every=0.25))
+    weights = result.discriminator.probability_policy(job.s, job.s_next)
+    out = Path(job.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result.model.save(out / "policy.zip")
+    save_discriminator(str(out / "discriminator.pt"), result.discriminator)
+    (out / "job.json").write_text(json.dumps({
+        "method": job.method, "cluster": job.cluster, "transitions": len(job.s),
+        "env_steps": result.env_steps, "seconds": round(result.seconds, 2), "seed": job.seed,
+        "mean_weight": float(weights.mean())}, indent=2) + "\n")
+    return TransferResult(job.method, job.cluster, weights.astype(np.float32),
+                          result.env_steps, result.seconds)
+
+
+def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
+                  gail: GAILConfig, steps: int, seed: int, out_dir: Path) -> list[TransferJob]:
+    """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``."""
+    rows, traj = demos.transition_index()
+    trans_cluster = np.asarray(traj_cluster)[traj]
+    jobs = []
+    for k in np.unique(trans_cluster):
+        r = rows[trans_cluster == k]
+        jobs.append(TransferJob(method, int(k), demos.obs[r], demos.obs[r + 1], env, gail,
+                                steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}")))
+    return jobs
+
+
+def measure_transferability(demos: Demonstrations, clusterings: dict[str, np.ndarray],
+                            env: TargetEnv, gail: GAILConfig, steps: int, seed: int,
+                            models_dir: Path, n_workers: int, on_done=None
+                            ) -> tuple[dict[str, Weights], list[TransferResult]]:
+    """Per-transition weights for each clustering (method name -> cluster label per trajectory).
+
+    All methods' cluster jobs go into one pool, so a 2-core machine is kept busy throughout.
+    """
+    jobs = [job for method, labels in clusterings.items()
+            for job in transfer_jobs(demos, method, labels, env, gail, steps, seed,
+                                     models_dir / method)]
+    results = []
+    for res in run_jobs(run_transfer_job, jobs, n_workers):
+        results.append(res)
+        if on_done is not None:
+            on_done(res)
+    rows, traj = demos.transition_index()
+    weights = {}
+    for method, labels in clusterings.items():
+        w = np.zeros(len(rows), dtype=np.float32)
+        trans_cluster = np.asarray(labels)[traj]
+        for res in results:
+            if res.method == method:
+                w[trans_cluster == res.cluster] = res.weights
+        weights[method] = Weights.for_demos(demos, w, labels)
+    return weights, results
+
+
+def uniform_weights(demos: Demonstrations) -> Weights:
+    """Naive GAIL: every transition weighted 1, one cluster."""
+    return Weights.for_demos(demos, np.ones(demos.n_transitions, dtype=np.float32),
+                             np.zeros(demos.n_trajectories, dtype=np.int32))
+

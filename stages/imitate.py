@@ -1,0 +1,82 @@
+"""DVC stage `imitate`: the final GAIL per method and seed, demonstrations sampled ∝ weight."""
+
+import csv
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from oodil.adversarial.gail import GAILConfig
+from oodil.data import atomic_path, read_demos, read_weights
+from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
+from oodil.methods import check_methods
+from oodil.parallel import resolve_workers, run_jobs
+from oodil.params import load_params, run_stage
+from oodil.scenarios import target_env
+
+CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
+
+
+def main() -> None:
+    params = load_params()
+    methods = list(params["methods"])
+    check_methods(methods)
+    p = params["imitate"]
+    seeds = [int(s) for s in p["seeds"]]
+    demos = read_demos("data/demos/demos.parquet")
+    gail = GAILConfig.from_params(params["gail"])
+    env = target_env(params, params[params["scenario"]]["max_episode_steps"])
+    jobs = []
+    with atomic_path("data/models/policy") as models:
+        models.mkdir()
+        for method in methods:
+            weights = read_weights(f"data/weights/{method}.parquet")
+            s, s_next, w = aligned_transitions(demos, weights)
+            for seed in seeds:
+                jobs.append(ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]),
+                                       int(p["eval_every"]), int(p["eval_episodes"]),
+                                       int(p["eval_seed"]),
+                                       str(models / method / f"seed_{seed}.zip")))
+        workers = resolve_workers(params["n_workers"])
+        print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(seeds)} seeds) x "
+              f"{p['steps']} steps on {workers} workers", flush=True)
+        start = time.perf_counter()
+        results = list(run_jobs(run_imitate_job, jobs, workers))
+        cost = {"wall_clock_s": round(time.perf_counter() - start, 2), "workers": workers,
+                "env_steps": sum(r.env_steps for r in results),
+                "jobs": [{"method": r.method, "seed": r.seed, "env_steps": r.env_steps,
+                          "seconds": round(r.seconds, 2)} for r in results]}
+        (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
+        with open(models / "curves.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, ["method", "seed", "step", "return_mean",
+                                        "success_rate"])
+            writer.writeheader()
+            for r in sorted(results, key=lambda r: (r.method, r.seed)):
+                for row in r.curve:
+                    writer.writerow({"method": r.method, "seed": r.seed, **row})
+    for method in methods:
+        write_curve(Path(f"data/plots/learning_curve_{method}.csv"),
+                    [r for r in results if r.method == method])
+    print(f"imitate: done in {cost['wall_clock_s']:.0f} s -> data/models/policy/")
+
+
+def write_curve(path: Path, results: list) -> None:
+    """Mean and std over seeds at each evaluation step (every seed evaluates at the same steps,
+    the last point at the end of training)."""
+    n = min(len(r.curve) for r in results)
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, CURVE_FIELDS)
+        writer.writeheader()
+        for i in range(n):
+            ret = np.array([r.curve[i]["return_mean"] for r in results])
+            suc = np.array([r.curve[i]["success_rate"] for r in results])
+            writer.writerow({"step": int(np.mean([r.curve[i]["step"] for r in results])),
+                             "return_mean": round(float(ret.mean()), 3),
+                             "return_std": round(float(ret.std()), 3),
+                             "success_rate": round(float(suc.mean()), 4),
+                             "success_std": round(float(suc.std()), 4), "seeds": len(results)})
+
+
+if __name__ == "__main__":
+    run_stage(main)
