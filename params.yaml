@@ -29,7 +29,7 @@ cluster:                 # sequence-based contrastive clustering (§4.1, Appendi
   batch_size: 128        # trajectories per batch, two sub-trajectories each (paper)
   lr: 0.01               # Adam learning rate (paper)
   lam: 0.01              # λ of the joint loss, Eq. 3 (paper)
-  temperature: 1.0       # cosine similarities are divided by this (paper: 1, plain cosine)
+  temperature: 0.5       # cosine similarities are divided by this (paper: 1, plain cosine)
   pretrain_iters: 200    # contrastive-only iterations before the centres exist (paper)
   joint_iters: 2000      # joint-loss iterations (paper)
   batch_sampling: length # length: trajectories drawn in proportion to their length (every

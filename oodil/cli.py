@@ -44,6 +44,31 @@ def _inspect_clusters(args: argparse.Namespace) -> int:
     return 0
 
 
+def _inspect_weights(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from oodil.data.weights import read_weights
+
+    w = read_weights(args.path)
+    view = w.trajectory_view().to_pydict()
+    traj_w = np.asarray(view["mean_weight"], dtype=float)
+    rows = []
+    if "source" in view:
+        src = np.asarray(view["source"], dtype=object)
+        for name in dict.fromkeys(src.tolist()):
+            m = src == name
+            rows.append({"source": name, "trajectories": int(m.sum()),
+                         "mean_weight": float(traj_w[m].mean()),
+                         "share_of_sampling": float((w.weight[w.source == name]).sum()
+                                                    / w.weight.sum())})
+        print(format_table(rows))
+        print()
+    cl = np.asarray(view["cluster"])
+    print(format_table([{"cluster": int(k), "trajectories": int((cl == k).sum()),
+                         "mean_weight": float(traj_w[cl == k].mean())} for k in np.unique(cl)]))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -63,6 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     c = what.add_parser("clusters", help="cluster x source count table")
     c.add_argument("path", nargs="?", default="data/clusters/assignments.parquet")
     c.set_defaults(func=_inspect_clusters)
+    w = what.add_parser("weights", help="mean transferability by source and by cluster")
+    w.add_argument("path", nargs="?", default="data/weights/ours.parquet")
+    w.set_defaults(func=_inspect_weights)
     return parser
 
 

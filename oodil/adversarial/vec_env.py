@@ -21,8 +21,8 @@ RewardFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 class ImitationVecEnv(VecEnv):
     def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None) -> None:
+        self.env = env  # before VecEnv.__init__, which reads env attributes
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
-        self.env = env
         self.reward_fn = reward_fn
         self._actions: np.ndarray | None = None
         self._last_obs: np.ndarray | None = None

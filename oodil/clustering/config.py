@@ -19,7 +19,7 @@ class ClusterConfig:
     batch_size: int = 128  # trajectories per batch, two sub-trajectories each (paper)
     lr: float = 0.01  # Adam (paper)
     lam: float = 0.01  # λ, weight of the clustering term (paper)
-    temperature: float = 1.0  # divides the cosine similarities of Eq. 1 (paper: 1, plain cosine)
+    temperature: float = 0.5  # divides the cosine similarities of Eq. 1 (paper: 1, plain cosine)
     pretrain_iters: int = 200  # contrastive-only iterations before the centres exist (paper)
     joint_iters: int = 2000  # iterations of the joint loss (paper)
     batch_sampling: str = "length"  # length (each state counts once) or uniform (per trajectory)

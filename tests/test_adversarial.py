@@ -1,0 +1,117 @@
+"""The GAIL engine's parts: discriminator, weighted sampler, reward plumbing, alignment."""
+
+import numpy as np
+import pytest
+import torch
+from conftest import make_table
+from scipy.stats import chisquare
+
+from oodil.adversarial.discriminator import (
+    TransitionDiscriminator,
+    discriminator_loss,
+    load_discriminator,
+    save_discriminator,
+)
+from oodil.adversarial.sampler import WeightedTransitionSampler
+from oodil.adversarial.vec_env import ImitationVecEnv
+from oodil.data import Weights, validate_table
+from oodil.envs import DrivingVectorEnv
+from oodil.evaluation import evaluate
+from oodil.imitation import aligned_transitions
+
+
+def test_discriminator_separates_two_known_transition_distributions(tmp_path):
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    n, d = 2000, 3
+    demo_s = rng.normal(0, 1, (n, d)).astype(np.float32)
+    demo_next = demo_s + 0.1  # demonstrations move +0.1 per step
+    pol_s = rng.normal(0, 1, (n, d)).astype(np.float32)
+    pol_next = pol_s - 0.1  # the policy moves -0.1
+    disc = TransitionDiscriminator(d, (32, 32), demo_s.mean(0), demo_s.std(0))
+    opt = torch.optim.Adam(disc.parameters(), lr=3e-3)
+    tensors = [torch.from_numpy(a) for a in (demo_s, demo_next, pol_s, pol_next)]
+    for _ in range(300):
+        loss = discriminator_loss(disc, (tensors[0], tensors[1]), (tensors[2], tensors[3]))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    # label 0 = demonstration, 1 = policy (the paper's convention)
+    assert disc.probability_policy(demo_s, demo_next).mean() < 0.05
+    assert disc.probability_policy(pol_s, pol_next).mean() > 0.95
+    assert (disc.reward(demo_s, demo_next) > disc.reward(pol_s, pol_next)).mean() > 0.95
+    save_discriminator(str(tmp_path / "d.pt"), disc)
+    again = load_discriminator(str(tmp_path / "d.pt"))
+    np.testing.assert_allclose(again.probability_policy(pol_s, pol_next),
+                               disc.probability_policy(pol_s, pol_next), rtol=1e-6)
+
+
+def test_weighted_sampler_follows_its_weights():
+    weights = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 0.0, 10.0])
+    sampler = WeightedTransitionSampler(weights, np.random.default_rng(0))
+    draws = sampler.sample(200_000)
+    counts = np.bincount(draws, minlength=len(weights))
+    assert counts[0] == 0 and counts[5] == 0  # zero weight is never drawn
+    nz = weights > 0
+    expected = weights[nz] / weights.sum() * len(draws)
+    assert chisquare(counts[nz], expected).pvalue > 0.001
+
+
+def test_weighted_sampler_refuses_bad_weights():
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="all weights are zero"):
+        WeightedTransitionSampler(np.zeros(3), rng)
+    with pytest.raises(ValueError, match=">= 0"):
+        WeightedTransitionSampler(np.array([1.0, -1.0]), rng)
+
+
+def test_weights_are_aligned_per_transition():
+    _, demos = validate_table(make_table(lengths=(5, 3, 4)))
+    w = Weights.for_demos(demos, np.arange(9, dtype=np.float32), np.array([0, 1, 1]))
+    s, s_next, weight = aligned_transitions(demos, w)
+    # trajectory i has T_i states and T_i - 1 transitions: 4 + 2 + 3
+    assert len(s) == 9 and weight.tolist() == list(range(9))
+    np.testing.assert_array_equal(s[4], demos.trajectory(1)[0])
+    np.testing.assert_array_equal(s_next[4], demos.trajectory(1)[1])
+    np.testing.assert_array_equal(s_next[3], demos.trajectory(0)[4])  # last of trajectory 0
+    shuffled = Weights(w.traj_id[::-1].copy(), w.t[::-1].copy(), w.cluster, w.weight)
+    with pytest.raises(ValueError, match="does not match"):
+        aligned_transitions(demos, shuffled)
+
+
+def test_imitation_env_never_passes_the_true_reward_and_keeps_terminal_states():
+    base = DrivingVectorEnv(4, max_episode_steps=30)
+    seen = []
+
+    def reward_fn(s, s_next):
+        seen.append((s.copy(), s_next.copy()))
+        return np.full(len(s), 0.5)
+
+    venv = ImitationVecEnv(base, reward_fn)
+    venv.seed(0)
+    obs = venv.reset()
+    for _ in range(30):
+        prev = obs
+        obs, reward, done, infos = venv.step(np.zeros((4, 1), dtype=np.float32))
+        assert (reward == 0.5).all()  # the discriminator's, not the env's -1 / ±1000
+        s, s_next = seen[-1]
+        np.testing.assert_array_equal(s, prev)
+        for i in np.flatnonzero(done):
+            np.testing.assert_array_equal(s_next[i], infos[i]["terminal_observation"])
+    assert done.all() and all(info["TimeLimit.truncated"] for info in infos)
+    s, s_next = venv.pop_transitions()
+    assert s.shape == (120, 6) and venv.pop_transitions()[0].shape == (0, 6)
+
+
+def test_evaluate_counts_each_episode_once_with_the_true_reward():
+    def straight(obs):
+        return np.zeros((len(obs), 1), dtype=np.float32)
+
+    def make(n):
+        return DrivingVectorEnv(n, max_episode_steps=1000)
+
+    result = evaluate(straight, make, episodes=12, seed=3)
+    assert result.returns.shape == (12,)
+    # driving straight ends in a crash (-1000) or at the goal (+1000) after some -1 steps
+    for ret, ok, n in zip(result.returns, result.success, result.lengths, strict=True):
+        assert ret == pytest.approx((1000 if ok else -1000) - n)

@@ -1,0 +1,88 @@
+"""The whole DVC pipeline on a tiny configuration, in a temporary copy of the repository."""
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from conftest import REPO, tiny_params
+
+DVC = str(Path(sys.executable).with_name("dvc"))
+
+
+def tiny_pipeline_params() -> dict:
+    return tiny_params(**{
+        "transfer.steps": 2048, "imitate.steps": 2048, "imitate.eval_every": 1024,
+        "imitate.eval_episodes": 4, "imitate.seeds": [0, 1], "evaluate.episodes": 4,
+        "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256, "gail.disc_updates": 2,
+        "n_workers": 1, "cluster.n_clusters": 3})
+
+
+def dvc(workdir: Path, *args: str) -> str:
+    run = subprocess.run([DVC, *args], cwd=workdir, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return run.stdout + run.stderr
+
+
+@pytest.fixture(scope="module")
+def pipeline(tmp_path_factory):
+    work = tmp_path_factory.mktemp("pipeline")
+    files = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True,
+                           check=True).stdout.split()
+    for f in files:
+        if f == "dvc.lock":
+            continue
+        (work / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(REPO / f, work / f)
+    subprocess.run(["git", "init", "-q"], cwd=work, check=True)
+    (work / "params.yaml").write_text(yaml.safe_dump(tiny_pipeline_params()))
+    log = dvc(work, "repro")
+    return work, log
+
+
+def ran(log: str) -> set[str]:
+    return set(re.findall(r"Running stage '([\w-]+)'", log))
+
+
+def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
+    work, log = pipeline
+    assert ran(log) == {"demos", "cluster", "transfer", "imitate", "evaluate"}
+    data = work / "data"
+    for method in ("ours", "naive_gail", "ours_no_cluster"):
+        w = pq.read_table(data / f"weights/{method}.parquet")
+        assert w.schema.names == ["traj_id", "t", "cluster", "weight", "source"]
+        assert str(w.schema.field("weight").type) == "float"
+        view = pq.read_table(data / f"weights/{method}_trajectories.parquet")
+        assert "mean_weight" in view.schema.names
+        for seed in (0, 1):
+            assert (data / f"models/policy/{method}/seed_{seed}.zip").exists()
+        curve = (data / f"plots/learning_curve_{method}.csv").read_text().splitlines()
+        assert curve[0].startswith("step,return_mean") and len(curve) >= 3
+    assert list((data / "models/transfer/ours").glob("cluster_*/discriminator.pt"))
+    metrics = json.loads((data / "metrics/evaluate.json").read_text())
+    assert set(metrics["methods"]) == {"ours", "naive_gail", "ours_no_cluster"}
+    for r in metrics["methods"].values():
+        assert r["seeds"] == 2 and 0 <= r["success_rate"] <= 1
+    assert set(metrics["wall_clock_s"]) == {"cluster", "transfer", "imitate", "evaluate"}
+    transfer = json.loads((data / "metrics/transfer.json").read_text())
+    assert "roc_auc" in transfer["ours"] and transfer["naive_gail"]["roc_auc"] == 0.5
+    for png in ("demos", "clusters", "learning_curves", "weights"):
+        assert (data / f"plots/{png}.png").stat().st_size > 10_000
+
+
+def test_repro_after_a_finished_run_does_nothing(pipeline):
+    work, _ = pipeline
+    assert ran(dvc(work, "repro")) == set()
+
+
+def test_an_imitate_parameter_reruns_only_imitate_and_evaluate(pipeline):
+    work, _ = pipeline
+    params = yaml.safe_load((work / "params.yaml").read_text())
+    params["imitate"]["steps"] = 1024
+    (work / "params.yaml").write_text(yaml.safe_dump(params))
+    assert ran(dvc(work, "repro")) == {"imitate", "evaluate"}
