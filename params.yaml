@@ -65,9 +65,9 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
 
 imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
-  steps: 1000000         # env steps per method and seed
+  steps: 1500000         # env steps per method and seed
   seeds: [0, 1, 2]
-  eval_every: 100000     # learning-curve point every this many steps (true reward, plot only)
+  eval_every: 150000     # learning-curve point every this many steps (true reward, plot only)
   eval_episodes: 30
   eval_seed: 5000
 

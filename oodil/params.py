@@ -39,3 +39,16 @@ def run_stage(main: Callable[[], None]) -> None:
     except KeyError as exc:
         print(f"error: params.yaml lacks the setting {exc}", file=sys.stderr)
         sys.exit(2)
+
+
+def dataclass_from_section(cls: type, section: str, values: dict) -> object:
+    """Build a settings dataclass from one params.yaml block, refusing unknown keys by name."""
+    from dataclasses import fields
+
+    if not isinstance(values, dict):
+        raise ParamsError(f"params '{section}' must be a mapping of settings")
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ParamsError(f"unknown {section} settings: {unknown}; known: {sorted(known)}")
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})

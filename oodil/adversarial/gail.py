@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import torch
@@ -22,6 +22,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from oodil.adversarial.discriminator import TransitionDiscriminator, discriminator_loss
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
+from oodil.params import dataclass_from_section
 
 EnvFactory = Callable[[int], VectorEnv]
 Evaluator = Callable[[PPO], dict]
@@ -53,12 +54,7 @@ class GAILConfig:
 
     @classmethod
     def from_params(cls, p: dict) -> GAILConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(p) - known
-        if unknown:
-            raise ValueError(f"unknown gail settings: {sorted(unknown)}")
-        p = {k: tuple(v) if k.endswith("_hidden") else v for k, v in p.items()}
-        return cls(**p)
+        return dataclass_from_section(cls, "gail", p)
 
     def to_dict(self) -> dict:
         return asdict(self)

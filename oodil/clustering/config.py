@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
+
+from oodil.params import dataclass_from_section
 
 METHODS = ("contrastive", "kmeans", "none")
 CENTRE_INITS = ("kmeans++", "random")
@@ -45,11 +47,7 @@ class ClusterConfig:
 
     @classmethod
     def from_params(cls, p: dict) -> ClusterConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(p) - known
-        if unknown:
-            raise ValueError(f"unknown cluster settings: {sorted(unknown)}")
-        return cls(**p)
+        return dataclass_from_section(cls, "cluster", p)
 
     def to_dict(self) -> dict:
         return asdict(self)
