@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -55,9 +55,6 @@ class GAILConfig:
     @classmethod
     def from_params(cls, p: dict) -> GAILConfig:
         return dataclass_from_section(cls, "gail", p)
-
-    def to_dict(self) -> dict:
-        return asdict(self)
 
 
 @dataclass

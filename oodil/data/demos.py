@@ -9,7 +9,6 @@ on flat numpy arrays plus row offsets, with no per-trajectory Python objects.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -388,8 +387,3 @@ def read_demos(path: str | os.PathLike, obs_dim: int | None = None,
     assert demos is not None
     return demos
 
-
-def metadata_json(demos: Demonstrations, key: str, default: object = None) -> object:
-    """A JSON-valued ``oodil.*`` metadata entry, decoded."""
-    raw = demos.metadata.get(key)
-    return default if raw is None else json.loads(raw)
