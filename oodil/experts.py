@@ -1,0 +1,119 @@
+"""RL experts for the MuJoCo sources: PPO on the true reward of *that source's* dynamics.
+
+The experts only produce demonstrations (the paper's demonstrators); the true reward of a
+source's own dynamics is what an expert is for, and nothing of the target's reward is used.
+Each expert is saved with its observation normaliser (SB3 ``VecNormalize``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecNormalize
+
+from oodil.data.demos import Demonstrations
+from oodil.envs.mujoco_dynamics import make_mujoco_env
+from oodil.params import dataclass_from_section
+
+
+@dataclass(frozen=True)
+class ExpertConfig:
+    """PPO settings in the style of the rl-zoo MuJoCo defaults (``experts`` in params.yaml)."""
+
+    steps: int = 1_000_000
+    n_envs: int = 8
+    n_steps: int = 512
+    batch_size: int = 256
+    n_epochs: int = 10
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    policy_hidden: tuple[int, ...] = (256, 256)
+    log_std_init: float = -1.0
+
+    @classmethod
+    def from_params(cls, p: dict) -> ExpertConfig:
+        return dataclass_from_section(cls, "experts", p)
+
+
+def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
+                 include_x: bool = False) -> tuple[PPO, VecNormalize]:
+    venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics, include_x),
+                        n_envs=cfg.n_envs, seed=seed)
+    venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
+    model = PPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                n_epochs=cfg.n_epochs, learning_rate=cfg.learning_rate, gamma=cfg.gamma,
+                gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
+                seed=seed, device="cpu", verbose=0,
+                policy_kwargs={"net_arch": list(cfg.policy_hidden),
+                               "log_std_init": cfg.log_std_init})
+    model.learn(total_timesteps=cfg.steps)
+    return model, venv
+
+
+def save_expert(path: str | os.PathLike, model: PPO, norm: VecNormalize) -> None:
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    model.save(path / "policy.zip")
+    norm.save(str(path / "vecnormalize.pkl"))
+
+
+class Expert:
+    """A saved expert: deterministic actions from raw observations."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        path = Path(path)
+        self.model = PPO.load(path / "policy.zip", device="cpu")
+        import pickle
+
+        with open(path / "vecnormalize.pkl", "rb") as f:
+            norm: VecNormalize = pickle.load(f)
+        self.obs_rms, self.clip, self.eps = norm.obs_rms, norm.clip_obs, norm.epsilon
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        x = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.eps),
+                    -self.clip, self.clip)
+        return self.model.predict(x, deterministic=True)[0]
+
+
+def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: int,
+                  source: str, steps: int = 1000, include_x: bool = False,
+                  first_traj_id: int = 0) -> tuple[Demonstrations, np.ndarray]:
+    """``n`` demonstrations of up to ``steps`` interaction steps; returns them and the true
+    return of each (of the source's own dynamics, for reporting the expert's competence)."""
+    env = make_mujoco_env(scenario, dynamics, include_x)
+    obs_l, state_l, act_l, rew_l, lengths, returns = [], [], [], [], [], []
+    for i in range(n):
+        obs, info = env.reset(seed=seed + i)
+        o, s, a, r = [obs], [info["sim_state"]], [], []
+        for _ in range(steps):
+            action = expert.act(obs[None])[0]
+            obs, reward, terminated, truncated, info = env.step(action)
+            o.append(obs)
+            s.append(info["sim_state"])
+            a.append(action)
+            r.append(reward)
+            if terminated or truncated:
+                break
+        a.append(np.full_like(a[0], np.nan))
+        r.append(np.nan)
+        obs_l += o
+        state_l += s
+        act_l += a
+        rew_l += r
+        lengths.append(len(o))
+        returns.append(float(np.nansum(r)))
+    demos = Demonstrations(
+        traj_id=np.arange(first_traj_id, first_traj_id + n, dtype=np.int64),
+        offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
+        obs=np.asarray(obs_l, dtype=np.float32), source=np.full(n, source, dtype=object),
+        sim_state=np.asarray(state_l), action=np.asarray(act_l, dtype=np.float32),
+        reward=np.asarray(rew_l, dtype=np.float32))
+    return demos, np.asarray(returns)
