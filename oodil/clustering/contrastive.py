@@ -116,12 +116,15 @@ def train_contrastive(demos: Demonstrations, cfg: ClusterConfig, seed: int,
     # Sampling trajectories in proportion to their length makes every state count the same;
     # uniform sampling lets many short trajectories (Driving's speed-5 car) take every centre.
     p_traj = lengths / lengths.sum() if cfg.batch_sampling == "length" else None
+
+    def seed_centres() -> np.ndarray:
+        rows = _init_windows(cfg, demos.offsets, lengths, strides, rng)
+        with torch.no_grad():
+            return _init_centres(cfg, encoder(obs[rows]).numpy(), rng)
+
     for it in range(cfg.pretrain_iters + cfg.joint_iters):
         if it == cfg.pretrain_iters:
-            rows = _init_windows(cfg, demos.offsets, lengths, strides, rng)
-            with torch.no_grad():
-                feats = encoder(obs[rows]).numpy()
-            centres_np = _init_centres(cfg, feats, rng)
+            centres_np = seed_centres()
             counts = np.ones(len(centres_np))
         traj = rng.choice(n_traj, size=batch, replace=False, p=p_traj)
         ra, rb = sample_pairs(rng, demos.offsets, lengths, strides, traj, cfg.sub_length)
@@ -147,9 +150,5 @@ def train_contrastive(demos: Demonstrations, cfg: ClusterConfig, seed: int,
 
     encoder.eval()
     if centres_np is None:  # no joint iterations: centres from the pre-trained encoder
-        model = ClusterModel(cfg, demos.obs_dim, mean, std, np.zeros((1, cfg.hidden)), encoder)
-        all_feats = model.represent(model.normalise(demos.obs)[window_rows(
-            demos.offsets, np.arange(n_traj), np.zeros(n_traj, dtype=np.int64), strides,
-            cfg.sub_length)])
-        centres_np = _init_centres(cfg, all_feats, rng)
+        centres_np = seed_centres()
     return ClusterModel(cfg, demos.obs_dim, mean, std, centres_np.astype(np.float32), encoder)
