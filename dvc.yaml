@@ -1,4 +1,23 @@
+# Stages read params.yaml, which Hydra composes from conf/ on `dvc exp run` (see conf/config.yaml);
+# `${scenario}` is the active scenario's block and `source_names` its sources.
 stages:
+  experts:
+    foreach: ${source_names}
+    do:
+      cmd: python stages/experts.py ${item}
+      deps:
+        - stages/experts.py
+        - oodil/experts.py
+        - oodil/envs/mujoco_dynamics.py
+        - oodil/scenarios/driving.py
+      params:
+        - scenario
+        - seed
+        - experts
+        - ${scenario}.sources.${item}
+        - ${scenario}.max_episode_steps
+      outs:
+        - data/models/experts/${item}
   demos:
     cmd: python stages/demos.py
     deps:
@@ -6,16 +25,20 @@ stages:
       - oodil/scenarios
       - oodil/envs
       - oodil/data
+      - data/models/experts
     params:
       - scenario
       - seed
       - demos
-      - driving
+      - ${scenario}
       - cluster.sub_length
     outs:
       - data/demos/demos.parquet
       - data/demos/sources.json
       - data/plots/demos.png:
+          cache: false
+    metrics:
+      - data/metrics/experts.json:
           cache: false
   cluster:
     cmd: python stages/cluster.py
@@ -49,8 +72,7 @@ stages:
       - scenario
       - methods
       - n_workers
-      - driving.target
-      - driving.max_episode_steps
+      - ${scenario}
       - gail
       - transfer
     outs:
@@ -68,8 +90,7 @@ stages:
       - scenario
       - methods
       - n_workers
-      - driving.target
-      - driving.max_episode_steps
+      - ${scenario}
       - gail
       - imitate
     outs:
@@ -101,8 +122,7 @@ stages:
     params:
       - scenario
       - methods
-      - driving.target
-      - driving.max_episode_steps
+      - ${scenario}
       - imitate.seeds
       - evaluate
     metrics:

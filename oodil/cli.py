@@ -69,6 +69,20 @@ def _inspect_weights(args: argparse.Namespace) -> int:
     return 0
 
 
+def _params(args: argparse.Namespace) -> int:
+    from oodil.config import compose, dump
+    from oodil.data.atomic import atomic_path
+
+    text = dump(compose(args.overrides, conf_dir=args.conf))
+    if args.output == "-":
+        print(text, end="")
+    else:
+        with atomic_path(args.output) as tmp:
+            tmp.write_text(text)
+        print(f"wrote {args.output} ({' '.join(args.overrides) or 'defaults'})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -79,6 +93,13 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--min-length", type=int, default=2,
                    help="fewest states per trajectory (default 2: one transition)")
     v.set_defaults(func=_validate)
+
+    p = sub.add_parser("params", help="compose params.yaml from conf/ (what `dvc exp run -S` "
+                                      "does), for a plain `dvc repro`")
+    p.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. scenario=hopper seed=1")
+    p.add_argument("-o", "--output", default="params.yaml", help="file to write (- = stdout)")
+    p.add_argument("--conf", default="conf", help="the Hydra config folder")
+    p.set_defaults(func=_params)
 
     inspect = sub.add_parser("inspect", help="print a summary table of a pipeline file")
     what = inspect.add_subparsers(dest="what", required=True)

@@ -1,18 +1,23 @@
-"""RL experts for the MuJoCo sources: PPO on the true reward of *that source's* dynamics.
+"""The demonstrators of each source: PPO experts (MuJoCo) or the handmade rules (Driving).
 
-The experts only produce demonstrations (the paper's demonstrators); the true reward of a
-source's own dynamics is what an expert is for, and nothing of the target's reward is used.
-Each expert is saved with its observation normaliser (SB3 ``VecNormalize``).
+A MuJoCo expert is trained with SB3 PPO on the true reward of *that source's* dynamics (the
+paper's demonstrators; nothing of the target's reward is used) and saved with its observation
+normaliser (SB3 ``VecNormalize``). Experts always act on the standard v5 observation (no
+x-position); whether demonstrations store x is the scenario's choice, made at rollout time.
+Every demonstrator is evaluated on its own dynamics, so the pool's quality is on record.
 """
 
 from __future__ import annotations
 
 import os
+import pickle
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -37,16 +42,29 @@ class ExpertConfig:
     ent_coef: float = 0.0
     policy_hidden: tuple[int, ...] = (256, 256)
     log_std_init: float = -1.0
+    eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
 
     @classmethod
     def from_params(cls, p: dict) -> ExpertConfig:
         return dataclass_from_section(cls, "experts", p)
 
 
+class _Progress(BaseCallback):
+    def __init__(self, report: Callable[[int], None]) -> None:
+        super().__init__()
+        self.report = report
+
+    def _on_rollout_end(self) -> None:
+        self.report(int(self.num_timesteps))
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
-                 include_x: bool = False) -> tuple[PPO, VecNormalize]:
-    venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics, include_x),
-                        n_envs=cfg.n_envs, seed=seed)
+                 progress: Callable[[int], None] | None = None) -> tuple[PPO, VecNormalize]:
+    venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics), n_envs=cfg.n_envs,
+                        seed=seed)
     venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
     model = PPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
                 n_epochs=cfg.n_epochs, learning_rate=cfg.learning_rate, gamma=cfg.gamma,
@@ -54,7 +72,8 @@ def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                 seed=seed, device="cpu", verbose=0,
                 policy_kwargs={"net_arch": list(cfg.policy_hidden),
                                "log_std_init": cfg.log_std_init})
-    model.learn(total_timesteps=cfg.steps)
+    model.learn(total_timesteps=cfg.steps,
+                callback=_Progress(progress) if progress is not None else None)
     return model, venv
 
 
@@ -66,13 +85,13 @@ def save_expert(path: str | os.PathLike, model: PPO, norm: VecNormalize) -> None
 
 
 class Expert:
-    """A saved expert: deterministic actions from raw observations."""
+    """A saved expert: deterministic actions from raw (x-free) observations."""
 
     def __init__(self, path: str | os.PathLike) -> None:
         path = Path(path)
+        if not (path / "policy.zip").exists():
+            raise FileNotFoundError(f"no expert in {path}: run `dvc repro` (its experts stage)")
         self.model = PPO.load(path / "policy.zip", device="cpu")
-        import pickle
-
         with open(path / "vecnormalize.pkl", "rb") as f:
             norm: VecNormalize = pickle.load(f)
         self.obs_rms, self.clip, self.eps = norm.obs_rms, norm.clip_obs, norm.epsilon
@@ -85,18 +104,25 @@ class Expert:
 
 def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: int,
                   source: str, steps: int = 1000, include_x: bool = False,
-                  first_traj_id: int = 0) -> tuple[Demonstrations, np.ndarray]:
-    """``n`` demonstrations of up to ``steps`` interaction steps; returns them and the true
-    return of each (of the source's own dynamics, for reporting the expert's competence)."""
-    env = make_mujoco_env(scenario, dynamics, include_x)
+                  first_traj_id: int = 0,
+                  on_steps: Callable[[int], None] | None = None
+                  ) -> tuple[Demonstrations, np.ndarray]:
+    """``n`` demonstrations of up to ``steps`` interaction steps (episode ``i`` reset with seed
+    ``seed + i``); returns them and the true return of each on the source's own dynamics.
+
+    The simulator always reports x (it is qpos[0], the first entry of the observation); the
+    expert acts on the observation without it, and ``include_x`` decides what is stored.
+    """
+    env = make_mujoco_env(scenario, dynamics, include_x=True)
+    first = 0 if include_x else 1
     obs_l, state_l, act_l, rew_l, lengths, returns = [], [], [], [], [], []
     for i in range(n):
         obs, info = env.reset(seed=seed + i)
-        o, s, a, r = [obs], [info["sim_state"]], [], []
+        o, s, a, r = [obs[first:]], [info["sim_state"]], [], []
         for _ in range(steps):
-            action = expert.act(obs[None])[0]
+            action = expert.act(obs[None, 1:])[0]
             obs, reward, terminated, truncated, info = env.step(action)
-            o.append(obs)
+            o.append(obs[first:])
             s.append(info["sim_state"])
             a.append(action)
             r.append(reward)
@@ -110,6 +136,9 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
         rew_l += r
         lengths.append(len(o))
         returns.append(float(np.nansum(r)))
+        if on_steps is not None:
+            on_steps(len(o) - 1)
+    env.close()
     demos = Demonstrations(
         traj_id=np.arange(first_traj_id, first_traj_id + n, dtype=np.int64),
         offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
@@ -117,3 +146,11 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
         sim_state=np.asarray(state_l), action=np.asarray(act_l, dtype=np.float32),
         reward=np.asarray(rew_l, dtype=np.float32))
     return demos, np.asarray(returns)
+
+
+def return_summary(returns: np.ndarray, lengths: np.ndarray) -> dict:
+    """What experts.json says of a demonstrator's episodes on its own dynamics."""
+    return {"return_mean": round(float(np.mean(returns)), 2),
+            "return_std": round(float(np.std(returns)), 2),
+            "episode_length_mean": round(float(np.mean(lengths)), 1),
+            "episodes": len(returns)}

@@ -128,3 +128,31 @@ def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarra
     fig.tight_layout()
     save_figure(fig, path, dpi=100)
     plt.close(fig)
+
+
+def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
+    """MuJoCo pools: each source's demonstration returns on its own dynamics, and the first
+    observation entry (torso height without x) over time for a few demonstrations each."""
+    names = list(dict.fromkeys(demos.source.tolist()))
+    fig, (ax_r, ax_t) = plt.subplots(1, 2, figsize=(11, 4))
+    colours = plt.get_cmap("tab10")
+    rows, traj = demos.transition_index()
+    returns = (np.bincount(traj, weights=demos.reward[rows], minlength=demos.n_trajectories)
+               if demos.reward is not None else np.zeros(demos.n_trajectories))
+    ax_r.boxplot([returns[demos.source == n] for n in names])
+    ax_r.set_xticks(range(1, len(names) + 1), names, rotation=20, fontsize=8)
+    ax_r.set_ylabel("return on the source's own dynamics")
+    ax_r.set_title("Demonstration returns by source")
+    rng = np.random.default_rng(0)
+    for k, name in enumerate(names):
+        idx = np.flatnonzero(demos.source == name)
+        for j, i in enumerate(rng.choice(idx, min(5, len(idx)), replace=False)):
+            ax_t.plot(demos.trajectory(int(i))[:, 0], color=colours(k % 10), lw=0.7,
+                      alpha=0.7, label=name if j == 0 else None)
+    ax_t.set_xlabel("t")
+    ax_t.set_ylabel("obs[0]")
+    ax_t.set_title("First observation entry over time")
+    ax_t.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

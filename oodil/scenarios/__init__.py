@@ -1,4 +1,9 @@
-"""Scenarios: where the demonstration pool and the target environment come from."""
+"""Scenarios: where the demonstration pool and the target environment come from.
+
+``driving`` has handmade rule demonstrators; ``hopper``, ``walker2d`` and ``halfcheetah`` have
+one PPO expert per source dynamics (``oodil.experts``). Each scenario reads its own block of
+params.yaml (``params[params["scenario"]]``).
+"""
 
 from __future__ import annotations
 
@@ -10,9 +15,14 @@ from gymnasium.vector import VectorEnv
 
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world
+from oodil.envs.mujoco_dynamics import ENV_IDS
 from oodil.scenarios.driving import DrivingScenario
+from oodil.scenarios.mujoco import MujocoScenario
 
-SCENARIOS = ("driving",)
+SCENARIOS = ("driving", *ENV_IDS)
+EXPERTS_DIR = Path("data/models/experts")
+# Observation sizes of the v5 envs without the x-position (one more with it).
+MUJOCO_OBS_DIM = {"hopper": 11, "walker2d": 17, "halfcheetah": 17}
 
 
 def check_scenario(name: str) -> None:
@@ -20,31 +30,51 @@ def check_scenario(name: str) -> None:
         raise ValueError(f"unknown scenario '{name}'; choose one of {', '.join(SCENARIOS)}")
 
 
-def obs_dim(name: str) -> int:
-    """Observation size of the scenario's target environment."""
-    check_scenario(name)
-    return driving_world.OBS_DIM
-
-
-def build(params: dict) -> DrivingScenario:
+def obs_dim(params: dict) -> int:
+    """Observation size of the configured scenario's target environment."""
     name = params["scenario"]
     check_scenario(name)
-    return DrivingScenario.from_params(params[name], fraction=float(params["demos"]["fraction"]))
+    if name == "driving":
+        return driving_world.OBS_DIM
+    return MUJOCO_OBS_DIM[name] + int(bool(params[name]["include_x"]))
 
 
-def generate_demos(params: dict, on_steps: Callable[[int], None] | None = None
-                   ) -> tuple[Demonstrations, dict]:
+def build(params: dict) -> DrivingScenario | MujocoScenario:
+    name = params["scenario"]
+    check_scenario(name)
+    fraction = float(params["demos"]["fraction"])
+    if name == "driving":
+        return DrivingScenario.from_params(params[name], fraction=fraction)
+    return MujocoScenario.from_params(name, params[name], fraction=fraction)
+
+
+def source_names(params: dict) -> list[str]:
+    return [s.name for s in build(params).sources]
+
+
+def generate_demos(params: dict, on_steps: Callable[[int], None] | None = None,
+                   experts_dir: str | Path = EXPERTS_DIR) -> tuple[Demonstrations, dict]:
     """Generate the scenario's pool; returns (demos, description of the dynamics per source)."""
     scenario = build(params)
-    return scenario.generate(int(params["seed"]), on_steps=on_steps), scenario.describe()
+    seed = int(params["seed"])
+    if isinstance(scenario, DrivingScenario):
+        return scenario.generate(seed, on_steps=on_steps), scenario.describe()
+    demos, returns = scenario.generate(seed, experts_dir, on_steps=on_steps)
+    description = scenario.describe()
+    for name, summary in returns.items():
+        description["sources"][name]["demo_return"] = summary
+    return demos, description
 
 
 def total_steps(params: dict) -> int:
-    return sum(s.steps for s in build(params).sources)
+    scenario = build(params)
+    if isinstance(scenario, DrivingScenario):
+        return sum(s.steps for s in scenario.sources)
+    return scenario.total_steps
 
 
-def make_demos(params: dict, on_steps: Callable[[int], None] | None = None
-               ) -> tuple[Demonstrations, dict]:
+def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
+               experts_dir: str | Path = EXPERTS_DIR) -> tuple[Demonstrations, dict]:
     """The pool for the demos stage: the user's file (validated) if ``demos.path`` is set, else
     the scenario's generated demonstrations. Returns (demos, sources.json content)."""
     import hashlib
@@ -57,13 +87,13 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None
     min_length = int(params["cluster"]["sub_length"])
     user_path = params["demos"].get("path")
     if user_path:
-        demos = read_demos(user_path, obs_dim=obs_dim(name), min_length=min_length)
+        demos = read_demos(user_path, obs_dim=obs_dim(params), min_length=min_length)
         demos.metadata.setdefault("oodil.scenario", name)
         dynamics: dict = {}
         origin = {"imported_from": str(user_path),
                   "sha256": hashlib.sha256(Path(user_path).read_bytes()).hexdigest()}
     else:
-        demos, description = generate_demos(params, on_steps=on_steps)
+        demos, description = generate_demos(params, on_steps=on_steps, experts_dir=experts_dir)
         short = demos.lengths < min_length
         if short.any():
             raise ValueError(f"{int(short.sum())} generated trajectories are shorter than "
@@ -90,17 +120,26 @@ class TargetEnv:
     scenario: str
     dynamics: dict
     max_episode_steps: int
+    include_x: bool = False
 
     def make(self, n: int) -> VectorEnv:
-        from oodil.envs import DrivingVectorEnv
+        if self.scenario == "driving":
+            from oodil.envs import DrivingVectorEnv
 
-        return DrivingVectorEnv(n, obstacles=tuple(self.dynamics["obstacles"]),
-                                speed=float(self.dynamics["speed"]),
-                                max_episode_steps=self.max_episode_steps)
+            return DrivingVectorEnv(n, obstacles=tuple(self.dynamics["obstacles"]),
+                                    speed=float(self.dynamics["speed"]),
+                                    max_episode_steps=self.max_episode_steps)
+        from oodil.envs.mujoco_vector import MujocoVectorEnv
+
+        return MujocoVectorEnv(n, self.scenario, self.dynamics, self.include_x,
+                               self.max_episode_steps)
 
 
-def target_env(params: dict, max_episode_steps: int) -> TargetEnv:
-    """The imitator's environment of the configured scenario."""
+def target_env(params: dict, max_episode_steps: int | None = None) -> TargetEnv:
+    """The imitator's environment of the configured scenario (its time limit by default)."""
     name = params["scenario"]
     check_scenario(name)
-    return TargetEnv(name, dict(params[name]["target"]), int(max_episode_steps))
+    block = params[name]
+    steps = block["max_episode_steps"] if max_episode_steps is None else max_episode_steps
+    dynamics = {k: v for k, v in dict(block["target"]).items()}
+    return TargetEnv(name, dynamics, int(steps), bool(block.get("include_x", False)))

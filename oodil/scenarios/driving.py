@@ -170,11 +170,20 @@ class DrivingScenario:
         if not 0 < fraction <= 1:
             raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
         sources = []
-        for s in p["sources"]:
+        named = (p["sources"].items() if isinstance(p["sources"], dict)
+                 else ((s.get("name"), s) for s in p["sources"]))
+        for name, s in named:
             dyn = DrivingDynamics.from_dict(s)
-            sources.append(DrivingSource(name=s.get("name") or source_name(dyn), dynamics=dyn,
+            sources.append(DrivingSource(name=name or source_name(dyn), dynamics=dyn,
                                          steps=max(1, round(float(s["steps"]) * fraction))))
         return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources))
+
+    def source(self, name: str) -> DrivingSource:
+        for s in self.sources:
+            if s.name == name:
+                return s
+        raise ValueError(f"no source '{name}' in driving; sources: "
+                         f"{', '.join(s.name for s in self.sources)}")
 
     def generate(self, seed: int, on_steps: Callable[[int], None] | None = None
                  ) -> Demonstrations:
@@ -187,3 +196,15 @@ class DrivingScenario:
         return {"target": self.target.to_dict(),
                 "sources": {s.name: {**s.dynamics.to_dict(), "requested_steps": s.steps}
                             for s in self.sources}}
+
+
+def evaluate_rule(dynamics: DrivingDynamics, episodes: int, seed: int) -> dict:
+    """The rule demonstrator on its own dynamics: return and success over ``episodes`` (all
+    episodes, the failed ones too, before the demos stage keeps only the successful)."""
+    from oodil.experts import return_summary
+
+    _, _, _, rewards, lengths, success = rollout_rule(dynamics, episodes,
+                                                      np.random.default_rng(seed))
+    steps = np.arange(rewards.shape[0])[:, None] < lengths[None, :]
+    returns = (rewards * steps).sum(axis=0)
+    return {**return_summary(returns, lengths), "success_rate": round(float(success.mean()), 4)}

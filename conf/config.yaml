@@ -1,0 +1,92 @@
+# oodil's settings, composed by Hydra into params.yaml (which DVC reads; do not edit it by
+# hand when you use `dvc exp run`, it is written anew from this folder).
+#   dvc exp run                          the default: the small Driving scenario
+#   dvc exp run -S scenario=hopper       a scenario of the paper (conf/scenario/<name>.yaml)
+#   dvc exp run -S transfer.steps=2e5    any setting, here or in the scenario's file
+# A scenario's file overrides the common settings below; -S overrides both. The paper's own
+# settings are noted beside ours.
+
+defaults:
+  - _self_
+  - scenario: driving
+
+seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
+methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate
+n_workers: auto          # parallel training jobs (auto = one per core)
+
+demos:
+  path: null             # a Parquet file of your own demonstrations (traj_id, t, obs at least);
+                         # null = generate the scenario's rule-based demonstrations
+  fraction: 0.04         # share of the paper's demonstration amounts to generate (paper: 1.0)
+
+experts:                 # one demonstrator per source (stage experts@<source>)
+  steps: 1000000         # PPO steps on the source's own dynamics (MuJoCo; the paper: TRPO)
+  n_envs: 8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_hidden: [256, 256]
+  log_std_init: -1.0
+  eval_episodes: 10      # episodes on the source's own dynamics, reported in experts.json
+
+cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)
+  method: contrastive    # contrastive (paper) | kmeans (Appendix C.6) | none (w/o Cluster)
+  n_clusters: 10         # K at initialisation (paper: Driving 10, MuJoCo 5, Panda 10)
+  sub_length: 15         # states per sub-trajectory (paper: Driving 15, MuJoCo and Panda 20)
+  stride: 1              # rows between a sub-trajectory's states (1 = contiguous; the authors'
+                         # code uses the paper's length as this stride)
+  hidden: 128            # LSTM hidden size (paper)
+  batch_size: 128        # trajectories per batch, two sub-trajectories each (paper)
+  lr: 0.01               # Adam learning rate (paper)
+  lam: 0.01              # λ of the joint loss, Eq. 3 (paper)
+  temperature: 0.5       # cosine similarities are divided by this (paper: 1, plain cosine)
+  pretrain_iters: 200    # contrastive-only iterations before the centres exist (paper)
+  joint_iters: 2000      # joint-loss iterations (paper)
+  batch_sampling: length # length: trajectories drawn in proportion to their length (every
+                         # state counts once); uniform: every trajectory alike (paper)
+  centre_init: kmeans++  # kmeans++ on sub-trajectory representations | random (paper)
+  init_max_windows: 5000 # sub-trajectories whose representations seed the centres
+  kmeans_max_windows: 20000  # sub-trajectories given to k-means (method kmeans)
+  far_quantile: 0.99     # a new trajectory farther from its centre than this quantile of the
+                         # training distances is flagged "far"
+
+gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s, s')
+  n_envs: 32             # cars stepped together (numpy-vectorised env)
+  n_steps: 128           # steps per car and rollout
+  batch_size: 1024
+  n_epochs: 5
+  learning_rate: 0.0003
+  anneal_lr: true        # linear decay to 0 over training: a stable final policy
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  log_std_init: -1.0
+  policy_hidden: [64, 64]
+  normalise_obs: false   # the policy sees states standardised by the demonstrations' mean/std
+  normalise_reward: true # PPO sees the GAIL reward scaled by its running return std
+  reward: positive       # positive: -log D (>= 0) | logit: log(1 - D) - log D
+  reward_clip: 10.0
+  disc_hidden: [64, 64]
+  disc_lr: 0.001
+  disc_updates: 16       # discriminator steps per rollout
+  disc_batch: 1024       # demonstration and policy transitions per discriminator step
+
+transfer:                # one GAIL per cluster in the target env (§4.2)
+  steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
+
+imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
+  steps: 1500000         # env steps per method and seed
+  seeds: [0, 1, 2]
+  eval_every: 150000     # learning-curve point every this many steps (true reward, plot only)
+  eval_episodes: 30
+  eval_seed: 5000
+
+evaluate:
+  episodes: 100          # evaluation episodes per policy, deterministic actions
+  seed: 10000            # the fixed evaluation seeds are seed, seed + 1, ...

@@ -1,0 +1,24 @@
+# @package _global_
+# The paper's Hopper setting (§5.1): gravity changes; PPO experts per source; 1000-step demos.
+# Budgets: 1M env steps per cluster and 3M for the final policy (the authors' code: ~1e7 each).
+scenario: hopper
+source_names: ${oc.dict.keys:hopper.sources}
+
+hopper:
+  target: {gravity: 12.0}
+  sources:               # demos = trajectories per source (the paper's 10/10/250/250)
+    gravity_15: {gravity: 15.0, demos: 10}
+    gravity_9.8: {gravity: 9.8, demos: 10}
+    gravity_2: {gravity: 2.0, demos: 250}
+    gravity_1: {gravity: 1.0, demos: 250}
+  demo_steps: 1000       # interaction steps per demonstration (the paper)
+  include_x: false       # put the torso's x-position in obs (the authors' code does)
+  max_episode_steps: 1000
+
+demos: {fraction: 1.0}
+cluster: {n_clusters: 5, sub_length: 20}
+gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
+       log_std_init: -0.5, policy_hidden: [64, 64]}
+transfer: {steps: 1000000}
+imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
+evaluate: {episodes: 20}

@@ -1,0 +1,25 @@
+# @package _global_
+# The paper's Walker2d setting (§5.1): foot friction changes (the stock model has 1.9; the
+# paper's values are used as they are).
+scenario: walker2d
+source_names: ${oc.dict.keys:walker2d.sources}
+
+walker2d:
+  target: {foot_friction: 19.9}
+  sources:               # the paper's 25/50/50/50 trajectories
+    foot_friction_24.8: {foot_friction: 24.8, demos: 25}
+    foot_friction_9.9: {foot_friction: 9.9, demos: 50}
+    foot_friction_3.9: {foot_friction: 3.9, demos: 50}
+    foot_friction_1.1: {foot_friction: 1.1, demos: 50}
+  demo_steps: 1000
+  include_x: false
+  max_episode_steps: 1000
+
+demos: {fraction: 1.0}
+experts: {steps: 2000000}
+cluster: {n_clusters: 5, sub_length: 20}
+gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
+       log_std_init: -0.5, policy_hidden: [64, 64]}
+transfer: {steps: 1000000}
+imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
+evaluate: {episodes: 20}

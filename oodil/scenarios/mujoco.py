@@ -1,0 +1,106 @@
+"""The MuJoCo scenarios (§5.1): RL experts per source, 1000-step demonstrations from each.
+
+``transferable`` follows the paper's definition: the demonstrations of the two sources whose
+dynamics lie nearest the target's (Hopper: gravity 15 and 9.8 for a target of 12; Walker2d:
+friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from oodil.data.demos import Demonstrations
+from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
+
+N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
+
+
+@dataclass(frozen=True)
+class MujocoSource:
+    name: str
+    dynamics: dict  # e.g. {"gravity": 9.8}
+    demos: int  # trajectories to collect
+    transferable: bool
+
+
+def dynamics_vector(scenario: str, d: dict) -> np.ndarray:
+    dyn = MujocoDynamics.from_dict(scenario, d)
+    value = {"hopper": dyn.gravity, "walker2d": dyn.foot_friction,
+             "halfcheetah": dyn.leg_force}[scenario]
+    if value is None:
+        raise ValueError(f"{scenario} dynamics need their parameter, got {d}")
+    return np.atleast_1d(np.asarray(value, dtype=np.float64))
+
+
+def _dynamics_only(d: dict) -> dict:
+    return {k: v for k, v in d.items() if k in ("gravity", "foot_friction", "leg_force")}
+
+
+@dataclass(frozen=True)
+class MujocoScenario:
+    scenario: str
+    target: dict
+    sources: tuple[MujocoSource, ...]
+    demo_steps: int
+    include_x: bool
+
+    @classmethod
+    def from_params(cls, scenario: str, p: dict, fraction: float = 1.0) -> MujocoScenario:
+        """From the scenario's block of params.yaml; ``fraction`` scales the demo counts."""
+        if scenario not in ENV_IDS:
+            raise ValueError(f"'{scenario}' is not a MuJoCo scenario")
+        if not 0 < fraction <= 1:
+            raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+        target = _dynamics_only(dict(p["target"]))
+        t_vec = dynamics_vector(scenario, target)
+        items = list(p["sources"].items())
+        dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
+        nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
+        sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
+                                     max(1, round(int(s["demos"]) * fraction)), i in nearest)
+                        for i, (name, s) in enumerate(items))
+        return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]))
+
+    def source(self, name: str) -> MujocoSource:
+        for s in self.sources:
+            if s.name == name:
+                return s
+        raise ValueError(f"no source '{name}' in {self.scenario}; sources: "
+                         f"{', '.join(s.name for s in self.sources)}")
+
+    @property
+    def total_steps(self) -> int:
+        return sum(s.demos * self.demo_steps for s in self.sources)
+
+    def generate(self, seed: int, experts_dir: str | Path,
+                 on_steps: Callable[[int], None] | None = None
+                 ) -> tuple[Demonstrations, dict[str, dict]]:
+        """Roll every source's expert out; returns the pool and each source's demo returns."""
+        from oodil.experts import Expert, return_summary, rollout_demos
+
+        parts, returns = [], {}
+        next_id = 0
+        for i, src in enumerate(self.sources):
+            expert = Expert(Path(experts_dir) / src.name)
+            part, ret = rollout_demos(expert, self.scenario, src.dynamics, src.demos,
+                                      seed=seed * 100_000 + i * 10_000, source=src.name,
+                                      steps=self.demo_steps, include_x=self.include_x,
+                                      first_traj_id=next_id, on_steps=on_steps)
+            part.transferable = np.full(part.n_trajectories, src.transferable)
+            parts.append(part)
+            next_id += part.n_trajectories
+            returns[src.name] = return_summary(ret, part.lengths - 1)
+        demos = Demonstrations.concatenate(parts)
+        demos.metadata.update({"oodil.scenario": self.scenario,
+                               "oodil.env_id": ENV_IDS[self.scenario],
+                               "oodil.include_x": str(self.include_x)})
+        return demos, returns
+
+    def describe(self) -> dict:
+        return {"target": self.target,
+                "sources": {s.name: {**s.dynamics, "requested_trajectories": s.demos,
+                                     "transferable": s.transferable} for s in self.sources}}
