@@ -17,12 +17,12 @@ Act = Callable[[np.ndarray], np.ndarray]
 @dataclass(frozen=True)
 class EvalResult:
     returns: np.ndarray  # (episodes,)
-    success: np.ndarray  # (episodes,) bool
+    success: np.ndarray | None  # (episodes,) bool; None where the env has no success flag
     lengths: np.ndarray  # (episodes,)
 
     def summary(self) -> dict:
         return {"return_mean": float(self.returns.mean()), "return_std": float(self.returns.std()),
-                "success_rate": float(self.success.mean()),
+                "success_rate": None if self.success is None else float(self.success.mean()),
                 "episode_length_mean": float(self.lengths.mean()), "episodes": len(self.returns)}
 
 
@@ -36,13 +36,16 @@ def evaluate(act: Act, make_env: Callable[[int], VectorEnv], episodes: int, seed
     lengths = np.zeros(episodes, dtype=np.int64)
     success = np.zeros(episodes, dtype=bool)
     running = np.ones(episodes, dtype=bool)
+    has_success = False  # MuJoCo tasks have none: their success_rate is None
     while running.any():
         obs, reward, terminated, truncated, info = env.step(act(obs))
         returns[running] += reward[running]
         lengths[running] += 1
         done = (terminated | truncated) & running
         if done.any() and "success" in info:
+            has_success = True
             success[done] = info["success"][done]
         running &= ~done
     env.close()
-    return EvalResult(returns=returns, success=success, lengths=lengths)
+    return EvalResult(returns=returns, success=success if has_success else None,
+                      lengths=lengths)

@@ -83,13 +83,19 @@ def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray
 
 
 def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike) -> None:
-    """Evaluation return and success rate against environment steps, mean ± std over seeds."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    """Evaluation return (and success rate, where the task has one) against environment steps,
+    mean ± std over seeds."""
+    has_success = any(r.get("success_rate") not in (None, "") for rows in curves.values()
+                      for r in rows)
+    fig, axes = plt.subplots(1, 2 if has_success else 1, figsize=(12 if has_success else 7, 4.5),
+                             squeeze=False)
+    axes = axes[0]
+    keys = ("return", "success") if has_success else ("return",)
     for k, (method, rows) in enumerate(curves.items()):
         if not rows:
             continue
         step = np.array([r["step"] for r in rows], dtype=float)
-        for ax, key in ((axes[0], "return"), (axes[1], "success")):
+        for ax, key in zip(axes, keys, strict=True):
             mean = np.array([r[f"{key}_mean" if key == "return" else "success_rate"]
                              for r in rows], dtype=float)
             std = np.array([r[f"{key}_std"] for r in rows], dtype=float)
@@ -97,7 +103,8 @@ def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike)
             ax.plot(step, mean, color=colour, label=method)
             ax.fill_between(step, mean - std, mean + std, color=colour, alpha=0.2)
     axes[0].set_ylabel("return on the target (true reward)")
-    axes[1].set_ylabel("success rate on the target")
+    if has_success:
+        axes[1].set_ylabel("success rate on the target")
     for ax in axes:
         ax.set_xlabel("environment steps of the final imitation")
         ax.grid(alpha=0.3)

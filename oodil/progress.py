@@ -18,7 +18,7 @@ def step_printer(label: str, total: int, every: float = 0.1) -> Callable[[int, d
         while next_at[0] <= steps:
             next_at[0] += every * total
         rate = steps / max(time.perf_counter() - start, 1e-9)
-        extra = " ".join(f"{k} {v:.3g}" for k, v in info.items())
+        extra = " ".join(f"{k} {v:.3g}" for k, v in info.items() if v is not None)
         print(f"{label}: {steps}/{total} steps ({100 * steps / total:.0f}%), {rate:.0f} steps/s"
               f" {extra}", file=sys.stderr, flush=True)
 

@@ -40,10 +40,17 @@ def weight_quality(demos: Demonstrations, weights: Weights) -> dict:
 def summarise_seeds(per_seed: list[dict]) -> dict:
     """Mean ± std over training seeds of each seed's evaluation summary."""
     ret = np.array([r["return_mean"] for r in per_seed])
-    suc = np.array([r["success_rate"] for r in per_seed])
+    suc = mean_std([r["success_rate"] for r in per_seed])
     return {"return_mean": round(float(ret.mean()), 2), "return_std": round(float(ret.std()), 2),
-            "success_rate": round(float(suc.mean()), 4),
-            "success_std": round(float(suc.std()), 4),
+            "success_rate": suc[0], "success_std": suc[1],
             "return_std_over_episodes": round(float(np.mean([r["return_std"]
                                                              for r in per_seed])), 2),
             "seeds": len(per_seed), "per_seed": per_seed}
+
+
+def mean_std(values: list[float | None], digits: int = 4) -> tuple[float | None, float | None]:
+    """Mean and std, or (None, None) where a value is missing (a task without success flag)."""
+    if any(v is None for v in values):
+        return None, None
+    arr = np.asarray(values, dtype=np.float64)
+    return round(float(arr.mean()), digits), round(float(arr.std()), digits)

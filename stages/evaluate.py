@@ -27,7 +27,7 @@ def main() -> None:
     check_methods(methods)
     p = params["evaluate"]
     demos = read_demos("data/demos/demos.parquet")
-    env = scenarios.target_env(params, params[params["scenario"]]["max_episode_steps"])
+    env = scenarios.target_env(params)
     transfer_cost = read_json("data/models/transfer/cost.json")
     imitate_cost = read_json("data/models/policy/cost.json")
     results, quality, curves, traj_w = {}, {}, {}, {}
@@ -65,8 +65,10 @@ def main() -> None:
                              Path("data/plots/weights.png"))
     for method, r in results.items():
         auc = quality[method].get("roc_auc")
+        success = ("" if r["success_rate"] is None
+                   else f"success {r['success_rate']:.3f} ± {r['success_std']:.3f}, ")
         print(f"evaluate: {method}: return {r['return_mean']:.1f} ± {r['return_std']:.1f}, "
-              f"success {r['success_rate']:.3f} ± {r['success_std']:.3f}, weights ROC-AUC {auc}")
+              f"{success}weights ROC-AUC {auc}")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
 from oodil.methods import check_methods
 from oodil.parallel import resolve_workers, run_jobs
 from oodil.params import load_params, run_stage
+from oodil.reporting import mean_std
 from oodil.scenarios import target_env
 
 CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
@@ -26,7 +27,7 @@ def main() -> None:
     seeds = [int(s) for s in p["seeds"]]
     demos = read_demos("data/demos/demos.parquet")
     gail = GAILConfig.from_params(params["gail"])
-    env = target_env(params, params[params["scenario"]]["max_episode_steps"])
+    env = target_env(params)
     jobs = []
     with atomic_path("data/models/policy") as models:
         models.mkdir()
@@ -70,12 +71,12 @@ def write_curve(path: Path, results: list) -> None:
         writer.writeheader()
         for i in range(n):
             ret = np.array([r.curve[i]["return_mean"] for r in results])
-            suc = np.array([r.curve[i]["success_rate"] for r in results])
+            suc = mean_std([r.curve[i]["success_rate"] for r in results])
             writer.writerow({"step": int(np.mean([r.curve[i]["step"] for r in results])),
                              "return_mean": round(float(ret.mean()), 3),
                              "return_std": round(float(ret.std()), 3),
-                             "success_rate": round(float(suc.mean()), 4),
-                             "success_std": round(float(suc.std()), 4), "seeds": len(results)})
+                             "success_rate": suc[0], "success_std": suc[1],
+                             "seeds": len(results)})
 
 
 if __name__ == "__main__":

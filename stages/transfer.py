@@ -23,7 +23,7 @@ def main() -> None:
     labels = read_assignments("data/clusters/assignments.parquet").labels_for(demos.traj_id)
     gail = GAILConfig.from_params(params["gail"])
     steps = int(params["transfer"]["steps"])
-    env = target_env(params, params[params["scenario"]]["max_episode_steps"])
+    env = target_env(params)
     workers = resolve_workers(params["n_workers"])
     clusterings = clusterings_for(methods, labels)
     n_jobs = sum(len(set(v.tolist())) for v in clusterings.values())

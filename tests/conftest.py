@@ -49,8 +49,8 @@ def tiny_params(**overrides) -> dict:
     return params
 
 
-def run_stage(workdir: Path, stage: str, params: dict | None = None):
-    """Run ``stages/<stage>.py`` as DVC would, in ``workdir`` with the given params."""
+def run_stage(workdir: Path, stage: str, params: dict | None = None, *args: str):
+    """Run ``stages/<stage>.py [args]`` as DVC would, in ``workdir`` with the given params."""
     import subprocess
     import sys
 
@@ -58,5 +58,6 @@ def run_stage(workdir: Path, stage: str, params: dict | None = None):
 
     if params is not None:
         (workdir / "params.yaml").write_text(yaml.safe_dump(params))
-    return subprocess.run([sys.executable, str(REPO / "stages" / f"{stage}.py")], cwd=workdir,
+    return subprocess.run([sys.executable, str(REPO / "stages" / f"{stage}.py"), *args],
+                          cwd=workdir,
                           capture_output=True, text=True)

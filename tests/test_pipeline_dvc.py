@@ -46,13 +46,17 @@ def pipeline(tmp_path_factory):
 
 
 def ran(log: str) -> set[str]:
-    return set(re.findall(r"Running stage '([\w-]+)'", log))
+    return set(re.findall(r"Running stage '([^']+)'", log))
 
 
 def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
     work, log = pipeline
-    assert ran(log) == {"demos", "cluster", "transfer", "imitate", "evaluate"}
+    experts = {f"experts@{name}" for name in tiny_pipeline_params()["source_names"]}
+    assert ran(log) == {*experts, "demos", "cluster", "transfer", "imitate", "evaluate"}
     data = work / "data"
+    report = json.loads((data / "metrics/experts.json").read_text())["experts"]
+    assert set(report) == set(tiny_pipeline_params()["source_names"])
+    assert all(0 < e["success_rate"] <= 1 for e in report.values())  # the rules do succeed
     for method in ("ours", "naive_gail", "ours_no_cluster"):
         w = pq.read_table(data / f"weights/{method}.parquet")
         assert w.schema.names == ["traj_id", "t", "cluster", "weight", "source"]

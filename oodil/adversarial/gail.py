@@ -17,6 +17,7 @@ import torch
 from gymnasium.vector import VectorEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.adversarial.discriminator import TransitionDiscriminator, discriminator_loss
@@ -49,6 +50,7 @@ class GAILConfig:
     disc_updates: int = 16  # discriminator gradient steps per rollout
     disc_batch: int = 1024  # demonstration and policy transitions per discriminator step
     normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
+    normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
     reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
     reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
 
@@ -64,6 +66,23 @@ class GAILResult:
     curve: list[dict] = field(default_factory=list)  # evaluations during training
     env_steps: int = 0
     seconds: float = 0.0
+
+
+class StandardisedInput(BaseFeaturesExtractor):
+    """The policy's input layer: (s - mean) / std with fixed statistics of the demonstrations.
+
+    MuJoCo states mix positions and velocities of very different scales. Fixed statistics
+    (rather than a running ``VecNormalize``) live inside the saved policy, so every consumer of
+    the zip (evaluation, fine-tuning) feeds it raw states and gets the same actions.
+    """
+
+    def __init__(self, observation_space, mean: list[float], std: list[float]) -> None:
+        super().__init__(observation_space, int(np.prod(observation_space.shape)))
+        self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+        self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs.flatten(1) - self.mean) / self.std
 
 
 class _GAILCallback(BaseCallback):
@@ -120,6 +139,13 @@ class _GAILCallback(BaseCallback):
             self.progress(int(self.num_timesteps), info)
 
 
+def _safe_std(x: np.ndarray) -> np.ndarray:
+    """Per-dimension std, 1 where a dimension is (nearly) constant."""
+    std = x.std(axis=0)
+    std[std < 1e-6] = 1.0
+    return std
+
+
 def _linear(start: float) -> Callable[[float], float]:
     return lambda progress_remaining: start * progress_remaining
 
@@ -142,9 +168,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     weights = np.ones(len(demo_s)) if weights is None else np.asarray(weights, dtype=np.float64)
     sampler = WeightedTransitionSampler(weights, rng)
     both = np.concatenate([demo_s, demo_next])
-    std = both.std(axis=0)
-    std[std < 1e-6] = 1.0
-    disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0), std)
+    disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
+                                   _safe_std(both))
 
     def reward_fn(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
         return np.clip(disc.reward(s, s_next, cfg.reward), -cfg.reward_clip, cfg.reward_clip)
@@ -153,6 +178,11 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)
+    policy_kwargs: dict = {"net_arch": list(cfg.policy_hidden), "log_std_init": cfg.log_std_init}
+    if cfg.normalise_obs:
+        policy_kwargs.update(features_extractor_class=StandardisedInput,
+                             features_extractor_kwargs={"mean": demo_s.mean(axis=0).tolist(),
+                                                        "std": _safe_std(demo_s).tolist()})
     if init_policy is None:
         model = PPO("MlpPolicy", learner_env, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
                     n_epochs=cfg.n_epochs, gamma=cfg.gamma,
@@ -160,8 +190,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                                    else cfg.learning_rate),
                     gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
                     ent_coef=cfg.ent_coef, seed=seed, verbose=0, device="cpu",
-                    policy_kwargs={"net_arch": list(cfg.policy_hidden),
-                                   "log_std_init": cfg.log_std_init})
+                    policy_kwargs=policy_kwargs)
     else:
         model = init_policy
         model.set_env(learner_env)
@@ -169,8 +198,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                              sampler, cfg, rng, evaluator, eval_every, progress)
     model.learn(total_timesteps=total_steps, callback=callback,
                 reset_num_timesteps=init_policy is None)
-    if eval_every:
-        callback._evaluate()
+    if eval_every and (not callback.curve or callback.curve[-1]["step"] != model.num_timesteps):
+        callback._evaluate()  # the end of training, unless the last rollout just evaluated it
     disc.eval()
     return GAILResult(model=model, discriminator=disc, curve=callback.curve,
                       env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start)

@@ -1,0 +1,61 @@
+"""Scenario switching: conf/ composes params.yaml for every scenario, as `dvc exp run -S` does."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import REPO
+
+from oodil import scenarios
+from oodil.config import compose, dump
+
+OODIL = str(Path(sys.executable).with_name("oodil"))
+
+
+def test_committed_params_yaml_is_the_default_composition():
+    assert (REPO / "params.yaml").read_text() == dump(compose([])), \
+        "params.yaml is stale: run `oodil params` after editing conf/"
+
+
+@pytest.mark.parametrize("name", scenarios.SCENARIOS)
+def test_every_scenario_composes_with_its_sources_named(name):
+    p = compose([f"scenario={name}"])
+    assert p["scenario"] == name
+    assert p["source_names"] == scenarios.source_names(p) == list(p[name]["sources"])
+    env = scenarios.target_env(p)
+    assert env.scenario == name
+    assert scenarios.obs_dim(p) == env.make(1).single_observation_space.shape[0]
+
+
+def test_paper_settings_of_the_mujoco_scenarios():
+    hopper = compose(["scenario=hopper"])
+    counts = {n: s["demos"] for n, s in hopper["hopper"]["sources"].items()}
+    assert counts == {"gravity_15": 10, "gravity_9.8": 10, "gravity_2": 250, "gravity_1": 250}
+    assert hopper["cluster"]["n_clusters"] == 5 and hopper["cluster"]["sub_length"] == 20
+    assert hopper["transfer"]["steps"] == 1_000_000 and hopper["imitate"]["steps"] == 3_000_000
+    # transferable = the two sources nearest the target's dynamics
+    for name, expected in (("hopper", {"gravity_15", "gravity_9.8"}),
+                           ("walker2d", {"foot_friction_24.8", "foot_friction_9.9"}),
+                           ("halfcheetah", {"leg_force_1_0.9", "leg_force_0.9_1"})):
+        built = scenarios.build(compose([f"scenario={name}"]))
+        assert {s.name for s in built.sources if s.transferable} == expected
+
+
+def test_command_line_overrides_win_over_the_scenario_file():
+    p = compose(["scenario=hopper", "transfer.steps=5", "hopper.include_x=true"])
+    assert p["transfer"]["steps"] == 5
+    assert scenarios.obs_dim(p) == 12
+
+
+def test_oodil_params_writes_a_composition_and_refuses_bad_overrides(tmp_path):
+    out = tmp_path / "params.yaml"
+    run = subprocess.run([OODIL, "params", "--conf", str(REPO / "conf"), "-o", str(out),
+                          "scenario=walker2d"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert yaml.safe_load(out.read_text())["scenario"] == "walker2d"
+    bad = subprocess.run([OODIL, "params", "--conf", str(REPO / "conf"), "-o", str(out),
+                          "scenario=pong"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "cannot compose" in bad.stderr
+    assert yaml.safe_load(out.read_text())["scenario"] == "walker2d"  # left as it was
