@@ -1,0 +1,124 @@
+"""MuJoCo training throughput, measured in one run on one core: the raw simulator, SB3 PPO on
+the true reward, and our GAIL (PPO + discriminator reward) at the same PPO settings.
+
+    python benchmarks/mujoco_throughput.py [--scenario hopper] [--steps 65536]
+
+* raw gymnasium env: ``gym.make("Hopper-v5")`` stepped with uniform random actions (resets
+  included), the simulator as users meet it;
+* raw target vector env: our ``MujocoVectorEnv`` with the scenario's n_envs, same actions;
+* SB3 PPO: ``PPO("MlpPolicy")`` on SB3's ``DummyVecEnv`` of the v5 env, true reward, the
+  scenario's gail settings (n_envs, n_steps, batch_size, n_epochs, net);
+* our GAIL: ``train_gail`` in the target env at those settings, demonstrations = random-action
+  transitions of the target (only their count matters for speed).
+
+Prints steps/s and the ratio of each to the raw gymnasium env measured in this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.config import compose
+from oodil.envs.mujoco_dynamics import ENV_IDS, make_mujoco_env
+from oodil.envs.mujoco_vector import MujocoVectorEnv
+from oodil.inspect import format_table
+from oodil.scenarios import target_env
+
+
+def raw_single(scenario: str, dynamics: dict, steps: int) -> float:
+    env = make_mujoco_env(scenario, dynamics)
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, *env.action_space.shape))
+    start = time.perf_counter()
+    for a in actions:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def raw_vector(scenario: str, dynamics: dict, n_envs: int, steps: int) -> float:
+    env = MujocoVectorEnv(n_envs, scenario, dynamics)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    shape = (n_envs, *env.single_action_space.shape)
+    start = time.perf_counter()
+    for _ in range(steps // n_envs):
+        env.step(rng.uniform(-1, 1, shape))
+    return (steps // n_envs) * n_envs / (time.perf_counter() - start)
+
+
+def ppo_kwargs(cfg: GAILConfig) -> dict:
+    return dict(n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs,
+                gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
+                learning_rate=cfg.learning_rate, seed=0, device="cpu", verbose=0,
+                policy_kwargs={"net_arch": list(cfg.policy_hidden),
+                               "log_std_init": cfg.log_std_init})
+
+
+def sb3_ppo(scenario: str, dynamics: dict, cfg: GAILConfig, steps: int) -> float:
+    venv = make_vec_env(lambda: gym.wrappers.TimeLimit(make_mujoco_env(scenario, dynamics),
+                                                       1000), n_envs=cfg.n_envs, seed=0)
+    model = PPO("MlpPolicy", venv, **ppo_kwargs(cfg))
+    start = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    return model.num_timesteps / (time.perf_counter() - start)
+
+
+def our_gail(params: dict, cfg: GAILConfig, steps: int) -> float:
+    env = target_env(params)
+    vec = env.make(64)
+    obs, _ = vec.reset(seed=1)
+    rng = np.random.default_rng(1)
+    s, s_next = [], []
+    for _ in range(200):  # 12,800 demonstration transitions
+        nxt, _, _, _, info = vec.step(rng.uniform(-1, 1, (64, *vec.single_action_space.shape)))
+        done = info.get("_final_obs", np.zeros(64, bool))
+        true_next = np.where(done[:, None], info.get("final_obs", nxt), nxt)
+        s.append(obs)
+        s_next.append(true_next)
+        obs = nxt
+    result = train_gail(env.make, np.concatenate(s), np.concatenate(s_next), None, cfg, steps,
+                        seed=0)
+    return result.env_steps / result.seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scenario", default="hopper", choices=list(ENV_IDS))
+    parser.add_argument("--steps", type=int, default=65_536, help="training steps per learner")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    params = compose([f"scenario={args.scenario}"])
+    cfg = GAILConfig.from_params(params["gail"])
+    dynamics = dict(params[args.scenario]["target"])
+    raw = raw_single(args.scenario, dynamics, 20_000)
+    rows = [("raw gymnasium env (single, random actions)", raw),
+            (f"raw target vector env (N={cfg.n_envs}, random actions)",
+             raw_vector(args.scenario, dynamics, cfg.n_envs, 20_000)),
+            ("SB3 PPO, true reward, DummyVecEnv", sb3_ppo(args.scenario, dynamics, cfg,
+                                                         args.steps)),
+            ("our GAIL (PPO + discriminator)", our_gail(params, cfg, args.steps))]
+    print(f"{ENV_IDS[args.scenario]}, target {dynamics}, one core, PPO: n_envs {cfg.n_envs}, "
+          f"n_steps {cfg.n_steps}, batch {cfg.batch_size}, epochs {cfg.n_epochs}, net "
+          f"{list(cfg.policy_hidden)}; discriminator {list(cfg.disc_hidden)}, "
+          f"{cfg.disc_updates} updates/rollout")
+    print(format_table([{"what": name, "steps/s": round(rate), "ratio to raw": round(rate / raw,
+                                                                                     3)}
+                        for name, rate in rows]))
+    print(f"our GAIL / SB3 PPO: {rows[3][1] / rows[2][1]:.3f}")
+
+
+if __name__ == "__main__":
+    main()
