@@ -15,6 +15,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
+from oodil.envs.seeding import per_env_seeds
 
 
 def _spaces() -> tuple[gym.spaces.Box, gym.spaces.Box]:
@@ -109,10 +110,7 @@ class DrivingVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else seed
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
-            self._rngs = [np.random.default_rng(s) for s in seeds]
+            self._rngs = [np.random.default_rng(s) for s in per_env_seeds(seed, self.num_envs)]
         states = (options or {}).get("states")
         if states is not None:
             self.state = np.array(states, dtype=np.float64).reshape(self.num_envs,

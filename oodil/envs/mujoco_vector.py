@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from oodil.envs.mujoco_dynamics import make_mujoco_env
+from oodil.envs.seeding import per_env_seeds
 
 
 class MujocoVectorEnv(VectorEnv):
@@ -44,12 +45,7 @@ class MujocoVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
-        if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else seed
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
-        else:
-            seeds = [None] * self.num_envs
+        seeds = per_env_seeds(seed, self.num_envs)
         for i, (env, s) in enumerate(zip(self._wrapped, seeds, strict=True)):
             self._obs[i] = env.reset(seed=s)[0]
         self.steps[:] = 0
