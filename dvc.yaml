@@ -96,15 +96,7 @@ stages:
     outs:
       - data/models/policy
     plots:
-      - data/plots/learning_curve_ours.csv:
-          cache: false
-          x: step
-          y: return_mean
-      - data/plots/learning_curve_naive_gail.csv:
-          cache: false
-          x: step
-          y: return_mean
-      - data/plots/learning_curve_ours_no_cluster.csv:
+      - data/plots/learning_curves:   # one CSV per method: dvc plots show draws each
           cache: false
           x: step
           y: return_mean

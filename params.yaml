@@ -9,19 +9,19 @@ demos:
   fraction: 0.04
 experts:
   steps: 1000000
-  n_envs: 8
-  n_steps: 512
-  batch_size: 256
-  n_epochs: 10
-  learning_rate: 0.0003
+  n_envs: 2
+  n_steps: 1024
+  batch_size: 128
+  learning_rate: 0.001
   gamma: 0.99
   gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
+  cg_max_steps: 25
+  cg_damping: 0.1
+  n_critic_updates: 20
+  target_kl: 0.01
   policy_hidden:
-  - 256
-  - 256
-  log_std_init: -1.0
+  - 64
+  - 64
   eval_episodes: 10
 cluster:
   method: contrastive

@@ -20,18 +20,18 @@ demos:
   fraction: 0.04         # share of the paper's demonstration amounts to generate (paper: 1.0)
 
 experts:                 # one demonstrator per source (stage experts@<source>)
-  steps: 1000000         # PPO steps on the source's own dynamics (MuJoCo; the paper: TRPO)
-  n_envs: 8
-  n_steps: 512
-  batch_size: 256
-  n_epochs: 10
-  learning_rate: 0.0003
+  steps: 1000000         # TRPO steps on the source's own dynamics (MuJoCo; the paper: TRPO)
+  n_envs: 2              # the rest: rl-zoo's TRPO settings for Hopper
+  n_steps: 1024
+  batch_size: 128
+  learning_rate: 0.001
   gamma: 0.99
   gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
-  policy_hidden: [256, 256]
-  log_std_init: -1.0
+  cg_max_steps: 25
+  cg_damping: 0.1
+  n_critic_updates: 20
+  target_kl: 0.01
+  policy_hidden: [64, 64]
   eval_episodes: 10      # episodes on the source's own dynamics, reported in experts.json
 
 cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)

@@ -1,8 +1,10 @@
-"""The demonstrators of each source: PPO experts (MuJoCo) or the handmade rules (Driving).
+"""The demonstrators of each source: TRPO experts (MuJoCo) or the handmade rules (Driving).
 
-A MuJoCo expert is trained with SB3 PPO on the true reward of *that source's* dynamics (the
-paper's demonstrators; nothing of the target's reward is used) and saved with its observation
-normaliser (SB3 ``VecNormalize``). Experts always act on the standard v5 observation (no
+A MuJoCo expert is trained with sb3-contrib's TRPO, as the paper's were, on the true reward of
+*that source's* dynamics (nothing of the target's reward is used), with the rl-zoo settings for
+Hopper (which reach about 3,700 on stock Hopper in 1M steps; PPO at rl-zoo-like settings gave
+our gravity-9.8 expert only 1,533 in 1M steps), and saved with its observation normaliser (SB3
+``VecNormalize``). Experts always act on the standard v5 observation (no
 x-position); whether demonstrations store x is the scenario's choice, made at rollout time.
 Every demonstrator is evaluated on its own dynamics, so the pool's quality is on record.
 """
@@ -16,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from stable_baselines3 import PPO
+from sb3_contrib import TRPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
@@ -28,20 +30,20 @@ from oodil.params import dataclass_from_section
 
 @dataclass(frozen=True)
 class ExpertConfig:
-    """PPO settings in the style of the rl-zoo MuJoCo defaults (``experts`` in params.yaml)."""
+    """TRPO settings, rl-zoo's for Hopper (``experts`` in params.yaml)."""
 
     steps: int = 1_000_000
-    n_envs: int = 8
-    n_steps: int = 512
-    batch_size: int = 256
-    n_epochs: int = 10
-    learning_rate: float = 3e-4
+    n_envs: int = 2
+    n_steps: int = 1024  # per env and rollout
+    batch_size: int = 128  # critic minibatch
+    learning_rate: float = 1e-3  # critic
     gamma: float = 0.99
     gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    policy_hidden: tuple[int, ...] = (256, 256)
-    log_std_init: float = -1.0
+    cg_max_steps: int = 25
+    cg_damping: float = 0.1
+    n_critic_updates: int = 20
+    target_kl: float = 0.01
+    policy_hidden: tuple[int, ...] = (64, 64)
     eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
 
     @classmethod
@@ -62,22 +64,21 @@ class _Progress(BaseCallback):
 
 
 def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
-                 progress: Callable[[int], None] | None = None) -> tuple[PPO, VecNormalize]:
+                 progress: Callable[[int], None] | None = None) -> tuple[TRPO, VecNormalize]:
     venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics), n_envs=cfg.n_envs,
                         seed=seed)
     venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
-    model = PPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
-                n_epochs=cfg.n_epochs, learning_rate=cfg.learning_rate, gamma=cfg.gamma,
-                gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
-                seed=seed, device="cpu", verbose=0,
-                policy_kwargs={"net_arch": list(cfg.policy_hidden),
-                               "log_std_init": cfg.log_std_init})
+    model = TRPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                 learning_rate=cfg.learning_rate, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda,
+                 cg_max_steps=cfg.cg_max_steps, cg_damping=cfg.cg_damping,
+                 n_critic_updates=cfg.n_critic_updates, target_kl=cfg.target_kl, seed=seed,
+                 device="cpu", verbose=0, policy_kwargs={"net_arch": list(cfg.policy_hidden)})
     model.learn(total_timesteps=cfg.steps,
                 callback=_Progress(progress) if progress is not None else None)
     return model, venv
 
 
-def save_expert(path: str | os.PathLike, model: PPO, norm: VecNormalize) -> None:
+def save_expert(path: str | os.PathLike, model: TRPO, norm: VecNormalize) -> None:
     path = Path(path)
     path.mkdir(parents=True, exist_ok=True)
     model.save(path / "policy.zip")
@@ -91,7 +92,7 @@ class Expert:
         path = Path(path)
         if not (path / "policy.zip").exists():
             raise FileNotFoundError(f"no expert in {path}: run `dvc repro` (its experts stage)")
-        self.model = PPO.load(path / "policy.zip", device="cpu")
+        self.model = TRPO.load(path / "policy.zip", device="cpu")
         with open(path / "vecnormalize.pkl", "rb") as f:
             norm: VecNormalize = pickle.load(f)
         self.obs_rms, self.clip, self.eps = norm.obs_rms, norm.clip_obs, norm.epsilon

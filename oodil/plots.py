@@ -163,3 +163,30 @@ def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
+
+
+def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                        path: str | os.PathLike) -> None:
+    """Mean trajectory weight per source for each method (± std over the source's
+    trajectories); transferable sources are hatched. Any scenario, no map needed."""
+    names = list(dict.fromkeys(demos.source.tolist()))
+    methods = list(traj_weight)
+    width = 0.8 / max(1, len(methods))
+    fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(names)), 4))
+    for j, method in enumerate(methods):
+        w = traj_weight[method]
+        for i, name in enumerate(names):
+            m = demos.source == name
+            transferable = demos.transferable is not None and bool(demos.transferable[m].mean()
+                                                                   > 0.5)
+            ax.bar(i + (j - (len(methods) - 1) / 2) * width, w[m].mean(), width,
+                   yerr=w[m].std(), color=plt.get_cmap("tab10")(j % 10),
+                   hatch="//" if transferable else None, edgecolor="black", lw=0.5,
+                   label=method if i == 0 else None)
+    ax.set_xticks(range(len(names)), names, rotation=15, fontsize=8)
+    ax.set_ylabel("mean trajectory weight")
+    ax.set_title("Transferability by source (hatched: transferable)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

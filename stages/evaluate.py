@@ -12,7 +12,7 @@ from oodil.data import read_demos, read_weights, write_json
 from oodil.evaluation import evaluate
 from oodil.methods import check_methods
 from oodil.params import load_params, run_stage
-from oodil.plots import plot_driving_weights, plot_learning_curves
+from oodil.plots import plot_driving_weights, plot_learning_curves, plot_source_weights
 from oodil.reporting import summarise_seeds, trajectory_weights, weight_quality
 
 
@@ -48,7 +48,7 @@ def main() -> None:
         weights = read_weights(f"data/weights/{method}.parquet")
         quality[method] = weight_quality(demos, weights)
         traj_w[method] = trajectory_weights(demos, weights)
-        with open(f"data/plots/learning_curve_{method}.csv") as f:
+        with open(f"data/plots/learning_curves/{method}.csv") as f:
             curves[method] = list(csv.DictReader(f))
     cluster = read_json("data/metrics/cluster.json")
     wall = {"cluster": cluster["wall_clock_s"], "transfer": transfer_cost["wall_clock_s"],
@@ -63,6 +63,8 @@ def main() -> None:
         shown = {m: w for m, w in traj_w.items() if m != "naive_gail"} or traj_w
         plot_driving_weights(demos, shown, scenarios.build(params).target,
                              Path("data/plots/weights.png"))
+    else:
+        plot_source_weights(demos, traj_w, Path("data/plots/weights.png"))
     for method, r in results.items():
         auc = quality[method].get("roc_auc")
         success = ("" if r["success_rate"] is None

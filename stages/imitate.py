@@ -56,9 +56,10 @@ def main() -> None:
             for r in sorted(results, key=lambda r: (r.method, r.seed)):
                 for row in r.curve:
                     writer.writerow({"method": r.method, "seed": r.seed, **row})
-    for method in methods:
-        write_curve(Path(f"data/plots/learning_curve_{method}.csv"),
-                    [r for r in results if r.method == method])
+    with atomic_path("data/plots/learning_curves") as curves:
+        curves.mkdir()
+        for method in methods:
+            write_curve(curves / f"{method}.csv", [r for r in results if r.method == method])
     print(f"imitate: done in {cost['wall_clock_s']:.0f} s -> data/models/policy/")
 
 
@@ -66,7 +67,7 @@ def write_curve(path: Path, results: list) -> None:
     """Mean and std over seeds at each evaluation step (every seed evaluates at the same steps,
     the last point at the end of training)."""
     n = min(len(r.curve) for r in results)
-    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
+    with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, CURVE_FIELDS)
         writer.writeheader()
         for i in range(n):

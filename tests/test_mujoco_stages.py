@@ -11,7 +11,7 @@ from oodil.config import compose
 from oodil.data import read_demos
 
 TINY_EXPERT = ["experts.steps=512", "experts.n_envs=2", "experts.n_steps=128",
-               "experts.batch_size=128", "experts.n_epochs=1", "experts.eval_episodes=2",
+               "experts.batch_size=128", "experts.n_critic_updates=1", "experts.eval_episodes=2",
                "experts.policy_hidden=[16,16]", "demos.fraction=0.01"]
 TINY_REST = ["cluster.n_clusters=2", "cluster.hidden=16", "cluster.pretrain_iters=5",
              "cluster.joint_iters=10", "cluster.batch_size=8", "transfer.steps=512",
@@ -34,9 +34,21 @@ def make_pool(work, params: dict) -> None:
     assert run.returncode == 0, run.stderr
 
 
+def run_rest(work, params: dict) -> dict:
+    for stage in ("cluster", "transfer", "imitate", "evaluate"):
+        run = run_stage(work, stage, params)
+        assert run.returncode == 0, f"{stage}: {run.stderr}"
+    metrics = json.loads((work / "data/metrics/evaluate.json").read_text())["methods"]
+    assert set(metrics) == {"ours", "naive_gail"}
+    assert all(r["success_rate"] is None and np.isfinite(r["return_mean"])
+               for r in metrics.values())
+    assert (work / "data/plots/learning_curves.png").stat().st_size > 5_000
+    return metrics
+
+
 @pytest.mark.parametrize("name", ["walker2d", "halfcheetah"])
-def test_experts_and_demos_stages(tmp_path, name):
-    params = tiny(name)
+def test_experts_demos_and_the_rest_end_to_end(tmp_path, name):
+    params = tiny(name, *TINY_REST)
     make_pool(tmp_path, params)
     for source in params["source_names"]:
         expert = tmp_path / "data/models/experts" / source
@@ -50,6 +62,7 @@ def test_experts_and_demos_stages(tmp_path, name):
     by_source = {s: bool(demos.transferable[demos.source == s].all())
                  for s in params["source_names"]}
     assert sum(by_source.values()) == 2
+    run_rest(tmp_path, params)
 
 
 def test_hopper_runs_end_to_end_with_x_in_obs(tmp_path):
@@ -58,14 +71,7 @@ def test_hopper_runs_end_to_end_with_x_in_obs(tmp_path):
     demos = read_demos(tmp_path / "data/demos/demos.parquet", obs_dim=12)
     # obs[:, 0] is the torso's x, which is qpos[0] of the stored simulator state
     np.testing.assert_allclose(demos.obs[:, 0], demos.sim_state[:, 0], atol=1e-5)
-    for stage in ("cluster", "transfer", "imitate", "evaluate"):
-        run = run_stage(tmp_path, stage, params)
-        assert run.returncode == 0, f"{stage}: {run.stderr}"
-    metrics = json.loads((tmp_path / "data/metrics/evaluate.json").read_text())["methods"]
-    assert set(metrics) == {"ours", "naive_gail"}
-    assert all(r["success_rate"] is None and np.isfinite(r["return_mean"])
-               for r in metrics.values())
-    assert (tmp_path / "data/plots/learning_curves.png").stat().st_size > 5_000
+    run_rest(tmp_path, params)
 
 
 def test_demos_stage_without_experts_says_which_stage_to_run(tmp_path):

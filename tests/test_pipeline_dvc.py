@@ -65,7 +65,7 @@ def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
         assert "mean_weight" in view.schema.names
         for seed in (0, 1):
             assert (data / f"models/policy/{method}/seed_{seed}.zip").exists()
-        curve = (data / f"plots/learning_curve_{method}.csv").read_text().splitlines()
+        curve = (data / f"plots/learning_curves/{method}.csv").read_text().splitlines()
         assert curve[0].startswith("step,return_mean") and len(curve) >= 3
     assert list((data / "models/transfer/ours").glob("cluster_*/discriminator.pt"))
     metrics = json.loads((data / "metrics/evaluate.json").read_text())
