@@ -58,6 +58,33 @@ def run_stage(workdir: Path, stage: str, params: dict | None = None, *args: str)
 
     if params is not None:
         (workdir / "params.yaml").write_text(yaml.safe_dump(params))
+    if stage == "demos":
+        _provide_driving_experts(workdir)
     return subprocess.run([sys.executable, str(REPO / "stages" / f"{stage}.py"), *args],
                           cwd=workdir,
                           capture_output=True, text=True)
+
+
+_RULE_EXPERTS: dict[str, Path] = {}
+
+
+def _provide_driving_experts(workdir: Path) -> None:
+    """The demos stage reads the experts stages' reports: for a Driving run without them, copy
+    the rule evaluations of the default sources (made once per test session)."""
+    import shutil
+    import tempfile
+
+    import yaml
+
+    params = yaml.safe_load((workdir / "params.yaml").read_text())
+    target = workdir / "data/models/experts"
+    if params.get("scenario") != "driving" or target.exists():
+        return
+    if "dir" not in _RULE_EXPERTS:
+        built = Path(tempfile.mkdtemp(prefix="oodil-rule-experts-"))
+        (built / "params.yaml").write_text(yaml.safe_dump(tiny_params()))
+        for name in params["source_names"]:
+            run = run_stage(built, "experts", None, name)
+            assert run.returncode == 0, run.stderr
+        _RULE_EXPERTS["dir"] = built / "data/models/experts"
+    shutil.copytree(_RULE_EXPERTS["dir"], target)
