@@ -42,13 +42,16 @@ def main() -> None:
                                                 EVAL_SEED + seed)}
         else:
             report = step_printer(f"experts {name}", cfg.steps, every=0.1)
+            if source.expert_seed is not None:
+                seed = source.expert_seed
             model, norm = train_expert(scenario.scenario, source.dynamics, cfg, seed,
                                        progress=lambda n: report(n, {}))
             save_expert(out, model, norm)
             demos, returns = rollout_demos(Expert(out), scenario.scenario, source.dynamics,
                                            cfg.eval_episodes, EVAL_SEED + seed, name,
                                            steps=int(params[scenario.scenario]["max_episode_steps"]))
-            info = {"source": name, "kind": "ppo", **source.dynamics, "env_steps": cfg.steps,
+            info = {"source": name, "kind": "trpo", **source.dynamics, "seed": seed,
+                    "env_steps": cfg.steps,
                     "seconds": round(time.perf_counter() - start, 1),
                     "evaluation": return_summary(returns, demos.lengths - 1)}
         write_json(out / "expert.json", info)

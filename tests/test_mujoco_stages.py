@@ -55,7 +55,7 @@ def test_experts_demos_and_the_rest_end_to_end(tmp_path, name):
         assert (expert / "policy.zip").exists() and (expert / "vecnormalize.pkl").exists()
     report = json.loads((tmp_path / "data/metrics/experts.json").read_text())["experts"]
     assert set(report) == set(params["source_names"])
-    assert all(np.isfinite(e["return_mean"]) and e["kind"] == "ppo" for e in report.values())
+    assert all(np.isfinite(e["return_mean"]) and e["kind"] == "trpo" for e in report.values())
     demos = read_demos(tmp_path / "data/demos/demos.parquet", obs_dim=17)
     assert demos.sim_state is not None and (demos.lengths <= 41).all()
     # the two sources nearest the target are the transferable ones, whole sources at a time

@@ -8,7 +8,8 @@ hopper:
   target: {gravity: 12.0}
   sources:               # demos = trajectories per source (the paper's 10/10/250/250)
     gravity_15: {gravity: 15.0, demos: 10}
-    gravity_9.8: {gravity: 9.8, demos: 10}
+    gravity_9.8: {gravity: 9.8, demos: 10, expert_seed: 1}  # seed 0's TRPO expert stalled
+                         # at 1,672 on its own dynamics (measured); seed 1 is used
     gravity_2: {gravity: 2.0, demos: 250}
     gravity_1: {gravity: 1.0, demos: 250}
   demo_steps: 1000       # interaction steps per demonstration (the paper)

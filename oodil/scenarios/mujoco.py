@@ -25,6 +25,7 @@ class MujocoSource:
     dynamics: dict  # e.g. {"gravity": 9.8}
     demos: int  # trajectories to collect
     transferable: bool
+    expert_seed: int | None = None  # trains this source's expert with this seed, not params'
 
 
 def dynamics_vector(scenario: str, d: dict) -> np.ndarray:
@@ -61,7 +62,9 @@ class MujocoScenario:
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
-                                     max(1, round(int(s["demos"]) * fraction)), i in nearest)
+                                     max(1, round(int(s["demos"]) * fraction)), i in nearest,
+                                     None if s.get("expert_seed") is None
+                                     else int(s["expert_seed"]))
                         for i, (name, s) in enumerate(items))
         return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]))
 
