@@ -81,9 +81,9 @@ evaluate:
   seed: 10000
 scenario: driving
 source_names:
-- obstacles_0.1_0.5_speed_1
-- obstacles_0.5_0.25_speed_1
-- obstacles_0.25_0.25_speed_5
+- obstacles_0p1_0p5_speed_1
+- obstacles_0p5_0p25_speed_1
+- obstacles_0p25_0p25_speed_5
 driving:
   target:
     obstacles:
@@ -91,19 +91,19 @@ driving:
     - 0.25
     speed: 1.0
   sources:
-    obstacles_0.1_0.5_speed_1:
+    obstacles_0p1_0p5_speed_1:
       obstacles:
       - 0.1
       - 0.5
       speed: 1.0
       steps: 500000
-    obstacles_0.5_0.25_speed_1:
+    obstacles_0p5_0p25_speed_1:
       obstacles:
       - 0.5
       - 0.25
       speed: 1.0
       steps: 2500000
-    obstacles_0.25_0.25_speed_5:
+    obstacles_0p25_0p25_speed_5:
       obstacles:
       - 0.25
       - 0.25

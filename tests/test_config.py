@@ -24,6 +24,7 @@ def test_every_scenario_composes_with_its_sources_named(name):
     p = compose([f"scenario={name}"])
     assert p["scenario"] == name
     assert p["source_names"] == scenarios.source_names(p) == list(p[name]["sources"])
+    assert not any("." in n for n in p["source_names"])  # DVC params keys: '.' is a level
     env = scenarios.target_env(p)
     assert env.scenario == name
     assert scenarios.obs_dim(p) == env.make(1).single_observation_space.shape[0]
@@ -31,14 +32,14 @@ def test_every_scenario_composes_with_its_sources_named(name):
 
 def test_paper_settings_of_the_mujoco_scenarios():
     hopper = compose(["scenario=hopper"])
-    counts = {n: s["demos"] for n, s in hopper["hopper"]["sources"].items()}
-    assert counts == {"gravity_15": 10, "gravity_9.8": 10, "gravity_2": 250, "gravity_1": 250}
+    counts = hopper["hopper"]["trajectories"]
+    assert counts == {"gravity_15": 10, "gravity_9p8": 10, "gravity_2": 250, "gravity_1": 250}
     assert hopper["cluster"]["n_clusters"] == 5 and hopper["cluster"]["sub_length"] == 20
     assert hopper["transfer"]["steps"] == 1_000_000 and hopper["imitate"]["steps"] == 3_000_000
     # transferable = the two sources nearest the target's dynamics
-    for name, expected in (("hopper", {"gravity_15", "gravity_9.8"}),
-                           ("walker2d", {"foot_friction_24.8", "foot_friction_9.9"}),
-                           ("halfcheetah", {"leg_force_1_0.9", "leg_force_0.9_1"})):
+    for name, expected in (("hopper", {"gravity_15", "gravity_9p8"}),
+                           ("walker2d", {"foot_friction_24p8", "foot_friction_9p9"}),
+                           ("halfcheetah", {"leg_force_1_0p9", "leg_force_0p9_1"})):
         built = scenarios.build(compose([f"scenario={name}"]))
         assert {s.name for s in built.sources if s.transferable} == expected
 

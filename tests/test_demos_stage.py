@@ -24,9 +24,9 @@ def test_generates_small_driving_pool(tmp_path):
     info = json.loads((tmp_path / "data/demos/sources.json").read_text())
     assert info["trajectories"] == demos.n_trajectories
     assert set(info["sources"]) == set(demos.source)
-    fast = info["sources"]["obstacles_0.25_0.25_speed_5"]
+    fast = info["sources"]["obstacles_0p25_0p25_speed_5"]
     assert fast["speed"] == 5.0 and fast["share_transferable"] == 0.0
-    assert info["sources"]["obstacles_0.5_0.25_speed_1"]["share_transferable"] == 1.0
+    assert info["sources"]["obstacles_0p5_0p25_speed_1"]["share_transferable"] == 1.0
     for src in info["sources"].values():
         assert src["steps"] >= src["requested_steps"]
     assert (tmp_path / "data/plots/demos.png").stat().st_size > 10_000

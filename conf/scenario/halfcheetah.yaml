@@ -6,11 +6,14 @@ source_names: ${oc.dict.keys:halfcheetah.sources}
 
 halfcheetah:
   target: {leg_force: [1.0, 1.0]}
-  sources:               # the paper's 100/100/250/250 trajectories
-    leg_force_1_0.9: {leg_force: [1.0, 0.9], demos: 100}
-    leg_force_0.9_1: {leg_force: [0.9, 1.0], demos: 100}
-    leg_force_1_0.05: {leg_force: [1.0, 0.05], demos: 250}
-    leg_force_0.05_1: {leg_force: [0.05, 1.0], demos: 250}
+  sources:               # by name ('p' for the decimal point); experts@<name> depends on its
+                         # entry only
+    leg_force_1_0p9: {leg_force: [1.0, 0.9]}
+    leg_force_0p9_1: {leg_force: [0.9, 1.0]}
+    leg_force_1_0p05: {leg_force: [1.0, 0.05]}
+    leg_force_0p05_1: {leg_force: [0.05, 1.0]}
+  trajectories: {leg_force_1_0p9: 100, leg_force_0p9_1: 100, leg_force_1_0p05: 250,
+                 leg_force_0p05_1: 250}  # the paper's
   demo_steps: 1000
   include_x: false
   max_episode_steps: 1000

@@ -1,17 +1,20 @@
 # @package _global_
-# The paper's Hopper setting (§5.1): gravity changes; PPO experts per source; 1000-step demos.
+# The paper's Hopper setting (§5.1): gravity changes; TRPO experts per source; 1000-step demos.
 # Budgets: 1M env steps per cluster and 3M for the final policy (the authors' code: ~1e7 each).
 scenario: hopper
 source_names: ${oc.dict.keys:hopper.sources}
 
 hopper:
   target: {gravity: 12.0}
-  sources:               # demos = trajectories per source (the paper's 10/10/250/250)
-    gravity_15: {gravity: 15.0, demos: 10}
-    gravity_9.8: {gravity: 9.8, demos: 10, expert_seed: 1}  # seed 0's TRPO expert stalled
-                         # at 1,672 on its own dynamics (measured); seed 1 is used
-    gravity_2: {gravity: 2.0, demos: 250}
-    gravity_1: {gravity: 1.0, demos: 250}
+  sources:               # each source's dynamics, by name ('p' for the decimal point: DVC
+                         # reads '.' in a params key as a level); experts@<name> depends on
+                         # its entry only
+    gravity_15: {gravity: 15.0}
+    gravity_9p8: {gravity: 9.8, expert_seed: 1}  # seed 0's TRPO expert stalled at 1,672 on
+                         # its own dynamics (measured); seed 1 is used
+    gravity_2: {gravity: 2.0}
+    gravity_1: {gravity: 1.0}
+  trajectories: {gravity_15: 10, gravity_9p8: 10, gravity_2: 250, gravity_1: 250}  # the paper's
   demo_steps: 1000       # interaction steps per demonstration (the paper)
   include_x: false       # put the torso's x-position in obs (the authors' code does)
   max_episode_steps: 1000

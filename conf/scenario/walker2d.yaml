@@ -6,11 +6,14 @@ source_names: ${oc.dict.keys:walker2d.sources}
 
 walker2d:
   target: {foot_friction: 19.9}
-  sources:               # the paper's 25/50/50/50 trajectories
-    foot_friction_24.8: {foot_friction: 24.8, demos: 25}
-    foot_friction_9.9: {foot_friction: 9.9, demos: 50}
-    foot_friction_3.9: {foot_friction: 3.9, demos: 50}
-    foot_friction_1.1: {foot_friction: 1.1, demos: 50}
+  sources:               # by name ('p' for the decimal point); experts@<name> depends on its
+                         # entry only
+    foot_friction_24p8: {foot_friction: 24.8}
+    foot_friction_9p9: {foot_friction: 9.9}
+    foot_friction_3p9: {foot_friction: 3.9}
+    foot_friction_1p1: {foot_friction: 1.1}
+  trajectories: {foot_friction_24p8: 25, foot_friction_9p9: 50, foot_friction_3p9: 50,
+                 foot_friction_1p1: 50}  # the paper's
   demo_steps: 1000
   include_x: false
   max_episode_steps: 1000

@@ -39,7 +39,8 @@ class DrivingSource:
 
 def source_name(dynamics: DrivingDynamics) -> str:
     w1, w2 = dynamics.obstacle_widths
-    return f"obstacles_{w1:g}_{w2:g}_speed_{dynamics.speed:g}"
+    name = f"obstacles_{w1:g}_{w2:g}_speed_{dynamics.speed:g}"
+    return name.replace(".", "p")  # DVC reads '.' in a params key as a level
 
 
 def _crossing_points(dynamics: DrivingDynamics, start_x: np.ndarray,

@@ -59,10 +59,14 @@ class MujocoScenario:
         target = _dynamics_only(dict(p["target"]))
         t_vec = dynamics_vector(scenario, target)
         items = list(p["sources"].items())
+        counts = dict(p["trajectories"])
+        if set(counts) != set(p["sources"]):
+            raise ValueError(f"{scenario}.trajectories must name every source once: got "
+                             f"{sorted(counts)}, sources {sorted(p['sources'])}")
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
-                                     max(1, round(int(s["demos"]) * fraction)), i in nearest,
+                                     max(1, round(int(counts[name]) * fraction)), i in nearest,
                                      None if s.get("expert_seed") is None
                                      else int(s["expert_seed"]))
                         for i, (name, s) in enumerate(items))
