@@ -19,6 +19,13 @@ from oodil.envs.driving_world import DrivingDynamics
 MAX_PATHS_PER_GROUP = 80
 
 
+def _finish(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110) -> None:
+    """Lay out, save atomically and release a figure: every plot ends this way."""
+    fig.tight_layout()
+    save_figure(fig, path, dpi=dpi)
+    plt.close(fig)
+
+
 def _driving_axes(ax: plt.Axes, target: DrivingDynamics) -> None:
     for x_lo, x_hi, y_lo, y_hi in target.obstacles():
         ax.add_patch(Rectangle((x_lo, y_lo), x_hi - x_lo, y_hi - y_lo, color="0.35", zorder=3))
@@ -51,9 +58,7 @@ def plot_driving_demos(demos: Demonstrations, target: DrivingDynamics,
                     label=name if j == 0 else None)
     ax.set_title("Demonstrations by source over the target's obstacles (grey)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncol=1)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray,
@@ -77,9 +82,7 @@ def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray
         ax.set_xlabel("PC 1")
         ax.set_ylabel("PC 2")
         ax.legend(fontsize=7, markerscale=2, loc="best")
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike) -> None:
@@ -109,9 +112,7 @@ def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike)
         ax.set_xlabel("environment steps of the final imitation")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
@@ -132,9 +133,7 @@ def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarra
         sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, hi))
         fig.colorbar(sm, ax=ax, fraction=0.04, label="mean weight of the trajectory")
         ax.set_title(f"{method}: transferability of each demonstration")
-    fig.tight_layout()
-    save_figure(fig, path, dpi=100)
-    plt.close(fig)
+    _finish(fig, path, dpi=100)
 
 
 def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
@@ -160,9 +159,7 @@ def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
     ax_t.set_ylabel("obs[0]")
     ax_t.set_title("First observation entry over time")
     ax_t.legend(fontsize=8)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
@@ -187,6 +184,4 @@ def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray
     ax.set_ylabel("mean trajectory weight")
     ax.set_title("Transferability by source (hatched: transferable)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)

@@ -141,5 +141,4 @@ def target_env(params: dict, max_episode_steps: int | None = None) -> TargetEnv:
     check_scenario(name)
     block = params[name]
     steps = block["max_episode_steps"] if max_episode_steps is None else max_episode_steps
-    dynamics = {k: v for k, v in dict(block["target"]).items()}
-    return TargetEnv(name, dynamics, int(steps), bool(block.get("include_x", False)))
+    return TargetEnv(name, dict(block["target"]), int(steps), bool(block.get("include_x", False)))

@@ -19,6 +19,7 @@ import numpy as np
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
+from oodil.scenarios.sources import find_source
 
 GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
 APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
@@ -180,11 +181,7 @@ class DrivingScenario:
         return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources))
 
     def source(self, name: str) -> DrivingSource:
-        for s in self.sources:
-            if s.name == name:
-                return s
-        raise ValueError(f"no source '{name}' in driving; sources: "
-                         f"{', '.join(s.name for s in self.sources)}")
+        return find_source(self.sources, name, "driving")
 
     def generate(self, seed: int, on_steps: Callable[[int], None] | None = None
                  ) -> Demonstrations:

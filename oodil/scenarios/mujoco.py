@@ -15,6 +15,7 @@ import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
+from oodil.scenarios.sources import find_source
 
 N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
 
@@ -73,11 +74,7 @@ class MujocoScenario:
         return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]))
 
     def source(self, name: str) -> MujocoSource:
-        for s in self.sources:
-            if s.name == name:
-                return s
-        raise ValueError(f"no source '{name}' in {self.scenario}; sources: "
-                         f"{', '.join(s.name for s in self.sources)}")
+        return find_source(self.sources, name, self.scenario)
 
     @property
     def total_steps(self) -> int:
