@@ -63,7 +63,10 @@ stages:
     deps:
       - stages/transfer.py
       - oodil/adversarial
+      - oodil/baselines
+      - oodil/clustering/kmeans.py
       - oodil/transfer.py
+      - oodil/weighting.py
       - oodil/methods.py
       - data/demos/demos.parquet
       - data/clusters/assignments.parquet
@@ -75,6 +78,8 @@ stages:
       - ${scenario}
       - gail
       - transfer
+      - baselines
+      - cluster
     outs:
       - data/weights
       - data/models/transfer

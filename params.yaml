@@ -67,6 +67,21 @@ gail:
   disc_batch: 1024
 transfer:
   steps: 600000
+baselines:
+  gamma: 0.99
+  fail_distance: 3.0
+  id_rollout_steps: 100000
+  id_calibration_steps: 50000
+  id_calibration_episodes: 200
+  id_n_envs: 64
+  id_hidden:
+  - 256
+  - 256
+  id_epochs: 20
+  id_batch_size: 256
+  id_learning_rate: 0.001
+  fmdp_steps: 300000
+  fmdp_group_by: source
 imitate:
   steps: 1500000
   seeds:

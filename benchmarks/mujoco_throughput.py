@@ -23,7 +23,6 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 from oodil.adversarial.gail import GAILConfig, train_gail
@@ -57,18 +56,10 @@ def raw_vector(scenario: str, dynamics: dict, n_envs: int, steps: int) -> float:
     return (steps // n_envs) * n_envs / (time.perf_counter() - start)
 
 
-def ppo_kwargs(cfg: GAILConfig) -> dict:
-    return dict(n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs,
-                gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
-                learning_rate=cfg.learning_rate, seed=0, device="cpu", verbose=0,
-                policy_kwargs={"net_arch": list(cfg.policy_hidden),
-                               "log_std_init": cfg.log_std_init})
-
-
 def sb3_ppo(scenario: str, dynamics: dict, cfg: GAILConfig, steps: int) -> float:
     venv = make_vec_env(lambda: gym.wrappers.TimeLimit(make_mujoco_env(scenario, dynamics),
                                                        1000), n_envs=cfg.n_envs, seed=0)
-    model = PPO("MlpPolicy", venv, **ppo_kwargs(cfg))
+    model = cfg.make_ppo(venv, seed=0)  # the same PPO settings our GAIL uses
     start = time.perf_counter()
     model.learn(total_timesteps=steps)
     return model.num_timesteps / (time.perf_counter() - start)

@@ -11,7 +11,8 @@ defaults:
   - scenario: driving
 
 seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
-methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate
+methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate; all:
+                         # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp
 n_workers: auto          # parallel training jobs (auto = one per core)
 
 demos:
@@ -79,6 +80,22 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
 
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
+
+baselines:               # the feasibility baselines (id_random, id_gail, fmdp): each replays
+                         # every demonstration in the target env from its start sim_state
+  gamma: 0.99            # discount of the tracking distance along a demonstration
+  fail_distance: 3.0     # distance (demo std units) charged per step after an early end
+  id_rollout_steps: 100000       # imitator transitions that train g(s, s' - s) -> a
+  id_calibration_steps: 50000    # a separate rollout whose episodes calibrate the scores
+  id_calibration_episodes: 200   # at most this many of those episodes
+  id_n_envs: 64
+  id_hidden: [256, 256]
+  id_epochs: 20
+  id_batch_size: 256
+  id_learning_rate: 0.001
+  fmdp_steps: 300000     # PPO steps of the f-MDP tracking policy per demonstrator group
+                         # (PPO settings: the gail block)
+  fmdp_group_by: source  # source (the demonstrator, as Cao et al.) | cluster
 
 imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
   steps: 1500000         # env steps per method and seed

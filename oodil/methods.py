@@ -4,11 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from oodil.clustering import ClusterConfig
+from oodil.clustering.kmeans import train_kmeans
+from oodil.data.demos import Demonstrations
+
 # method -> how its transferability is measured
 CLUSTERED_GAIL = {"ours": "the cluster stage's assignments, one GAIL per cluster",
-                  "ours_no_cluster": "one GAIL over all demonstrations (K = 1)"}
+                  "ours_no_cluster": "one GAIL over all demonstrations (K = 1)",
+                  "kmeans": "k-means on sub-trajectories (Appendix C.6), one GAIL per cluster"}
 UNIFORM = {"naive_gail": "every transition weighted 1"}
-METHODS = {**CLUSTERED_GAIL, **UNIFORM}
+FEASIBILITY = {"id_random": "inverse dynamics fitted on random actions, closed-loop replay",
+               "id_gail": "inverse dynamics fitted on a GAIL policy's rollouts, closed-loop "
+                          "replay",
+               "fmdp": "a tracking policy per demonstrator group (f-MDP), exp(-distance)"}
+METHODS = {**CLUSTERED_GAIL, **UNIFORM, **FEASIBILITY}
+# id_gail rolls out the K = 1 GAIL policy, so that run is made whenever id_gail is asked for
+NEEDS_ALL_DEMO_GAIL = {"id_gail"}
 
 
 def check_methods(methods: list[str]) -> None:
@@ -19,12 +30,15 @@ def check_methods(methods: list[str]) -> None:
         raise ValueError("params 'methods' lists no method")
 
 
-def clusterings_for(methods: list[str], cluster_labels: np.ndarray) -> dict[str, np.ndarray]:
+def clusterings_for(methods: list[str], cluster_labels: np.ndarray, demos: Demonstrations,
+                    cluster_cfg: ClusterConfig, seed: int) -> dict[str, np.ndarray]:
     """Cluster label per trajectory for every method that measures transferability by GAIL."""
     out = {}
     for m in methods:
         if m == "ours":
             out[m] = np.asarray(cluster_labels, dtype=np.int32)
-        elif m == "ours_no_cluster":
-            out[m] = np.zeros(len(cluster_labels), dtype=np.int32)
+        elif m == "kmeans":
+            out[m] = train_kmeans(demos, cluster_cfg, seed).assign(demos).cluster.astype(np.int32)
+    if "ours_no_cluster" in methods or NEEDS_ALL_DEMO_GAIL & set(methods):
+        out["ours_no_cluster"] = np.zeros(demos.n_trajectories, dtype=np.int32)
     return out

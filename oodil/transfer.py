@@ -2,7 +2,7 @@
 
 The discriminator D_k of cluster k, trained against the imitator's own policy, scores every
 transition of that cluster: w(s, s') = D_k(s, s'), the probability that the imitator produced it.
-Clusters are independent jobs, run side by side on the local cores.
+Clusters are independent jobs (``oodil.weighting`` runs them side by side with the baselines').
 """
 
 from __future__ import annotations
@@ -16,8 +16,6 @@ import numpy as np
 from oodil.adversarial.discriminator import save_discriminator
 from oodil.adversarial.gail import GAILConfig, train_gail
 from oodil.data.demos import Demonstrations
-from oodil.data.weights import Weights
-from oodil.parallel import run_jobs
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
 
@@ -73,38 +71,3 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
         jobs.append(TransferJob(method, int(k), demos.obs[r], demos.obs[r + 1], env, gail,
                                 steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}")))
     return jobs
-
-
-def measure_transferability(demos: Demonstrations, clusterings: dict[str, np.ndarray],
-                            env: TargetEnv, gail: GAILConfig, steps: int, seed: int,
-                            models_dir: Path, n_workers: int, on_done=None
-                            ) -> tuple[dict[str, Weights], list[TransferResult]]:
-    """Per-transition weights for each clustering (method name -> cluster label per trajectory).
-
-    All methods' cluster jobs go into one pool, so a 2-core machine is kept busy throughout.
-    """
-    jobs = [job for method, labels in clusterings.items()
-            for job in transfer_jobs(demos, method, labels, env, gail, steps, seed,
-                                     models_dir / method)]
-    results = []
-    for res in run_jobs(run_transfer_job, jobs, n_workers):
-        results.append(res)
-        if on_done is not None:
-            on_done(res)
-    rows, traj = demos.transition_index()
-    weights = {}
-    for method, labels in clusterings.items():
-        w = np.zeros(len(rows), dtype=np.float32)
-        trans_cluster = np.asarray(labels)[traj]
-        for res in results:
-            if res.method == method:
-                w[trans_cluster == res.cluster] = res.weights
-        weights[method] = Weights.for_demos(demos, w, labels)
-    return weights, results
-
-
-def uniform_weights(demos: Demonstrations) -> Weights:
-    """Naive GAIL: every transition weighted 1, one cluster."""
-    return Weights.for_demos(demos, np.ones(demos.n_transitions, dtype=np.float32),
-                             np.zeros(demos.n_trajectories, dtype=np.int32))
-

@@ -1,4 +1,4 @@
-"""DVC stage `transfer`: per-cluster GAIL in the target env; discriminators become weights."""
+"""DVC stage `transfer`: every method's weights (per-cluster GAIL discriminators, baselines)."""
 
 import json
 import sys
@@ -6,13 +6,15 @@ import time
 from pathlib import Path
 
 from oodil.adversarial.gail import GAILConfig
+from oodil.baselines.config import BaselineConfig
+from oodil.clustering import ClusterConfig
 from oodil.data import atomic_path, read_demos, write_weights
 from oodil.data.assignments import read_assignments
-from oodil.methods import check_methods, clusterings_for
+from oodil.methods import check_methods
 from oodil.parallel import resolve_workers
 from oodil.params import load_params, run_stage
 from oodil.scenarios import target_env
-from oodil.transfer import measure_transferability, uniform_weights
+from oodil.weighting import WeightSettings, cost_entry, method_weights
 
 
 def main() -> None:
@@ -21,34 +23,36 @@ def main() -> None:
     check_methods(methods)
     demos = read_demos("data/demos/demos.parquet")
     labels = read_assignments("data/clusters/assignments.parquet").labels_for(demos.traj_id)
-    gail = GAILConfig.from_params(params["gail"])
-    steps = int(params["transfer"]["steps"])
+    settings = WeightSettings(GAILConfig.from_params(params["gail"]),
+                              int(params["transfer"]["steps"]),
+                              ClusterConfig.from_params(params["cluster"]),
+                              BaselineConfig.from_params(params["baselines"]),
+                              int(params["seed"]))
     env = target_env(params)
     workers = resolve_workers(params["n_workers"])
-    clusterings = clusterings_for(methods, labels)
-    n_jobs = sum(len(set(v.tolist())) for v in clusterings.values())
-    print(f"transfer: {n_jobs} GAIL jobs x {steps} steps on {workers} workers", flush=True)
+    print(f"transfer: weights of {', '.join(methods)} on {workers} workers", flush=True)
     start = time.perf_counter()
 
     def done(res) -> None:
-        print(f"transfer: {res.method} cluster {res.cluster}: {res.env_steps} steps in "
-              f"{res.seconds:.0f} s ({res.env_steps / res.seconds:.0f} steps/s), mean weight "
-              f"{res.weights.mean():.3f}", file=sys.stderr, flush=True)
+        row = cost_entry(res)
+        part = " ".join(f"{k} {v}" for k, v in row.items()
+                        if k not in ("method", "env_steps", "seconds"))
+        print(f"transfer: {row['method']} {part}: {row['env_steps']} steps in "
+              f"{row['seconds']:.0f} s, mean weight {res.weights.mean():.3f}",
+              file=sys.stderr, flush=True)
 
     with atomic_path("data/models/transfer") as models:
         models.mkdir()
-        weights, results = measure_transferability(demos, clusterings, env, gail, steps,
-                                                   int(params["seed"]), models, workers, done)
+        weights, results = method_weights(demos, methods, labels, env, settings, models,
+                                          workers, done)
         cost = {"wall_clock_s": round(time.perf_counter() - start, 2), "workers": workers,
                 "env_steps": sum(r.env_steps for r in results),
-                "jobs": [{"method": r.method, "cluster": r.cluster, "env_steps": r.env_steps,
-                          "seconds": round(r.seconds, 2)} for r in results]}
+                "jobs": [cost_entry(r) for r in results]}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
     with atomic_path("data/weights") as out:
         out.mkdir()
         for method in methods:
-            w = weights.get(method) or uniform_weights(demos)
-            write_weights(Path(out) / f"{method}.parquet", w,
+            write_weights(Path(out) / f"{method}.parquet", weights[method],
                           trajectory_path=Path(out) / f"{method}_trajectories.parquet")
     print(f"transfer: done in {cost['wall_clock_s']:.0f} s -> data/weights/")
 

@@ -17,8 +17,9 @@ import torch
 from gymnasium.vector import VectorEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from oodil.adversarial.discriminator import TransitionDiscriminator, discriminator_loss
 from oodil.adversarial.sampler import WeightedTransitionSampler
@@ -57,6 +58,21 @@ class GAILConfig:
     @classmethod
     def from_params(cls, p: dict) -> GAILConfig:
         return dataclass_from_section(cls, "gail", p)
+
+    def make_ppo(self, env: VecEnv, seed: int, policy_kwargs: dict | None = None) -> PPO:
+        """SB3 PPO with these settings: the one policy optimiser of GAIL, f-MDP and the
+        throughput benchmark."""
+        kwargs = {"net_arch": list(self.policy_hidden), "log_std_init": self.log_std_init,
+                  **(policy_kwargs or {})}
+        model = PPO("MlpPolicy", env, n_steps=self.n_steps, batch_size=self.batch_size,
+                    n_epochs=self.n_epochs, gamma=self.gamma,
+                    learning_rate=(_linear(self.learning_rate) if self.anneal_lr
+                                   else self.learning_rate),
+                    gae_lambda=self.gae_lambda, clip_range=self.clip_range,
+                    ent_coef=self.ent_coef, seed=seed, verbose=0, device="cpu",
+                    policy_kwargs=kwargs)
+        model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-* dirs in /tmp
+        return model
 
 
 @dataclass
@@ -178,22 +194,17 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)
-    policy_kwargs: dict = {"net_arch": list(cfg.policy_hidden), "log_std_init": cfg.log_std_init}
+    policy_kwargs: dict = {}
     if cfg.normalise_obs:
         policy_kwargs.update(features_extractor_class=StandardisedInput,
                              features_extractor_kwargs={"mean": demo_s.mean(axis=0).tolist(),
                                                         "std": _safe_std(demo_s).tolist()})
     if init_policy is None:
-        model = PPO("MlpPolicy", learner_env, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
-                    n_epochs=cfg.n_epochs, gamma=cfg.gamma,
-                    learning_rate=(_linear(cfg.learning_rate) if cfg.anneal_lr
-                                   else cfg.learning_rate),
-                    gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
-                    ent_coef=cfg.ent_coef, seed=seed, verbose=0, device="cpu",
-                    policy_kwargs=policy_kwargs)
+        model = cfg.make_ppo(learner_env, seed, policy_kwargs)
     else:
         model = init_policy
         model.set_env(learner_env)
+        model.set_logger(Logger(folder=None, output_formats=[]))
     callback = _GAILCallback(venv, disc, torch.from_numpy(demo_s), torch.from_numpy(demo_next),
                              sampler, cfg, rng, evaluator, eval_every, progress)
     model.learn(total_timesteps=total_steps, callback=callback,

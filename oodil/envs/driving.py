@@ -121,6 +121,18 @@ class DrivingVectorEnv(VectorEnv):
         obs = world.observe(self.state, world.rest_kinematics(self.state, self.dynamics.speed))
         return obs, {}
 
+    def sim_states(self) -> np.ndarray:
+        """(num_envs, 3) x, y, heading of every car: what ``reset_to`` takes back."""
+        return self.state.copy()
+
+    def reset_to(self, indices: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """Put cars ``indices`` at stored sim_states (a new episode each); their observations."""
+        idx = np.asarray(indices, dtype=np.int64)
+        fresh = np.asarray(states, dtype=np.float64).reshape(len(idx), world.SIM_STATE_DIM)
+        self.state[idx] = fresh
+        self.steps[idx] = 0
+        return world.observe(fresh, world.rest_kinematics(fresh, self.dynamics.speed))
+
     def step(self, actions: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs)

@@ -40,8 +40,26 @@ class MujocoVectorEnv(VectorEnv):
         self._obs = np.zeros((self.num_envs, *self.single_observation_space.shape), np.float64)
         self.steps = np.zeros(self.num_envs, dtype=np.int64)
 
-    def _sim_states(self) -> np.ndarray:
+    def sim_states(self) -> np.ndarray:
+        """(num_envs, nq + nv) qpos ‖ qvel of every env: what ``reset_to`` takes back."""
         return np.stack([np.concatenate([e.data.qpos, e.data.qvel]) for e in self._envs])
+
+    def reset_to(self, indices: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """Put envs ``indices`` at stored sim_states (a new episode each); their observations."""
+        idx = np.asarray(indices, dtype=np.int64)
+        states = np.asarray(states, dtype=np.float64).reshape(len(idx), -1)
+        obs = np.zeros((len(idx), *self.single_observation_space.shape), np.float32)
+        for j, i in enumerate(idx):
+            env = self._envs[i]
+            nq = env.model.nq
+            if states.shape[1] != nq + env.model.nv:
+                raise ValueError(f"sim_state must have {nq + env.model.nv} values "
+                                 f"(qpos ‖ qvel), got {states.shape[1]}")
+            env.set_state(states[j, :nq], states[j, nq:])
+            self._obs[i] = env._get_obs()
+            obs[j] = self._obs[i]
+            self.steps[i] = 0
+        return obs
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -49,7 +67,7 @@ class MujocoVectorEnv(VectorEnv):
         for i, (env, s) in enumerate(zip(self._wrapped, seeds, strict=True)):
             self._obs[i] = env.reset(seed=s)[0]
         self.steps[:] = 0
-        info = {"sim_state": self._sim_states()} if self.with_sim_state else {}
+        info = {"sim_state": self.sim_states()} if self.with_sim_state else {}
         return self._obs.astype(np.float32), info
 
     def step(self, actions: np.ndarray
@@ -64,7 +82,7 @@ class MujocoVectorEnv(VectorEnv):
         done = terminated | truncated
         infos: dict[str, Any] = {}
         if self.with_sim_state:
-            infos["sim_state"] = self._sim_states()
+            infos["sim_state"] = self.sim_states()
         if done.any():
             infos["final_obs"] = self._obs.astype(np.float32)
             infos["_final_obs"] = done.copy()

@@ -1,0 +1,127 @@
+"""f-MDP (Cao et al., CoRL 2021): feasibility from a policy trained to track demonstrations.
+
+Per demonstrator group, a policy pi(a | s, s*_{t+1} - s) is trained with PPO in the target env
+to follow that group's demonstrations from their start states (reward exp(-d_t), d_t the
+distance from the state reached to the demonstration's next state; an early end forfeits the
+rest). The feasibility of a demonstration is exp(-D), D its discounted normalised tracking
+distance under the trained policy (deterministic). Every demonstration is scored: the
+authors' code scores only the first 4 trajectories of a group and copies the rest.
+
+Written here because no library offers it; the policy optimiser is SB3 PPO with the gail
+settings (the same ``make_ppo`` as GAIL).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+
+from oodil.adversarial.gail import GAILConfig, StandardisedInput
+from oodil.adversarial.vec_env import ImitationVecEnv
+from oodil.baselines.config import BaselineConfig
+from oodil.baselines.tracking import TrackingVectorEnv, normalised_distance, tracking_distances
+from oodil.data.demos import Demonstrations
+from oodil.progress import step_printer
+from oodil.scenarios import TargetEnv
+
+
+@dataclass(frozen=True)
+class FmdpJob:
+    group: str
+    trajectories: np.ndarray  # indices into demos of this group's demonstrations
+    demos: Demonstrations
+    scale: np.ndarray
+    target: TargetEnv
+    gail: GAILConfig
+    cfg: BaselineConfig
+    seed: int
+    out_dir: str
+
+
+@dataclass(frozen=True)
+class FmdpResult:
+    group: str
+    trajectories: np.ndarray
+    weights: np.ndarray  # exp(-D) per trajectory of the group
+    env_steps: int
+    seconds: float
+
+
+class _Progress(BaseCallback):
+    """A progress line after rollouts (the step printer decides which)."""
+
+    def __init__(self, printer: Callable[[int, dict], None]) -> None:
+        super().__init__()
+        self.printer = printer
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.printer(int(self.num_timesteps), {})
+
+
+def _input_statistics(demos: Demonstrations, trajectories: np.ndarray
+                      ) -> tuple[list[float], list[float]]:
+    """Mean and std of (s, s' - s) over the group's transitions: the policy's input layer."""
+    part = demos.select(trajectories)
+    rows, _ = part.transition_index()
+    x = np.concatenate([part.obs[rows], part.obs[rows + 1] - part.obs[rows]], axis=1)
+    std = x.std(axis=0)
+    std[std < 1e-6] = 1.0
+    return x.mean(axis=0).tolist(), std.tolist()
+
+
+def run_fmdp_job(job: FmdpJob) -> FmdpResult:
+    """Train the group's tracking policy, then score every demonstration of the group."""
+    start = time.perf_counter()
+    torch.manual_seed(job.seed)
+    scale, d = job.scale, job.demos.obs_dim
+    env = TrackingVectorEnv(job.target, job.gail.n_envs, job.demos, job.trajectories, scale,
+                            job.seed)
+
+    def tracking_reward(obs: np.ndarray, obs_next: np.ndarray) -> np.ndarray:
+        goal = obs[:, :d] + obs[:, d:]
+        return np.exp(-normalised_distance(obs_next[:, :d], goal, scale))
+
+    venv = ImitationVecEnv(env, tracking_reward)
+    venv.seed(job.seed)
+    mean, std = _input_statistics(job.demos, job.trajectories)
+    model = job.gail.make_ppo(venv, job.seed, {
+        "features_extractor_class": StandardisedInput,
+        "features_extractor_kwargs": {"mean": mean, "std": std}})
+    printer = step_printer(f"fmdp group {job.group}", job.cfg.fmdp_steps, every=0.25)
+    model.learn(total_timesteps=job.cfg.fmdp_steps, callback=_Progress(printer))
+    distances = tracking_distances(
+        job.target, job.demos.select(job.trajectories),
+        lambda o: model.predict(o, deterministic=True)[0], scale, job.cfg.gamma,
+        job.cfg.fail_distance)
+    weights = np.exp(-distances)
+    out = Path(job.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    model.save(out / "policy.zip")
+    seconds = time.perf_counter() - start
+    (out / "job.json").write_text(json.dumps({
+        "method": "fmdp", "group": job.group, "trajectories": len(job.trajectories),
+        "env_steps": int(model.num_timesteps), "seconds": round(seconds, 2),
+        "seed": job.seed, "mean_distance": float(distances.mean()),
+        "mean_weight": float(weights.mean())}, indent=2) + "\n")
+    return FmdpResult(job.group, job.trajectories, weights, int(model.num_timesteps), seconds)
+
+
+def fmdp_jobs(demos: Demonstrations, groups: np.ndarray, scale: np.ndarray, target: TargetEnv,
+              gail: GAILConfig, cfg: BaselineConfig, seed: int, out_dir: Path
+              ) -> list[FmdpJob]:
+    """One job per demonstrator group (``groups``: one label per trajectory)."""
+    jobs = []
+    for i, g in enumerate(dict.fromkeys(groups.tolist())):
+        jobs.append(FmdpJob(str(g), np.flatnonzero(groups == g), demos, scale, target, gail,
+                            cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{g}")))
+    return jobs

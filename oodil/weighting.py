@@ -1,0 +1,127 @@
+"""Every compared method's per-transition weights, from one pool of independent jobs.
+
+The GAIL-per-cluster jobs (ours, ours_no_cluster, kmeans), the f-MDP tracking policies (one
+per demonstrator group) and ID-Random go into one process pool, so a 2-core machine stays busy
+throughout. ID-GAIL needs the K = 1 GAIL policy, so it runs once that job is done. Every
+method's weights come out in the same schema, so `imitate` and `evaluate` treat them alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from oodil.adversarial.gail import GAILConfig
+from oodil.baselines.config import BaselineConfig
+from oodil.baselines.fmdp import FmdpJob, FmdpResult, fmdp_jobs, run_fmdp_job
+from oodil.baselines.inverse_dynamics import IdJob, IdResult, run_id_job
+from oodil.baselines.tracking import require_sim_state, state_scale
+from oodil.clustering import ClusterConfig
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+from oodil.methods import CLUSTERED_GAIL, clusterings_for
+from oodil.parallel import run_jobs
+from oodil.scenarios import TargetEnv
+from oodil.transfer import TransferJob, TransferResult, run_transfer_job, transfer_jobs
+
+
+@dataclass(frozen=True)
+class WeightSettings:
+    gail: GAILConfig
+    transfer_steps: int
+    cluster: ClusterConfig
+    baselines: BaselineConfig
+    seed: int
+
+
+def _run(job: Any) -> Any:
+    """One job of any kind (the pool takes a single function)."""
+    if isinstance(job, TransferJob):
+        return run_transfer_job(job)
+    if isinstance(job, FmdpJob):
+        return run_fmdp_job(job)
+    return run_id_job(job)
+
+
+def cost_entry(res: TransferResult | FmdpResult | IdResult) -> dict:
+    """One row of the stage's cost.json: which method, which part, steps and seconds."""
+    if isinstance(res, TransferResult):
+        method, part = res.method, {"cluster": res.cluster}
+    elif isinstance(res, FmdpResult):
+        method, part = "fmdp", {"group": res.group}
+    else:
+        method, part = res.method, {}
+    return {"method": method, **part, "env_steps": res.env_steps,
+            "seconds": round(res.seconds, 2)}
+
+
+def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np.ndarray,
+                   target: TargetEnv, s: WeightSettings, models_dir: Path, n_workers: int,
+                   on_done=None) -> tuple[dict[str, Weights], list]:
+    """Weights for every method in ``methods`` (naive_gail: uniform) and every job's result."""
+    for m in ("id_random", "id_gail", "fmdp"):
+        if m in methods:
+            require_sim_state(demos, m)
+    clusterings = clusterings_for(methods, cluster_labels, demos, s.cluster, s.seed)
+    jobs: list = [job for method, labels in clusterings.items()
+                  for job in transfer_jobs(demos, method, labels, target, s.gail,
+                                           s.transfer_steps, s.seed, models_dir / method)]
+    scale = state_scale(demos) if demos.sim_state is not None else None
+    if "fmdp" in methods:
+        groups = (demos.source.astype(str) if s.baselines.fmdp_group_by == "source"
+                  else np.asarray(cluster_labels).astype(str))
+        jobs += fmdp_jobs(demos, groups, scale, target, s.gail, s.baselines, s.seed,
+                          models_dir / "fmdp")
+    if "id_random" in methods:
+        jobs.append(IdJob("id_random", demos, target, s.baselines, s.seed,
+                          str(models_dir / "id_random")))
+    results = []
+
+    def collect(res: Any) -> None:
+        results.append(res)
+        if on_done is not None:
+            on_done(res)
+
+    for res in run_jobs(_run, jobs, n_workers):
+        collect(res)
+    if "id_gail" in methods:
+        gail_all = next(r for r in results
+                        if isinstance(r, TransferResult) and r.method == "ours_no_cluster")
+        for res in run_jobs(_run, [IdJob(
+                "id_gail", demos, target, s.baselines, s.seed, str(models_dir / "id_gail"),
+                str(models_dir / "ours_no_cluster" / "cluster_0" / "policy.zip"),
+                gail_all.env_steps)], 1):
+            collect(res)
+    return _assemble(demos, methods, clusterings, results), results
+
+
+def _assemble(demos: Demonstrations, methods: list[str], clusterings: dict[str, np.ndarray],
+              results: list) -> dict[str, Weights]:
+    rows, traj = demos.transition_index()
+    one_cluster = np.zeros(demos.n_trajectories, dtype=np.int32)
+    out = {}
+    for method in methods:
+        if method in CLUSTERED_GAIL:
+            w = np.zeros(len(rows), dtype=np.float32)
+            trans_cluster = clusterings[method][traj]
+            for res in results:
+                if isinstance(res, TransferResult) and res.method == method:
+                    w[trans_cluster == res.cluster] = res.weights
+            out[method] = Weights.for_demos(demos, w, clusterings[method])
+        elif method == "fmdp":
+            per_traj = np.zeros(demos.n_trajectories, dtype=np.float32)
+            groups = np.zeros(demos.n_trajectories, dtype=np.int32)
+            for i, res in enumerate(r for r in results if isinstance(r, FmdpResult)):
+                per_traj[res.trajectories] = res.weights
+                groups[res.trajectories] = i
+            out[method] = Weights.for_demos(demos, per_traj[traj], groups)
+        elif method in ("id_random", "id_gail"):
+            res = next(r for r in results if isinstance(r, IdResult) and r.method == method)
+            out[method] = Weights.for_demos(demos, res.weights[traj], one_cluster)
+        else:  # naive_gail
+            out[method] = Weights.for_demos(demos, np.ones(len(rows), dtype=np.float32),
+                                            one_cluster)
+    return out
