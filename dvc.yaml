@@ -121,6 +121,7 @@ stages:
       - methods
       - ${scenario}
       - imitate.seeds
+      - demos.path
       - evaluate
     metrics:
       - data/metrics/evaluate.json:

@@ -83,6 +83,29 @@ def _params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from oodil.report import (
+        runs_from_dvc_exps,
+        runs_from_paths,
+        table_rows,
+        to_markdown,
+        write_report,
+    )
+
+    runs = runs_from_dvc_exps(args.repo) if args.dvc_exps else []
+    if args.paths or not args.dvc_exps:
+        runs += runs_from_paths(args.paths or ["data/metrics"])
+    if not runs:
+        raise FileNotFoundError("no runs with an evaluate.json were found")
+    rows = table_rows(runs)
+    paths = write_report(rows, Path(args.output))
+    print(to_markdown(rows), end="")
+    print(f"{len(runs)} runs -> {', '.join(map(str, paths))}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -100,6 +123,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="params.yaml", help="file to write (- = stdout)")
     p.add_argument("--conf", default="conf", help="the Hydra config folder")
     p.set_defaults(func=_params)
+
+    r = sub.add_parser("report", help="tables of methods x compositions (mean ± std over "
+                                      "seeds, ROC-AUC), beside the paper's Tables 2-4")
+    r.add_argument("paths", nargs="*", help="folders holding evaluate.json (+ transfer.json) "
+                                            "at any depth (default: data/metrics)")
+    r.add_argument("--dvc-exps", action="store_true",
+                   help="also read every DVC experiment of the repository (dvc exp show)")
+    r.add_argument("--repo", default=".", help="the DVC repository for --dvc-exps")
+    r.add_argument("-o", "--output", default="data/report",
+                   help="folder for report.md, report.csv, report.png")
+    r.set_defaults(func=_report)
 
     inspect = sub.add_parser("inspect", help="print a summary table of a pipeline file")
     what = inspect.add_subparsers(dest="what", required=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from oodil.clustering import ClusterConfig
@@ -38,7 +40,8 @@ def clusterings_for(methods: list[str], cluster_labels: np.ndarray, demos: Demon
         if m == "ours":
             out[m] = np.asarray(cluster_labels, dtype=np.int32)
         elif m == "kmeans":
-            out[m] = train_kmeans(demos, cluster_cfg, seed).assign(demos).cluster.astype(np.int32)
+            km = train_kmeans(demos, replace(cluster_cfg, method="kmeans"), seed)
+            out[m] = km.assign(demos).cluster.astype(np.int32)
     if "ours_no_cluster" in methods or NEEDS_ALL_DEMO_GAIL & set(methods):
         out["ours_no_cluster"] = np.zeros(demos.n_trajectories, dtype=np.int32)
     return out

@@ -19,7 +19,7 @@ from oodil.envs.driving_world import DrivingDynamics
 MAX_PATHS_PER_GROUP = 80
 
 
-def _finish(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110) -> None:
+def finish_figure(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110) -> None:
     """Lay out, save atomically and release a figure: every plot ends this way."""
     fig.tight_layout()
     save_figure(fig, path, dpi=dpi)
@@ -58,7 +58,7 @@ def plot_driving_demos(demos: Demonstrations, target: DrivingDynamics,
                     label=name if j == 0 else None)
     ax.set_title("Demonstrations by source over the target's obstacles (grey)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncol=1)
-    _finish(fig, path)
+    finish_figure(fig, path)
 
 
 def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray,
@@ -82,7 +82,7 @@ def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray
         ax.set_xlabel("PC 1")
         ax.set_ylabel("PC 2")
         ax.legend(fontsize=7, markerscale=2, loc="best")
-    _finish(fig, path)
+    finish_figure(fig, path)
 
 
 def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike) -> None:
@@ -112,7 +112,7 @@ def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike)
         ax.set_xlabel("environment steps of the final imitation")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    _finish(fig, path)
+    finish_figure(fig, path)
 
 
 def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
@@ -120,11 +120,15 @@ def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarra
     """Demonstration paths coloured by their mean transferability, one panel per method."""
     rng = np.random.default_rng(0)
     n = len(traj_weight)
-    fig, axes = plt.subplots(1, n, figsize=(6 * n, 5.6), squeeze=False)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 5.6 * rows), squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
     cmap = plt.get_cmap("viridis")
     groups = [np.flatnonzero(demos.source == s) for s in dict.fromkeys(demos.source.tolist())]
     shown = np.concatenate([_subsample(g, rng) for g in groups])
-    for ax, (method, w) in zip(axes[0], traj_weight.items(), strict=True):
+    for ax, (method, w) in zip(axes.flat, traj_weight.items(), strict=False):
         _driving_axes(ax, target)
         hi = float(w.max()) if w.max() > 0 else 1.0
         for i in shown[np.argsort(w[shown])]:  # high weights drawn last, on top
@@ -133,7 +137,7 @@ def plot_driving_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarra
         sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, hi))
         fig.colorbar(sm, ax=ax, fraction=0.04, label="mean weight of the trajectory")
         ax.set_title(f"{method}: transferability of each demonstration")
-    _finish(fig, path, dpi=100)
+    finish_figure(fig, path, dpi=100)
 
 
 def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
@@ -159,7 +163,7 @@ def plot_source_returns(demos: Demonstrations, path: str | os.PathLike) -> None:
     ax_t.set_ylabel("obs[0]")
     ax_t.set_title("First observation entry over time")
     ax_t.legend(fontsize=8)
-    _finish(fig, path)
+    finish_figure(fig, path)
 
 
 def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray],
@@ -184,4 +188,34 @@ def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray
     ax.set_ylabel("mean trajectory weight")
     ax.set_title("Transferability by source (hatched: transferable)")
     ax.legend(fontsize=8)
-    _finish(fig, path)
+    finish_figure(fig, path)
+
+
+def plot_report(rows: list[dict], path: str | os.PathLike) -> None:
+    """Grouped bars per scenario: compositions on x, one bar per method with its std over
+    seeds; the paper's mean as a black tick where it exists."""
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(6 * len(scenarios), 4), squeeze=False)
+    for ax, scenario in zip(axes[0], scenarios, strict=True):
+        mine = [r for r in rows if r["scenario"] == scenario]
+        methods = list(dict.fromkeys(r["method"] for r in mine))
+        comps = list(dict.fromkeys(r["composition"] for r in mine))
+        width = 0.8 / len(methods)
+        for j, m in enumerate(methods):
+            for i, comp in enumerate(comps):
+                r = next((r for r in mine if r["composition"] == comp and r["method"] == m),
+                         None)
+                if r is None:
+                    continue
+                x = i - 0.4 + (j + 0.5) * width
+                ax.bar(x, r["return_mean"], width, yerr=r["return_std"], capsize=2,
+                       color=f"C{j}", label=m if i == 0 else None)
+                if r["paper_mean"] is not None:
+                    ax.plot([x - width / 2, x + width / 2], [r["paper_mean"]] * 2, "k-", lw=2,
+                            label="paper" if (i == 0 and j == 0) else None)
+        ax.set_xticks(range(len(comps)), comps)
+        ax.set_xlabel("composition (amount per source)")
+        ax.set_ylabel("return on the target")
+        ax.set_title(scenario)
+        ax.legend(fontsize=7)
+    finish_figure(fig, path)

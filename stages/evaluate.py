@@ -54,7 +54,9 @@ def main() -> None:
     wall = {"cluster": cluster["wall_clock_s"], "transfer": transfer_cost["wall_clock_s"],
             "imitate": imitate_cost["wall_clock_s"],
             "evaluate": round(time.perf_counter() - start, 2)}
-    write_json("data/metrics/evaluate.json", {"methods": results, "wall_clock_s": wall,
+    write_json("data/metrics/evaluate.json", {"scenario": params["scenario"],
+                                              "composition": scenarios.composition(params),
+                                              "methods": results, "wall_clock_s": wall,
                                               "episodes": int(p["episodes"]),
                                               "eval_seed": int(p["seed"])})
     write_json("data/metrics/transfer.json", quality)

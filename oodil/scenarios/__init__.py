@@ -48,6 +48,20 @@ def build(params: dict) -> DrivingScenario | MujocoScenario:
     return MujocoScenario.from_params(name, params[name], fraction=fraction)
 
 
+def composition(params: dict) -> dict[str, float] | None:
+    """How much each source contributes, as configured (the paper's Tables 2-4 vary this):
+    trajectories per source for MuJoCo, interaction steps per source for Driving; None for an
+    imported dataset."""
+    if params["demos"].get("path"):
+        return None
+    name = params["scenario"]
+    check_scenario(name)
+    block = params[name]
+    if name == "driving":
+        return {src: float(cfg["steps"]) for src, cfg in block["sources"].items()}
+    return {src: float(block["trajectories"][src]) for src in block["sources"]}
+
+
 def source_names(params: dict) -> list[str]:
     return [s.name for s in build(params).sources]
 

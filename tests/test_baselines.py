@@ -1,0 +1,130 @@
+"""The feasibility baselines: inverse dynamics, reset-to-state replay and scoring, and every
+method's weights through the transfer stage on a tiny Driving configuration."""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import run_stage, tiny_params
+
+from oodil.baselines.config import BaselineConfig
+from oodil.baselines.inverse_dynamics import (
+    calibrated_weights,
+    fit_inverse_dynamics,
+    inverse_dynamics_weights,
+)
+from oodil.baselines.tracking import state_scale, tracking_distances
+from oodil.data import read_demos, read_weights
+from oodil.data.demos import Demonstrations
+from oodil.envs import DrivingVectorEnv
+from oodil.methods import METHODS
+from oodil.scenarios import TargetEnv
+
+TARGET = TargetEnv("driving", {"obstacles": [0.4, 0.25], "speed": 1.0}, 700)
+
+
+def test_inverse_dynamics_recovers_the_actions_of_a_linear_system():
+    rng = np.random.default_rng(0)
+    a_mat = np.array([[1.0, 0.1, 0.0], [0.0, 0.9, 0.2], [0.1, 0.0, 1.0]])
+    b_mat = np.array([[0.5, 0.0], [0.0, 1.0], [0.3, -0.4]])
+    s = rng.normal(size=(4000, 3))
+    a = rng.uniform(-1, 1, size=(4000, 2))
+    s_next = s @ a_mat.T + a @ b_mat.T
+    cfg = BaselineConfig(id_hidden=(64,), id_epochs=60, id_batch_size=128)
+    g = fit_inverse_dynamics(s, a, s_next, -np.ones(2), np.ones(2), cfg, seed=0)
+    test_s = rng.normal(size=(500, 3))
+    test_a = rng.uniform(-0.9, 0.9, size=(500, 2))
+    test_next = test_s @ a_mat.T + test_a @ b_mat.T
+    pred = g.act(np.concatenate([test_s, test_next - test_s], axis=1))
+    assert np.abs(pred - test_a).mean() < 0.05
+
+
+def _demos(paths: list[tuple[np.ndarray, np.ndarray]]) -> Demonstrations:
+    lengths = np.array([len(o) for o, _ in paths])
+    return Demonstrations(
+        traj_id=np.arange(len(paths), dtype=np.int64),
+        offsets=np.concatenate([[0], np.cumsum(lengths)]),
+        obs=np.concatenate([o for o, _ in paths]).astype(np.float32),
+        source=np.array([f"s{i}" for i in range(len(paths))]),
+        sim_state=np.concatenate([x for _, x in paths]).astype(np.float64))
+
+
+def _drive(speed: float, steering: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A car's path under a fixed steering sequence: its observations and sim_states."""
+    env = DrivingVectorEnv(1, speed=speed)
+    obs, _ = env.reset(seed=seed)
+    observations, states = [obs[0]], [env.sim_states()[0]]
+    for a in steering:
+        obs, _, ended, cut, _ = env.step(np.array([[a]], dtype=np.float32))
+        assert not (ended | cut).any()
+        observations.append(obs[0])
+        states.append(env.sim_states()[0])
+    return np.array(observations), np.array(states)
+
+
+@pytest.fixture(scope="module")
+def three_demos():
+    """A path the target drove itself, one driven at 5x the target's speed, and a teleport."""
+    steering = 0.05 * np.sin(np.linspace(0, 3, 40))
+    own = _drive(1.0, steering, seed=1)
+    fast = _drive(5.0, steering[:12], seed=2)  # 5x faster: it would reach the obstacles
+    rng = np.random.default_rng(3)
+    teleport = (own[0] + rng.normal(0, 1.0, own[0].shape).astype(np.float32), own[1])
+    return _demos([own, fast, teleport]), steering
+
+
+def test_replaying_the_recorded_actions_tracks_the_targets_own_path_exactly(three_demos):
+    demos, steering = three_demos
+    actions = iter(steering)
+    own = demos.select(np.array([0]))
+    d = tracking_distances(TARGET, own, lambda o: np.array([[next(actions)]]),
+                           state_scale(demos), 0.99, 3.0)
+    assert d[0] < 1e-5
+
+
+def test_reset_to_state_scoring_ranks_own_path_top_and_teleport_bottom(three_demos):
+    demos, _ = three_demos
+    cfg = BaselineConfig(id_rollout_steps=20_000, id_calibration_steps=10_000, id_epochs=5)
+    w, info = inverse_dynamics_weights(demos, TARGET, cfg, None, seed=0)
+    assert w[0] == w.max() and w[2] == w.min() and w[0] > w[2]
+    assert info["calibration_episodes"] > 10
+
+
+def test_calibrated_weights_are_conformal_p_values():
+    w = calibrated_weights(np.array([0.0, 1.5, 99.0]), np.array([1.0, 2.0, 3.0]))
+    np.testing.assert_allclose(w, [1.0, 0.75, 0.25])
+
+
+def test_every_method_writes_weights_in_the_same_schema(tmp_path):
+    params = tiny_params(**{
+        "methods": list(METHODS), "transfer.steps": 2048, "n_workers": 2,
+        "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256, "gail.n_epochs": 1,
+        "baselines.fmdp_steps": 1024, "baselines.id_rollout_steps": 4096,
+        "baselines.id_calibration_steps": 4096, "baselines.id_epochs": 2})
+    for stage in ("demos", "cluster", "transfer"):
+        run = run_stage(tmp_path, stage, params)
+        assert run.returncode == 0, f"{stage}: {run.stderr}"
+    demos = read_demos(tmp_path / "data/demos/demos.parquet")
+    for method in METHODS:
+        w = read_weights(tmp_path / f"data/weights/{method}.parquet")
+        assert len(w.weight) == demos.n_transitions and (w.weight >= 0).all()
+        assert w.weight.sum() > 0, method
+    cost = json.loads((tmp_path / "data/models/transfer/cost.json").read_text())
+    assert {j["method"] for j in cost["jobs"]} == set(METHODS) - {"naive_gail"}
+    fmdp_groups = {j["group"] for j in cost["jobs"] if j["method"] == "fmdp"}
+    assert fmdp_groups == set(demos.source.tolist())
+
+
+def test_a_baseline_that_needs_sim_state_refuses_demos_without_it(tmp_path):
+    import pyarrow.parquet as pq
+    from conftest import make_table
+
+    path = tmp_path / "mine.parquet"
+    pq.write_table(make_table(lengths=(20, 20, 20), obs_dim=6), path)
+    params = tiny_params(**{"methods": ["fmdp"], "demos.path": str(path),
+                            "cluster.sub_length": 5})
+    for stage in ("demos", "cluster"):
+        assert run_stage(tmp_path, stage, params).returncode == 0
+    run = run_stage(tmp_path, "transfer", params)
+    assert run.returncode == 2 and "sim_state" in run.stderr
+    assert not (tmp_path / "data/weights").exists()
