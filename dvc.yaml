@@ -133,3 +133,27 @@ stages:
           cache: false
       - data/plots/weights.png:
           cache: false
+  finetune:
+    cmd: python stages/finetune.py
+    deps:
+      - stages/finetune.py
+      - oodil/scoring.py
+      - oodil/imitation.py
+      - data/demos/demos.parquet
+      - data/weights
+      - data/models/cluster
+      - data/models/transfer
+      - data/models/policy
+    params:
+      - scenario
+      - ${scenario}
+      - gail
+      - n_workers
+      - imitate.seeds
+      - evaluate
+      - finetune
+    outs:
+      - data/finetune
+    metrics:
+      - data/metrics/finetune.json:
+          cache: false

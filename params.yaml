@@ -94,6 +94,10 @@ imitate:
 evaluate:
   episodes: 100
   seed: 10000
+finetune:
+  path: null
+  method: ours
+  steps: 300000
 scenario: driving
 source_names:
 - obstacles_0p1_0p5_speed_1

@@ -107,3 +107,10 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
 evaluate:
   episodes: 100          # evaluation episodes per policy, deterministic actions
   seed: 10000            # the fixed evaluation seeds are seed, seed + 1, ...
+
+finetune:                # extra demonstrations scored by the trained models, no retraining of
+                         # cluster or transfer (Appendix C.5); then the final policies are
+                         # fine-tuned on old + new demonstrations sampled ∝ weight
+  path: null             # a Parquet file of new demonstrations; null = nothing to do
+  method: ours           # whose clustering and discriminators score them (and whose policies)
+  steps: 300000          # GAIL steps of fine-tuning per seed, from the imitate stage's policy

@@ -6,6 +6,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from oodil.data.demos import DataError, validate_file
 from oodil.inspect import demo_summary, format_table
 
@@ -83,6 +85,42 @@ def _params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _score(args: argparse.Namespace) -> int:
+    import time
+    from pathlib import Path
+
+    import pyarrow.parquet as pq
+
+    from oodil.data import read_demos, write_weights
+    from oodil.data.atomic import atomic_path
+    from oodil.metrics import roc_auc
+    from oodil.scoring import Scorer
+
+    scorer = Scorer.load(args.models, args.method)
+    demos = read_demos(args.path, obs_dim=scorer.obs_dim)
+    start = time.perf_counter()
+    scored = scorer.score(demos)
+    seconds = time.perf_counter() - start
+    out = Path(args.output)
+    traj_out = out.with_name(out.stem + "_trajectories.parquet")
+    write_weights(out, scored.weights)
+    with atomic_path(traj_out) as tmp:
+        pq.write_table(scored.trajectory_table(), tmp, compression="zstd")
+    view = scored.trajectory_table().to_pydict()
+    mean_w = np.asarray(view["mean_weight"], dtype=float)
+    rows = [{"source": s, "trajectories": int((demos.source == s).sum()),
+             "mean_weight": float(mean_w[demos.source == s].mean()),
+             "far": int(scored.far[demos.source == s].sum())}
+            for s in dict.fromkeys(demos.source.tolist())]
+    print(format_table(rows))
+    print(f"scored {demos.n_trajectories} trajectories ({demos.n_transitions} transitions) in "
+          f"{seconds:.2f} s; {int(scored.far.sum())} far from every centre -> {out}, {traj_out}")
+    if demos.transferable is not None and 0 < demos.transferable.mean() < 1:
+        print(f"ROC-AUC of trajectory weights vs transferable: "
+              f"{roc_auc(mean_w, demos.transferable):.3f}")
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -123,6 +161,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="params.yaml", help="file to write (- = stdout)")
     p.add_argument("--conf", default="conf", help="the Hydra config folder")
     p.set_defaults(func=_params)
+
+    sc = sub.add_parser("score", help="weigh new demonstrations with a trained pipeline's "
+                                      "clusters and discriminators (no retraining)")
+    sc.add_argument("path", help="a demonstrations Parquet file (traj_id, t, obs at least)")
+    sc.add_argument("--models", default="data/models",
+                    help="the pipeline's models folder (cluster/ and transfer/<method>/)")
+    sc.add_argument("--method", default="ours", help="whose discriminators (default ours)")
+    sc.add_argument("-o", "--output", default="weights.parquet",
+                    help="per-transition weights; <name>_trajectories.parquet goes beside it")
+    sc.set_defaults(func=_score)
 
     r = sub.add_parser("report", help="tables of methods x compositions (mean ± std over "
                                       "seeds, ROC-AUC), beside the paper's Tables 2-4")

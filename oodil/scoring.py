@@ -1,0 +1,105 @@
+"""Scoring new demonstrations without retraining (paper Appendix C.5).
+
+A trained pipeline keeps what it needs to weigh demonstrations it has never seen: the
+clustering model (encoder and centres, ``data/models/cluster``) and one discriminator per
+cluster (``data/models/transfer/ours/cluster_<k>``). A new trajectory goes to the nearest centre
+that has a discriminator, and each of its transitions gets w = D_k(s, s'): one inference pass.
+
+Trajectories shorter than a sub-trajectory are padded with their last state for the assignment
+only, so any trajectory with at least one transition can be scored. A trajectory whose distance
+to its centre exceeds the threshold learned on the training set (``cluster.far_quantile`` of
+the training distances) is flagged ``far``: it resembles no training cluster, and its weight
+comes from a discriminator that never saw anything like it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+
+from oodil.adversarial.discriminator import TransitionDiscriminator, load_discriminator
+from oodil.clustering import ClusterModel
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+
+
+@dataclass
+class Scored:
+    weights: Weights  # per transition, the weights schema
+    distance: np.ndarray  # (n_traj,) distance of each trajectory to its centre
+    far: np.ndarray  # (n_traj,) bool: beyond the training set's threshold
+
+    def trajectory_table(self) -> pa.Table:
+        """The per-trajectory view plus ``distance`` and ``far``."""
+        view = self.weights.trajectory_view()
+        return (view.append_column("distance", pa.array(self.distance, pa.float32()))
+                .append_column("far", pa.array(self.far, pa.bool_())))
+
+
+class Scorer:
+    """The trained clustering model and the per-cluster discriminators of one method."""
+
+    def __init__(self, cluster_model: ClusterModel,
+                 discriminators: dict[int, TransitionDiscriminator]) -> None:
+        if not discriminators:
+            raise ValueError("no per-cluster discriminator found: run the transfer stage with "
+                             "method 'ours' first")
+        self.cluster_model = cluster_model
+        self.discriminators = discriminators
+        self.clusters = np.array(sorted(discriminators), dtype=np.int64)
+        # for trajectories nearest an empty cluster's centre: the centres with a discriminator
+        self._assigner = dataclasses.replace(cluster_model,
+                                             centres=cluster_model.centres[self.clusters])
+
+    @classmethod
+    def load(cls, models_dir: str | Path, method: str = "ours") -> Scorer:
+        models_dir = Path(models_dir)
+        model = ClusterModel.load(models_dir / "cluster")
+        discs = {int(p.parent.name.removeprefix("cluster_")): load_discriminator(str(p))
+                 for p in sorted((models_dir / "transfer" / method).glob(
+                     "cluster_*/discriminator.pt"))}
+        return cls(model, discs)
+
+    @property
+    def obs_dim(self) -> int:
+        return self.cluster_model.obs_dim
+
+    def score(self, demos: Demonstrations) -> Scored:
+        padded = pad_short(demos, self.cluster_model.config.sub_length)
+        full = self.cluster_model.assign(padded)  # exactly the cluster stage's assignment
+        traj_cluster = full.cluster.astype(np.int32)
+        distance = full.distance.astype(np.float32)
+        orphan = ~np.isin(traj_cluster, self.clusters)  # nearest centre had no members
+        if orphan.any():
+            fallback = self._assigner.assign(padded.select(np.flatnonzero(orphan)))
+            traj_cluster[orphan] = self.clusters[fallback.cluster]
+            distance[orphan] = fallback.distance
+        rows, traj = demos.transition_index()
+        weight = np.zeros(len(rows), dtype=np.float32)
+        trans_cluster = traj_cluster[traj]
+        for k, disc in self.discriminators.items():
+            m = trans_cluster == k
+            if m.any():
+                weight[m] = disc.probability_policy(demos.obs[rows[m]], demos.obs[rows[m] + 1])
+        far = distance > self.cluster_model.far_threshold
+        return Scored(Weights.for_demos(demos, weight, traj_cluster), distance, far)
+
+
+def pad_short(demos: Demonstrations, length: int) -> Demonstrations:
+    """A copy where every trajectory has at least ``length`` states (last state repeated)."""
+    short = demos.lengths < length
+    if not short.any():
+        return demos
+    parts = []
+    for i in range(demos.n_trajectories):
+        obs = demos.trajectory(i)
+        if len(obs) < length:
+            obs = np.concatenate([obs, np.repeat(obs[-1:], length - len(obs), axis=0)])
+        parts.append(obs)
+    lengths = np.array([len(p) for p in parts])
+    return Demonstrations(traj_id=demos.traj_id, offsets=np.concatenate([[0], np.cumsum(lengths)]),
+                          obs=np.concatenate(parts).astype(np.float32), source=demos.source)

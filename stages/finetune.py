@@ -1,0 +1,95 @@
+"""DVC stage `finetune`: score extra demonstrations with the trained models (no re-clustering,
+no new transfer GAILs) and fine-tune the final policies on old + new, sampled ∝ weight."""
+
+import hashlib
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from stable_baselines3 import PPO
+
+from oodil.adversarial.gail import GAILConfig
+from oodil.data import atomic_path, read_demos, read_weights, write_json, write_weights
+from oodil.evaluation import evaluate
+from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
+from oodil.metrics import roc_auc
+from oodil.parallel import resolve_workers, run_jobs
+from oodil.params import load_params, run_stage
+from oodil.scenarios import target_env
+from oodil.scoring import Scorer
+
+OUT = Path("data/finetune")
+
+
+def main() -> None:
+    params = load_params()
+    p = params["finetune"]
+    if not p.get("path"):
+        with atomic_path(OUT) as out:
+            out.mkdir()
+            (out / "NOTHING_TO_DO").write_text("finetune.path is null: no extra demonstrations\n")
+        write_json("data/metrics/finetune.json", {"path": None})
+        print("finetune: finetune.path is null, nothing to score")
+        return
+    method = str(p["method"])
+    scorer = Scorer.load("data/models", method)
+    new = read_demos(p["path"], obs_dim=scorer.obs_dim)
+    start = time.perf_counter()
+    scored = scorer.score(new)
+    score_s = time.perf_counter() - start
+    old = read_demos("data/demos/demos.parquet")
+    s_old, n_old, w_old = aligned_transitions(old, read_weights(f"data/weights/{method}.parquet"))
+    rows, _ = new.transition_index()
+    s = np.concatenate([s_old, new.obs[rows]])
+    s_next = np.concatenate([n_old, new.obs[rows + 1]])
+    w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
+    env = target_env(params)
+    gail = GAILConfig.from_params(params["gail"])
+    imitate, ev = params["imitate"], params["evaluate"]
+    seeds = [int(x) for x in imitate["seeds"]]
+
+    def returns(path: str) -> float:
+        model = PPO.load(path, device="cpu")
+        r = evaluate(lambda o: model.predict(o, deterministic=True)[0], env.make,
+                     int(ev["episodes"]), int(ev["seed"]))
+        return r.summary()
+
+    with atomic_path(OUT) as out:
+        out.mkdir()
+        write_weights(out / "weights_new.parquet", scored.weights)
+        pq.write_table(scored.trajectory_table(), out / "weights_new_trajectories.parquet")
+        jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
+                           str(out / "policy" / method / f"seed_{seed}.zip"),
+                           init_policy=f"data/models/policy/{method}/seed_{seed}.zip")
+                for seed in seeds]
+        print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
+              f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)
+        results = list(run_jobs(run_imitate_job, jobs, resolve_workers(params["n_workers"])))
+        per_seed = [{"seed": seed,
+                     "before": returns(f"data/models/policy/{method}/seed_{seed}.zip"),
+                     "after": returns(str(out / "policy" / method / f"seed_{seed}.zip"))}
+                    for seed in seeds]
+    traj_w = np.asarray(scored.trajectory_table()["mean_weight"].to_numpy(), dtype=float)
+    metrics = {
+        "path": str(p["path"]), "sha256": hashlib.sha256(Path(p["path"]).read_bytes()).hexdigest(),
+        "method": method, "new_trajectories": new.n_trajectories,
+        "new_transitions": new.n_transitions, "far_from_every_centre": int(scored.far.sum()),
+        "score_seconds": round(score_s, 3),
+        "share_of_sampling_new": round(float(w[len(w_old):].sum() / w.sum()), 4),
+        "roc_auc_new": (round(roc_auc(traj_w, new.transferable), 4)
+                        if new.transferable is not None and 0 < new.transferable.mean() < 1
+                        else None),
+        "steps_per_seed": int(p["steps"]),
+        "seconds": round(sum(r.seconds for r in results), 2),
+        "return_before": round(float(np.mean([r["before"]["return_mean"] for r in per_seed])), 2),
+        "return_after": round(float(np.mean([r["after"]["return_mean"] for r in per_seed])), 2),
+        "per_seed": per_seed}
+    write_json("data/metrics/finetune.json", metrics)
+    print(f"finetune: return {metrics['return_before']:.1f} before, "
+          f"{metrics['return_after']:.1f} after; new demos' ROC-AUC {metrics['roc_auc_new']}, "
+          f"{metrics['far_from_every_centre']} far from every centre")
+
+
+if __name__ == "__main__":
+    run_stage(main)

@@ -1,0 +1,115 @@
+"""Scoring new demonstrations with a trained pipeline's models (no retraining), and the
+finetune stage that feeds them to the final policies."""
+
+import json
+import shutil
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from conftest import make_table, run_stage, tiny_params
+
+from oodil.cli import main
+from oodil.data import read_demos, read_weights, write_demos
+from oodil.scoring import Scorer
+
+PARAMS = tiny_params(**{
+    "transfer.steps": 2048, "imitate.steps": 2048, "imitate.eval_every": 0,
+    "imitate.seeds": [0], "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256,
+    "gail.n_epochs": 1, "evaluate.episodes": 4, "n_workers": 1, "methods": ["ours"],
+    "finetune.steps": 1024})
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    work = tmp_path_factory.mktemp("trained")
+    for stage in ("demos", "cluster", "transfer", "imitate"):
+        run = run_stage(work, stage, PARAMS)
+        assert run.returncode == 0, f"{stage}: {run.stderr}"
+    return work
+
+
+def test_the_training_demos_get_the_weights_the_transfer_stage_gave_them(trained):
+    demos = read_demos(trained / "data/demos/demos.parquet")
+    scored = Scorer.load(trained / "data/models").score(demos)
+    given = read_weights(trained / "data/weights/ours.parquet")
+    np.testing.assert_array_equal(scored.weights.traj_id, given.traj_id)
+    np.testing.assert_array_equal(scored.weights.cluster, given.cluster)
+    np.testing.assert_allclose(scored.weights.weight, given.weight, atol=1e-6)
+    assert scored.far.mean() <= 0.05  # the threshold is the training set's 99% quantile
+
+
+def test_short_and_unlike_trajectories_are_scored_and_far_ones_flagged(trained):
+    demos = read_demos(trained / "data/demos/demos.parquet")
+    pick = demos.select(np.arange(3))
+    short = pick.select(np.array([0]))
+    short.obs, short.offsets = short.obs[:4], np.array([0, 4])  # 3 transitions < sub_length
+    short.sim_state = short.action = short.reward = None
+    odd = pick.select(np.array([1]))
+    odd.obs = odd.obs * 50.0 + 40.0  # nothing like the training pool
+    odd.sim_state = odd.action = odd.reward = None
+    odd.traj_id = np.array([999])
+    scorer = Scorer.load(trained / "data/models")
+    for part in (short, odd):
+        part.transferable = None
+        s = scorer.score(part)
+        assert len(s.weights.weight) == part.n_transitions
+        assert np.isfinite(s.weights.weight).all() and (s.weights.weight >= 0).all()
+    assert scorer.score(odd).far.all()
+
+
+def test_oodil_score_writes_both_views(trained, tmp_path, capsys):
+    out = tmp_path / "w.parquet"
+    code = main(["score", str(trained / "data/demos/demos.parquet"),
+                 "--models", str(trained / "data/models"), "-o", str(out)])
+    assert code == 0
+    per_traj = pq.read_table(tmp_path / "w_trajectories.parquet")
+    assert {"traj_id", "cluster", "mean_weight", "distance", "far"} <= set(per_traj.column_names)
+    assert read_weights(out).weight.shape[0] > 0
+    assert "ROC-AUC" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("problem", ["missing_obs", "nan", "wrong_dim"])
+def test_bad_input_gets_the_demos_stage_refusals(trained, tmp_path, capsys, problem):
+    if problem == "missing_obs":
+        table = make_table(obs_dim=6).drop(["obs"])
+    elif problem == "nan":
+        obs = np.zeros((15, 6), np.float32)
+        obs[3, 2] = np.nan
+        table = make_table(obs_dim=6, obs=pa.FixedSizeListArray.from_arrays(
+            pa.array(obs.reshape(-1)), 6))
+    else:
+        table = make_table(obs_dim=3)
+    path = tmp_path / "bad.parquet"
+    pq.write_table(table, path)
+    code = main(["score", str(path), "--models", str(trained / "data/models"),
+                 "-o", str(tmp_path / "w.parquet")])
+    err = capsys.readouterr().err
+    assert code == 2 and "obs" in err
+    assert not (tmp_path / "w.parquet").exists()
+
+
+def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(trained, tmp_path):
+    work = tmp_path / "w"
+    shutil.copytree(trained, work)
+    run = run_stage(work, "finetune", PARAMS)
+    assert run.returncode == 0, run.stderr
+    assert json.loads((work / "data/metrics/finetune.json").read_text()) == {"path": None}
+
+    demos = read_demos(work / "data/demos/demos.parquet")
+    new = demos.select(np.arange(5))
+    new.traj_id = new.traj_id + 10_000
+    write_demos(work / "new.parquet", new)
+    params = {**PARAMS, "finetune": {**PARAMS["finetune"], "path": "new.parquet"}}
+    before = {p: p.stat().st_mtime_ns for p in (work / "data/models/transfer").rglob("*.pt")}
+    run = run_stage(work, "finetune", params)
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((work / "data/metrics/finetune.json").read_text())
+    assert metrics["new_trajectories"] == 5 and 0 < metrics["share_of_sampling_new"] < 1
+    assert {"before", "after"} <= set(metrics["per_seed"][0])
+    assert (work / "data/finetune/policy/ours/seed_0.zip").exists()
+    assert read_weights(work / "data/finetune/weights_new.parquet").weight.shape[0] == \
+        new.n_transitions
+    after = {p: p.stat().st_mtime_ns for p in (work / "data/models/transfer").rglob("*.pt")}
+    assert before == after  # the discriminators were read, not retrained
