@@ -53,15 +53,15 @@ def main() -> None:
         start = time.perf_counter()
         scored = scorer.score(demos)
         times.append(time.perf_counter() - start)
-    mean_w = np.asarray(scored.trajectory_table()["mean_weight"].to_numpy(), dtype=float)
-    rows = [{"source": s, "trajectories": int((demos.source == s).sum()),
-             "share_transferable": float(demos.transferable[demos.source == s].mean()),
-             "mean_weight": float(mean_w[demos.source == s].mean()),
-             "far": int(scored.far[demos.source == s].sum())}
-            for s in dict.fromkeys(demos.source.tolist())]
+    rows = scored.source_summary(demos)
+    mean_w = scored.trajectory_weights
     print(format_table(rows))
     print(f"ROC-AUC of trajectory weights vs transferable: "
           f"{roc_auc(mean_w, demos.transferable):.3f}")
+    for src in dict.fromkeys(demos.source.tolist()):
+        m = demos.source == src
+        if 0 < demos.transferable[m].mean() < 1:
+            print(f"  within {src}: {roc_auc(mean_w[m], demos.transferable[m]):.3f}")
     print(f"scoring {demos.n_transitions} transitions ({demos.n_trajectories} trajectories): "
           f"{np.median(times):.2f} s (median of 3); loading the models {load_s:.2f} s")
 

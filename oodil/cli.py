@@ -6,8 +6,6 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-import numpy as np
-
 from oodil.data.demos import DataError, validate_file
 from oodil.inspect import demo_summary, format_table
 
@@ -87,12 +85,8 @@ def _params(args: argparse.Namespace) -> int:
 
 def _score(args: argparse.Namespace) -> int:
     import time
-    from pathlib import Path
 
-    import pyarrow.parquet as pq
-
-    from oodil.data import read_demos, write_weights
-    from oodil.data.atomic import atomic_path
+    from oodil.data import read_demos
     from oodil.metrics import roc_auc
     from oodil.scoring import Scorer
 
@@ -101,23 +95,14 @@ def _score(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     scored = scorer.score(demos)
     seconds = time.perf_counter() - start
-    out = Path(args.output)
-    traj_out = out.with_name(out.stem + "_trajectories.parquet")
-    write_weights(out, scored.weights)
-    with atomic_path(traj_out) as tmp:
-        pq.write_table(scored.trajectory_table(), tmp, compression="zstd")
-    view = scored.trajectory_table().to_pydict()
-    mean_w = np.asarray(view["mean_weight"], dtype=float)
-    rows = [{"source": s, "trajectories": int((demos.source == s).sum()),
-             "mean_weight": float(mean_w[demos.source == s].mean()),
-             "far": int(scored.far[demos.source == s].sum())}
-            for s in dict.fromkeys(demos.source.tolist())]
-    print(format_table(rows))
+    traj_out = scored.write(args.output)
+    print(format_table(scored.source_summary(demos)))
     print(f"scored {demos.n_trajectories} trajectories ({demos.n_transitions} transitions) in "
-          f"{seconds:.2f} s; {int(scored.far.sum())} far from every centre -> {out}, {traj_out}")
+          f"{seconds:.2f} s; {int(scored.far.sum())} far from every centre -> {args.output}, "
+          f"{traj_out}")
     if demos.transferable is not None and 0 < demos.transferable.mean() < 1:
         print(f"ROC-AUC of trajectory weights vs transferable: "
-              f"{roc_auc(mean_w, demos.transferable):.3f}")
+              f"{roc_auc(scored.trajectory_weights, demos.transferable):.3f}")
     return 0
 
 

@@ -20,11 +20,13 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.parquet as pq
 
 from oodil.adversarial.discriminator import TransitionDiscriminator, load_discriminator
 from oodil.clustering import ClusterModel
+from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
-from oodil.data.weights import Weights
+from oodil.data.weights import Weights, write_weights
 
 
 @dataclass
@@ -38,6 +40,33 @@ class Scored:
         view = self.weights.trajectory_view()
         return (view.append_column("distance", pa.array(self.distance, pa.float32()))
                 .append_column("far", pa.array(self.far, pa.bool_())))
+
+    @property
+    def trajectory_weights(self) -> np.ndarray:
+        return np.asarray(self.weights.trajectory_view()["mean_weight"].to_numpy(), dtype=float)
+
+    def write(self, path: str | Path) -> Path:
+        """The per-transition file at ``path`` and the per-trajectory one beside it
+        (``<stem>_trajectories.parquet``), each atomically; returns the second's path."""
+        path = Path(path)
+        traj_path = path.with_name(path.stem + "_trajectories.parquet")
+        write_weights(path, self.weights)
+        with atomic_path(traj_path) as tmp:
+            pq.write_table(self.trajectory_table(), tmp, compression="zstd")
+        return traj_path
+
+    def source_summary(self, demos: Demonstrations) -> list[dict]:
+        """Per source: trajectories, share transferable (where known), mean weight, far."""
+        w = self.trajectory_weights
+        rows = []
+        for src in dict.fromkeys(demos.source.tolist()):
+            m = demos.source == src
+            row = {"source": src, "trajectories": int(m.sum())}
+            if demos.transferable is not None:
+                row["share_transferable"] = float(demos.transferable[m].mean())
+            rows.append({**row, "mean_weight": float(w[m].mean()),
+                         "far": int(self.far[m].sum())})
+        return rows
 
 
 class Scorer:

@@ -6,11 +6,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 from stable_baselines3 import PPO
 
 from oodil.adversarial.gail import GAILConfig
-from oodil.data import atomic_path, read_demos, read_weights, write_json, write_weights
+from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
 from oodil.metrics import roc_auc
@@ -57,8 +56,7 @@ def main() -> None:
 
     with atomic_path(OUT) as out:
         out.mkdir()
-        write_weights(out / "weights_new.parquet", scored.weights)
-        pq.write_table(scored.trajectory_table(), out / "weights_new_trajectories.parquet")
+        scored.write(out / "weights_new.parquet")
         jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
                            str(out / "policy" / method / f"seed_{seed}.zip"),
                            init_policy=f"data/models/policy/{method}/seed_{seed}.zip")
@@ -70,7 +68,7 @@ def main() -> None:
                      "before": returns(f"data/models/policy/{method}/seed_{seed}.zip"),
                      "after": returns(str(out / "policy" / method / f"seed_{seed}.zip"))}
                     for seed in seeds]
-    traj_w = np.asarray(scored.trajectory_table()["mean_weight"].to_numpy(), dtype=float)
+    traj_w = scored.trajectory_weights
     metrics = {
         "path": str(p["path"]), "sha256": hashlib.sha256(Path(p["path"]).read_bytes()).hexdigest(),
         "method": method, "new_trajectories": new.n_trajectories,
