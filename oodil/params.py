@@ -29,8 +29,18 @@ def load_params(path: str | os.PathLike = "params.yaml") -> dict:
     return params
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
 def run_stage(main: Callable[[], None]) -> None:
-    """Run a stage; user-caused failures print one clear message and exit with status 2."""
+    """Run a stage; user-caused failures print one clear message and exit with status 2.
+
+    SIGTERM becomes SystemExit, so a stage stopped with ``kill`` removes its temporary
+    outputs as an interrupted one does."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         main()
     except (DataError, ParamsError, ValueError, FileNotFoundError) as exc:

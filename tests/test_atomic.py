@@ -31,6 +31,29 @@ def test_sigkilled_writer_leaves_no_output(tmp_path):
     run = subprocess.run([sys.executable, "-c", code])
     assert run.returncode != 0
     assert not out.exists()
+    assert len(list(tmp_path.glob(".demos.parquet.tmp-*"))) == 1  # the killed writer's
+    write_json(out, {"v": 1})  # the next writer clears what the dead one left
+    assert [p.name for p in tmp_path.iterdir()] == ["demos.parquet"]
+
+
+def test_a_stage_stopped_with_sigterm_removes_its_temporary_output(tmp_path):
+    out = tmp_path / "model"
+    code = textwrap.dedent(f"""
+        import os, signal
+        from oodil.data import atomic_path
+        from oodil.params import run_stage
+
+        def main():
+            with atomic_path({str(out)!r}) as tmp:
+                tmp.mkdir()
+                (tmp / "half").write_text("x")
+                os.kill(os.getpid(), signal.SIGTERM)
+
+        run_stage(main)
+    """)
+    run = subprocess.run([sys.executable, "-c", code])
+    assert run.returncode == 128 + 15
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_directories_are_replaced_whole(tmp_path):

@@ -2,7 +2,8 @@
 
 Everything is first written to a hidden temporary sibling (same directory, so the final
 ``os.replace`` is a rename on one file system) and only renamed into place once complete. A
-killed writer leaves at most a ``.NAME.tmp-PID`` file behind, never a partial ``NAME``.
+killed writer leaves at most a ``.NAME.tmp-PID`` file behind, never a partial ``NAME``, and
+the next write of ``NAME`` removes such leftovers of writers that are no longer running.
 """
 
 from __future__ import annotations
@@ -29,12 +30,32 @@ def _fsync(path: Path) -> None:
             os.fsync(f.fileno())
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale(path: Path) -> None:
+    """Temporary siblings of ``path`` left by writers that were killed outright (SIGKILL)."""
+    for kind in ("tmp", "old"):
+        for leftover in path.parent.glob(f".{path.name}.{kind}-*"):
+            pid = leftover.name.rsplit("-", 1)[-1]
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+                _remove(leftover)
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path to write a file *or directory* to; move it to ``path`` on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    _remove_stale(path)
     _remove(tmp)
     try:
         yield tmp
