@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3 import PPO
 
+from oodil.adversarial.discriminator import load_discriminator, save_discriminator
 from oodil.adversarial.gail import GAILConfig, train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
@@ -37,6 +38,7 @@ class ImitateJob:
     eval_seed: int
     out_path: str  # the SB3 zip to write
     init_policy: str | None = None  # an SB3 zip to fine-tune instead of starting afresh
+    init_discriminator: str | None = None  # and the discriminator trained with it
 
 
 @dataclass(frozen=True)
@@ -61,6 +63,12 @@ def aligned_transitions(demos: Demonstrations, weights: Weights
     return demos.obs[rows], demos.obs[rows + 1], weights.weight.astype(np.float64)
 
 
+def discriminator_path(policy_zip: str | Path) -> Path:
+    """Where the discriminator trained with a policy is kept: beside it."""
+    p = Path(policy_zip)
+    return p.with_name(p.stem + "_discriminator.pt")
+
+
 def run_imitate_job(job: ImitateJob) -> ImitateResult:
     def evaluator(model: PPO) -> dict:
         r = evaluate(lambda o: model.predict(o, deterministic=True)[0], job.env.make,
@@ -69,14 +77,17 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
         return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
 
     init = PPO.load(job.init_policy, device="cpu") if job.init_policy else None
+    disc = (load_discriminator(job.init_discriminator)
+            if job.init_discriminator and Path(job.init_discriminator).exists() else None)
     result = train_gail(job.env.make, job.s, job.s_next, job.weights, job.gail, job.steps,
                         job.seed, evaluator=evaluator if job.eval_every else None,
-                        eval_every=job.eval_every, init_policy=init,
+                        eval_every=job.eval_every, init_policy=init, init_discriminator=disc,
                         progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
                                               every=0.2))
     out = Path(job.out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     result.model.save(out)
+    save_discriminator(str(discriminator_path(out)), result.discriminator)
     out.with_suffix(".json").write_text(json.dumps({
         "method": job.method, "seed": job.seed, "env_steps": result.env_steps,
         "seconds": round(result.seconds, 2)}, indent=2) + "\n")

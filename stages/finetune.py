@@ -11,7 +11,7 @@ from stable_baselines3 import PPO
 from oodil.adversarial.gail import GAILConfig
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate
-from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
+from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
 from oodil.parallel import resolve_workers, run_jobs
 from oodil.params import load_params, run_stage
@@ -59,7 +59,9 @@ def main() -> None:
         scored.write(out / "weights_new.parquet")
         jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
                            str(out / "policy" / method / f"seed_{seed}.zip"),
-                           init_policy=f"data/models/policy/{method}/seed_{seed}.zip")
+                           init_policy=f"data/models/policy/{method}/seed_{seed}.zip",
+                           init_discriminator=str(discriminator_path(
+                               f"data/models/policy/{method}/seed_{seed}.zip")))
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)

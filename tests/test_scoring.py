@@ -109,6 +109,8 @@ def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(train
     assert metrics["new_trajectories"] == 5 and 0 < metrics["share_of_sampling_new"] < 1
     assert {"before", "after"} <= set(metrics["per_seed"][0])
     assert (work / "data/finetune/policy/ours/seed_0.zip").exists()
+    # fine-tuning continued the imitate stage's discriminator, saved beside its policy
+    assert (work / "data/models/policy/ours/seed_0_discriminator.pt").exists()
     assert read_weights(work / "data/finetune/weights_new.parquet").weight.shape[0] == \
         new.n_transitions
     after = {p: p.stat().st_mtime_ns for p in (work / "data/models/transfer").rglob("*.pt")}

@@ -26,7 +26,7 @@ gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: t
        disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout: with 16 the
                          # discriminator won outright and GAIL on the transferable demos
                          # stalled near 1,000; with 2 (and this PPO) it reached 3,500 by 375k
-                         # steps (measured, benchmarks/hopper_gail_recipe.py)
+                         # steps (measured; benchmarks/hopper_gail_recipe.py compares them)
 transfer: {steps: 1000000}
 imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
 evaluate: {episodes: 20}

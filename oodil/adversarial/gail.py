@@ -170,11 +170,14 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                weights: np.ndarray | None, cfg: GAILConfig, total_steps: int, seed: int,
                evaluator: Evaluator | None = None, eval_every: int = 0,
                progress: Callable[[int, dict], None] | None = None,
-               init_policy: PPO | None = None) -> GAILResult:
+               init_policy: PPO | None = None,
+               init_discriminator: TransitionDiscriminator | None = None) -> GAILResult:
     """GAIL in ``make_env``'s environment imitating the weighted demonstration transitions.
 
     ``weights`` None means uniform (plain GAIL). The environment's reward never reaches PPO:
-    ``ImitationVecEnv`` replaces it with the discriminator's.
+    ``ImitationVecEnv`` replaces it with the discriminator's. Fine-tuning passes the trained
+    policy and discriminator: a fresh discriminator would reward noise and knock a converged
+    policy off course before it learns anything.
     """
     start = time.perf_counter()
     torch.manual_seed(seed)
@@ -183,9 +186,13 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     demo_next = np.ascontiguousarray(demo_next, dtype=np.float32)
     weights = np.ones(len(demo_s)) if weights is None else np.asarray(weights, dtype=np.float64)
     sampler = WeightedTransitionSampler(weights, rng)
-    both = np.concatenate([demo_s, demo_next])
-    disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
-                                   _safe_std(both))
+    if init_discriminator is None:
+        both = np.concatenate([demo_s, demo_next])
+        disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
+                                       _safe_std(both))
+    else:
+        disc = init_discriminator
+        disc.train()
 
     def reward_fn(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
         return np.clip(disc.reward(s, s_next, cfg.reward), -cfg.reward_clip, cfg.reward_clip)
