@@ -162,7 +162,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("paths", nargs="*", help="folders holding evaluate.json (+ transfer.json) "
                                             "at any depth (default: data/metrics)")
     r.add_argument("--dvc-exps", action="store_true",
-                   help="also read every DVC experiment of the repository (dvc exp show)")
+                   help="read the repository's DVC experiments (dvc exp show); name data/metrics "
+                        "too to include the workspace's run")
     r.add_argument("--repo", default=".", help="the DVC repository for --dvc-exps")
     r.add_argument("-o", "--output", default="data/report",
                    help="folder for report.md, report.csv, report.png")

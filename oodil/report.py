@@ -68,8 +68,9 @@ def runs_from_paths(paths: list[str | Path]) -> list[Run]:
 
 
 def runs_from_dvc_exps(repo: str | Path = ".") -> list[Run]:
-    """The workspace, its commit and their DVC experiments (``dvc exp show --json``); the same
-    metrics seen twice (the workspace and the commit it came from) count once."""
+    """The repository's DVC experiments (``dvc exp show --json``), not the workspace or its
+    commit (whose committed metrics may come from other settings: pass ``data/metrics`` as a
+    path to include them); the same metrics seen twice count once."""
     out = subprocess.run(["dvc", "exp", "show", "--json"], cwd=repo, capture_output=True,
                          text=True)
     if out.returncode != 0:
@@ -80,27 +81,27 @@ def runs_from_dvc_exps(repo: str | Path = ".") -> list[Run]:
 def runs_from_exp_show(entries: list) -> list[Run]:
     runs, seen = [], set()
 
-    def walk(node: object) -> None:
+    def walk(node: object, is_experiment: bool) -> None:
         if isinstance(node, list):
             for item in node:
-                walk(item)
+                walk(item, is_experiment)
             return
         if not isinstance(node, dict):
             return
         metrics = (node.get("data") or {}).get("metrics") or {}
         evaluate = next((v.get("data") for k, v in metrics.items()
                          if k.endswith(EVALUATE) and isinstance(v, dict)), None)
-        if evaluate and "methods" in evaluate:
+        if is_experiment and evaluate and "methods" in evaluate:
             key = json.dumps(evaluate, sort_keys=True)
             if key not in seen:
                 seen.add(key)
                 transfer = next((v.get("data") or {} for k, v in metrics.items()
                                  if k.endswith(TRANSFER) and isinstance(v, dict)), {})
                 runs.append(Run(str(node.get("name") or node.get("rev")), evaluate, transfer))
-        for child in ("experiments", "revs"):
-            walk(node.get(child))
+        walk(node.get("experiments"), True)
+        walk(node.get("revs"), is_experiment)
 
-    walk(entries)
+    walk(entries, False)
     return runs
 
 
@@ -112,24 +113,37 @@ def table_rows(runs: list[Run]) -> list[dict]:
             groups.setdefault((run.scenario, run.composition, method), []).append((run, result))
     rows = []
     for (scenario, comp, method), members in groups.items():
-        per_seed = [s for _, r in members for s in r["per_seed"]]
-        ret = np.array([s["return_mean"] for s in per_seed], dtype=float)
-        succ = [s.get("success_rate") for s in per_seed]
+        results = [r for _, r in members]
+        ret_mean, ret_std, seeds = pool_seeds(results, "return_mean", "return_std")
+        succ = pool_seeds(results, "success_rate", "success_std")
         aucs = [run.transfer.get(method, {}).get("roc_auc") for run, _ in members]
         aucs = [a for a in aucs if a is not None]
         paper = paper_cell(scenario, comp, method)
         rows.append({
             "scenario": scenario, "composition": comp, "method": method,
-            "return_mean": round(float(ret.mean()), 1), "return_std": round(float(ret.std()), 1),
-            "success_rate": (None if any(v is None for v in succ)
-                             else round(float(np.mean(succ)), 3)),
-            "success_std": (None if any(v is None for v in succ)
-                            else round(float(np.std(succ)), 3)),
+            "return_mean": round(ret_mean, 1), "return_std": round(ret_std, 1),
+            "success_rate": None if succ[0] is None else round(succ[0], 3),
+            "success_std": None if succ[1] is None else round(succ[1], 3),
             "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
-            "seeds": len(per_seed), "runs": len(members),
+            "seeds": seeds, "runs": len(members),
             "paper_mean": None if paper is None else paper[0],
             "paper_std": None if paper is None else paper[1]})
     return sorted(rows, key=lambda r: (r["scenario"], _comp_key(r["composition"]), r["method"]))
+
+
+def pool_seeds(results: list[dict], mean_key: str, std_key: str
+               ) -> tuple[float | None, float | None, int]:
+    """Mean and std over all seeds of several runs, from each run's summary (mean, std over
+    its ``seeds``): the same as pooling the seeds themselves. Summaries, not per-seed lists,
+    because ``dvc exp show`` drops lists from metrics."""
+    n = np.array([int(r.get("seeds", 1)) for r in results], dtype=float)
+    if any(r.get(mean_key) is None for r in results):
+        return None, None, int(n.sum())
+    mu = np.array([float(r[mean_key]) for r in results])
+    sd = np.array([float(r.get(std_key) or 0.0) for r in results])
+    mean = float((n * mu).sum() / n.sum())
+    var = float((n * (sd ** 2 + (mu - mean) ** 2)).sum() / n.sum())
+    return mean, float(np.sqrt(var)), int(n.sum())
 
 
 def _comp_key(label: str) -> tuple:

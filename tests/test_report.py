@@ -10,9 +10,13 @@ HOPPER = ["gravity_15", "gravity_9p8", "gravity_2", "gravity_1"]
 
 
 def _evaluate(composition: list[int], returns: dict[str, list[float]]) -> dict:
+    """evaluate.json as the evaluate stage writes it (summary over seeds, and per seed)."""
+    from oodil.reporting import summarise_seeds
+
     return {"scenario": "hopper", "composition": dict(zip(HOPPER, composition, strict=True)),
-            "methods": {m: {"per_seed": [{"seed": i, "return_mean": r, "success_rate": None}
-                                         for i, r in enumerate(rs)]}
+            "methods": {m: summarise_seeds([{"seed": i, "return_mean": r, "return_std": 0.0,
+                                             "success_rate": None}
+                                            for i, r in enumerate(rs)])
                         for m, rs in returns.items()}}
 
 
@@ -66,10 +70,18 @@ def test_dvc_experiments_are_read_once_each():
 
     shown = [{**node("workspace", evaluate), "experiments": None},
              {**node("abc123", evaluate),
-              "experiments": [{"revs": [node("exp-1", other)]}]}]
-    runs = runs_from_exp_show(shown)
-    assert [r.composition for r in runs] == ["1:1:1:1", "1:1:2:2"]
-    assert runs[1].transfer["ours"]["roc_auc"] == 0.6
+              "experiments": [{"revs": [node("exp-1", other)]},
+                              {"revs": [node("exp-2", evaluate)]},
+                              {"revs": [node("exp-2-again", evaluate)]}]}]
+    runs = runs_from_exp_show(shown)  # experiments only; identical metrics once
+    assert [r.name for r in runs] == ["exp-1", "exp-2"]
+    assert [r.composition for r in runs] == ["1:1:2:2", "1:1:1:1"]
+    assert runs[0].transfer["ours"]["roc_auc"] == 0.6
+    for run in runs:  # dvc exp show drops lists from metrics: the summaries must suffice
+        for result in run.evaluate["methods"].values():
+            del result["per_seed"]
+    assert {r["composition"]: r["return_mean"] for r in table_rows(runs)} == \
+        {"1:1:1:1": 1.0, "1:1:2:2": 2.0}
 
 
 def test_report_without_runs_is_refused(tmp_path, capsys):
