@@ -23,10 +23,10 @@ demos: {fraction: 1.0}
 cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
-       disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout: with 16 the
-                         # discriminator won outright and GAIL on the transferable demos
-                         # stalled near 1,000; with 2 (and this PPO) it reached 3,500 by 375k
-                         # steps (measured; benchmarks/hopper_gail_recipe.py compares them)
+       disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout: with 16 GAIL on the
+                         # transferable demos wandered (554-3071) and ended at 1,636 after 1M
+                         # steps; with 2 and this PPO it held ~3,500 from 500k steps on
+                         # (measured: benchmarks/hopper_gail_recipe.py)
 transfer: {steps: 1000000}
 imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
 evaluate: {episodes: 20}
