@@ -52,7 +52,8 @@ def ran(log: str) -> set[str]:
 def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
     work, log = pipeline
     experts = {f"experts@{name}" for name in tiny_pipeline_params()["source_names"]}
-    assert ran(log) == {*experts, "demos", "cluster", "transfer", "imitate", "evaluate"}
+    assert ran(log) == {*experts, "demos", "cluster", "transfer", "imitate", "evaluate",
+                        "finetune"}  # finetune: finetune.path is null, it only says so
     data = work / "data"
     report = json.loads((data / "metrics/experts.json").read_text())["experts"]
     assert set(report) == set(tiny_pipeline_params()["source_names"])
@@ -84,9 +85,9 @@ def test_repro_after_a_finished_run_does_nothing(pipeline):
     assert ran(dvc(work, "repro")) == set()
 
 
-def test_an_imitate_parameter_reruns_only_imitate_and_evaluate(pipeline):
+def test_an_imitate_parameter_reruns_only_the_stages_after_it(pipeline):
     work, _ = pipeline
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["imitate"]["steps"] = 1024
     (work / "params.yaml").write_text(yaml.safe_dump(params))
-    assert ran(dvc(work, "repro")) == {"imitate", "evaluate"}
+    assert ran(dvc(work, "repro")) == {"imitate", "evaluate", "finetune"}
