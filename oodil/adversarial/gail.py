@@ -155,7 +155,7 @@ class _GAILCallback(BaseCallback):
             self.progress(int(self.num_timesteps), info)
 
 
-def _safe_std(x: np.ndarray) -> np.ndarray:
+def safe_std(x: np.ndarray) -> np.ndarray:
     """Per-dimension std, 1 where a dimension is (nearly) constant."""
     std = x.std(axis=0)
     std[std < 1e-6] = 1.0
@@ -189,7 +189,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     if init_discriminator is None:
         both = np.concatenate([demo_s, demo_next])
         disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
-                                       _safe_std(both))
+                                       safe_std(both))
     else:
         disc = init_discriminator
         disc.train()
@@ -205,7 +205,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     if cfg.normalise_obs:
         policy_kwargs.update(features_extractor_class=StandardisedInput,
                              features_extractor_kwargs={"mean": demo_s.mean(axis=0).tolist(),
-                                                        "std": _safe_std(demo_s).tolist()})
+                                                        "std": safe_std(demo_s).tolist()})
     if init_policy is None:
         model = cfg.make_ppo(learner_env, seed, policy_kwargs)
     else:

@@ -23,10 +23,15 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from oodil.adversarial.gail import GAILConfig, StandardisedInput
+from oodil.adversarial.gail import GAILConfig, StandardisedInput, safe_std
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.baselines.config import BaselineConfig
-from oodil.baselines.tracking import TrackingVectorEnv, normalised_distance, tracking_distances
+from oodil.baselines.tracking import (
+    TrackingVectorEnv,
+    normalised_distance,
+    tracking_distances,
+    tracking_input,
+)
 from oodil.data.demos import Demonstrations
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
@@ -73,10 +78,8 @@ def _input_statistics(demos: Demonstrations, trajectories: np.ndarray
     """Mean and std of (s, s' - s) over the group's transitions: the policy's input layer."""
     part = demos.select(trajectories)
     rows, _ = part.transition_index()
-    x = np.concatenate([part.obs[rows], part.obs[rows + 1] - part.obs[rows]], axis=1)
-    std = x.std(axis=0)
-    std[std < 1e-6] = 1.0
-    return x.mean(axis=0).tolist(), std.tolist()
+    x = tracking_input(part.obs[rows], part.obs[rows + 1])
+    return x.mean(axis=0).tolist(), safe_std(x).tolist()
 
 
 def run_fmdp_job(job: FmdpJob) -> FmdpResult:

@@ -26,8 +26,9 @@ import torch
 from stable_baselines3 import PPO
 from torch import nn
 
+from oodil.adversarial.gail import safe_std
 from oodil.baselines.config import BaselineConfig
-from oodil.baselines.tracking import state_scale, tracking_distances
+from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
 
@@ -64,10 +65,8 @@ def fit_inverse_dynamics(s: np.ndarray, a: np.ndarray, s_next: np.ndarray, low: 
                          high: np.ndarray, cfg: BaselineConfig, seed: int) -> InverseDynamics:
     """Least squares on (s, s' - s) -> a with Adam, a fixed number of epochs."""
     torch.manual_seed(seed)
-    x = np.concatenate([s, s_next - s], axis=1).astype(np.float32)
-    std = x.std(axis=0)
-    std[std < 1e-6] = 1.0
-    model = InverseDynamics(x.mean(axis=0), std, np.asarray(low), np.asarray(high),
+    x = tracking_input(s, s_next).astype(np.float32)
+    model = InverseDynamics(x.mean(axis=0), safe_std(x), np.asarray(low), np.asarray(high),
                             tuple(cfg.id_hidden))
     xt = torch.as_tensor(x)
     at = torch.as_tensor(np.asarray(a, dtype=np.float32).reshape(len(x), -1))

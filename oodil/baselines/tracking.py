@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from oodil.adversarial.gail import safe_std
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
 
@@ -30,9 +31,12 @@ NO_TIME_LIMIT = 10**9  # the inner env never truncates: a slot ends with its dem
 
 def state_scale(demos: Demonstrations) -> np.ndarray:
     """Per-dimension std of the demonstrations' states (1 where constant): distance units."""
-    std = demos.obs.std(axis=0).astype(np.float64)
-    std[std < 1e-6] = 1.0
-    return std
+    return safe_std(demos.obs).astype(np.float64)
+
+
+def tracking_input(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
+    """(s, s' - s): what the inverse-dynamics model and the f-MDP policy both see."""
+    return np.concatenate([s, s_next - s], axis=1)
 
 
 def normalised_distance(reached: np.ndarray, target: np.ndarray, scale: np.ndarray
@@ -106,7 +110,7 @@ class TrackingVectorEnv(VectorEnv):
         return self.demos.obs[np.minimum(rows, len(self.demos.obs) - 1)]
 
     def _obs(self) -> np.ndarray:
-        return np.concatenate([self.state, self._target() - self.state], axis=1)
+        return tracking_input(self.state, self._target())
 
     def reset(self, *, seed: int | None = None, options: dict | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
