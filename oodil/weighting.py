@@ -22,7 +22,7 @@ from oodil.baselines.tracking import require_sim_state, state_scale
 from oodil.clustering import ClusterConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
-from oodil.methods import CLUSTERED_GAIL, clusterings_for
+from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, clusterings_for
 from oodil.parallel import run_jobs
 from oodil.scenarios import TargetEnv
 from oodil.transfer import TransferJob, TransferResult, run_transfer_job, transfer_jobs
@@ -62,7 +62,7 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
                    target: TargetEnv, s: WeightSettings, models_dir: Path, n_workers: int,
                    on_done=None) -> tuple[dict[str, Weights], list]:
     """Weights for every method in ``methods`` (naive_gail: uniform) and every job's result."""
-    for m in ("id_random", "id_gail", "fmdp"):
+    for m in FEASIBILITY:
         if m in methods:
             require_sim_state(demos, m)
     clusterings = clusterings_for(methods, cluster_labels, demos, s.cluster, s.seed)
@@ -114,7 +114,10 @@ def _assemble(demos: Demonstrations, methods: list[str], clusterings: dict[str, 
         elif method == "fmdp":
             per_traj = np.zeros(demos.n_trajectories, dtype=np.float32)
             groups = np.zeros(demos.n_trajectories, dtype=np.int32)
-            for i, res in enumerate(r for r in results if isinstance(r, FmdpResult)):
+            # jobs finish in any order: number the groups by where they first appear
+            fmdp = sorted((r for r in results if isinstance(r, FmdpResult)),
+                          key=lambda r: int(r.trajectories[0]))
+            for i, res in enumerate(fmdp):
                 per_traj[res.trajectories] = res.weights
                 groups[res.trajectories] = i
             out[method] = Weights.for_demos(demos, per_traj[traj], groups)

@@ -113,6 +113,11 @@ def test_every_method_writes_weights_in_the_same_schema(tmp_path):
     assert {j["method"] for j in cost["jobs"]} == set(METHODS) - {"naive_gail"}
     fmdp_groups = {j["group"] for j in cost["jobs"] if j["method"] == "fmdp"}
     assert fmdp_groups == set(demos.source.tolist())
+    # f-MDP groups are numbered by first appearance, whichever job finished first
+    fmdp = read_weights(tmp_path / "data/weights/fmdp.parquet")
+    group_of = dict(zip(fmdp.source.tolist(), fmdp.cluster.tolist(), strict=False))
+    assert [group_of[s] for s in dict.fromkeys(demos.source.tolist())] == \
+        list(range(len(fmdp_groups)))
 
 
 def test_a_baseline_that_needs_sim_state_refuses_demos_without_it(tmp_path):
