@@ -91,6 +91,8 @@ class Rollouts:
     a: np.ndarray
     s_next: np.ndarray
     episodes: Demonstrations
+    low: np.ndarray  # the action space's bounds
+    high: np.ndarray
 
 
 def collect_rollouts(target: TargetEnv, policy: Policy | None, steps: int, n_envs: int,
@@ -136,7 +138,8 @@ def collect_rollouts(target: TargetEnv, policy: Policy | None, steps: int, n_env
         obs=np.concatenate([o for o, _ in finished]).astype(np.float32),
         source=np.full(len(finished), "imitator"),
         sim_state=np.concatenate([x for _, x in finished]).astype(np.float64))
-    return Rollouts(np.concatenate(s_l), np.concatenate(a_l), np.concatenate(n_l), episodes)
+    return Rollouts(np.concatenate(s_l), np.concatenate(a_l), np.concatenate(n_l), episodes,
+                    low, high)
 
 
 def calibrated_weights(distances: np.ndarray, calibration: np.ndarray) -> np.ndarray:
@@ -150,19 +153,20 @@ def inverse_dynamics_weights(demos: Demonstrations, target: TargetEnv, cfg: Base
                              policy: Policy | None, seed: int) -> tuple[np.ndarray, dict]:
     """Per-trajectory feasibility weights of ID-Random (``policy`` None) or ID-GAIL."""
     rollouts = collect_rollouts(target, policy, cfg.id_rollout_steps, cfg.id_n_envs, seed)
-    space = target.make(1).single_action_space
-    g = fit_inverse_dynamics(rollouts.s, rollouts.a, rollouts.s_next, space.low, space.high,
-                             cfg, seed)
+    g = fit_inverse_dynamics(rollouts.s, rollouts.a, rollouts.s_next, rollouts.low,
+                             rollouts.high, cfg, seed)
     scale = state_scale(demos)
     # calibration episodes come from a separate rollout: g never trained on them
-    episodes = collect_rollouts(target, policy, cfg.id_calibration_steps, cfg.id_n_envs,
-                                seed + 1).episodes
+    held_out = collect_rollouts(target, policy, cfg.id_calibration_steps, cfg.id_n_envs,
+                                seed + 1)
+    episodes = held_out.episodes
     n_cal = min(cfg.id_calibration_episodes, episodes.n_trajectories)
     cal_set = episodes.select(np.arange(n_cal))
     calibration = tracking_distances(target, cal_set, g.act, scale, cfg.gamma,
                                      cfg.fail_distance)
     distances = tracking_distances(target, demos, g.act, scale, cfg.gamma, cfg.fail_distance)
-    info = {"rollout_transitions": len(rollouts.s), "calibration_episodes": n_cal,
+    info = {"rollout_transitions": len(rollouts.s),
+            "calibration_transitions": len(held_out.s), "calibration_episodes": n_cal,
             "calibration_distance_median": float(np.median(calibration)),
             "demo_distance_median": float(np.median(distances))}
     return calibrated_weights(distances, calibration), info
@@ -197,7 +201,8 @@ def run_id_job(job: IdJob) -> IdResult:
         model.set_random_seed(job.seed)
         policy = lambda obs: model.predict(obs, deterministic=False)[0]  # noqa: E731
     weights, info = inverse_dynamics_weights(job.demos, job.target, job.cfg, policy, job.seed)
-    env_steps = job.policy_steps + info["rollout_transitions"] + job.cfg.id_calibration_steps
+    env_steps = (job.policy_steps + info["rollout_transitions"]
+                 + info["calibration_transitions"])
     seconds = time.perf_counter() - start
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
