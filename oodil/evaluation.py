@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from gymnasium.vector import VectorEnv
@@ -49,3 +50,12 @@ def evaluate(act: Act, make_env: Callable[[int], VectorEnv], episodes: int, seed
     env.close()
     return EvalResult(returns=returns, success=success if has_success else None,
                       lengths=lengths)
+
+
+def evaluate_policy(path: str | Path, make_env: Callable[[int], VectorEnv], episodes: int,
+                    seed: int) -> EvalResult:
+    """A saved SB3 policy (zip), deterministic, on the fixed seeds ``seed``, ``seed + 1``, …"""
+    from stable_baselines3 import PPO
+
+    model = PPO.load(path, device="cpu")
+    return evaluate(lambda o: model.predict(o, deterministic=True)[0], make_env, episodes, seed)

@@ -3,8 +3,8 @@
 A run is one pipeline result: its ``evaluate.json`` (returns per method and seed, the scenario
 and the composition of the demonstration pool) and the ``transfer.json`` beside it (ROC-AUC of
 each method's weights). Runs come from folders (``data/metrics`` of a workspace, or any tree of
-copied metrics, e.g. what ``oodil sweep`` writes) or from ``dvc exp show --json``. Runs with the
-same scenario, composition and method are pooled: mean ± std over all their seeds.
+copied metrics) or from ``dvc exp show --json``. Runs with the same scenario, composition and
+method are pooled: mean ± std over all their seeds.
 """
 
 from __future__ import annotations

@@ -5,11 +5,9 @@ import json
 import time
 from pathlib import Path
 
-from stable_baselines3 import PPO
-
 from oodil import scenarios
 from oodil.data import read_demos, read_weights, write_json
-from oodil.evaluation import evaluate
+from oodil.evaluation import evaluate_policy
 from oodil.methods import check_methods
 from oodil.params import load_params, run_stage
 from oodil.plots import plot_driving_weights, plot_learning_curves, plot_source_weights
@@ -34,9 +32,8 @@ def main() -> None:
     for method in methods:
         per_seed = []
         for seed in params["imitate"]["seeds"]:
-            model = PPO.load(f"data/models/policy/{method}/seed_{seed}.zip", device="cpu")
-            r = evaluate(lambda o, m=model: m.predict(o, deterministic=True)[0], env.make,
-                         int(p["episodes"]), int(p["seed"]))
+            r = evaluate_policy(f"data/models/policy/{method}/seed_{seed}.zip", env.make,
+                                int(p["episodes"]), int(p["seed"]))
             per_seed.append({"seed": int(seed), **{k: round(v, 4) if isinstance(v, float) else v
                                                    for k, v in r.summary().items()}})
         transfer_steps = sum(j["env_steps"] for j in transfer_cost["jobs"]

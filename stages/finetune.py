@@ -6,11 +6,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from stable_baselines3 import PPO
 
 from oodil.adversarial.gail import GAILConfig
 from oodil.data import atomic_path, read_demos, read_weights, write_json
-from oodil.evaluation import evaluate
+from oodil.evaluation import evaluate_policy
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
 from oodil.parallel import resolve_workers, run_jobs
@@ -48,26 +47,24 @@ def main() -> None:
     imitate, ev = params["imitate"], params["evaluate"]
     seeds = [int(x) for x in imitate["seeds"]]
 
-    def returns(path: str) -> float:
-        model = PPO.load(path, device="cpu")
-        r = evaluate(lambda o: model.predict(o, deterministic=True)[0], env.make,
-                     int(ev["episodes"]), int(ev["seed"]))
-        return r.summary()
+    def trained(seed: int) -> str:
+        return f"data/models/policy/{method}/seed_{seed}.zip"
+
+    def returns(path: str) -> dict:
+        return evaluate_policy(path, env.make, int(ev["episodes"]), int(ev["seed"])).summary()
 
     with atomic_path(OUT) as out:
         out.mkdir()
         scored.write(out / "weights_new.parquet")
         jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
                            str(out / "policy" / method / f"seed_{seed}.zip"),
-                           init_policy=f"data/models/policy/{method}/seed_{seed}.zip",
-                           init_discriminator=str(discriminator_path(
-                               f"data/models/policy/{method}/seed_{seed}.zip")))
+                           init_policy=trained(seed),
+                           init_discriminator=str(discriminator_path(trained(seed))))
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)
         results = list(run_jobs(run_imitate_job, jobs, resolve_workers(params["n_workers"])))
-        per_seed = [{"seed": seed,
-                     "before": returns(f"data/models/policy/{method}/seed_{seed}.zip"),
+        per_seed = [{"seed": seed, "before": returns(trained(seed)),
                      "after": returns(str(out / "policy" / method / f"seed_{seed}.zip"))}
                     for seed in seeds]
     traj_w = scored.trajectory_weights
