@@ -4,6 +4,10 @@ methods:
 - naive_gail
 - ours_no_cluster
 n_workers: auto
+executor:
+  kind: local
+  address: null
+  cpus_per_job: 1
 demos:
   path: null
   fraction: 0.04

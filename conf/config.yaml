@@ -14,6 +14,11 @@ seed: 0                  # seeds demonstration generation, clustering and the tr
 methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate; all:
                          # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp
 n_workers: auto          # parallel training jobs (auto = one per core)
+executor:                # where the independent jobs (clusters, baseline groups, seeds) run
+  kind: local            # local: a process pool of n_workers | ray: Ray tasks (pip install '.[ray]')
+  address: null          # ray: an existing cluster to join ("auto", "ray://head:10001");
+                         # null starts a local Ray with n_workers CPUs
+  cpus_per_job: 1        # ray: CPUs (and torch threads) each job reserves
 
 demos:
   path: null             # a Parquet file of your own demonstrations (traj_id, t, obs at least);

@@ -1,15 +1,31 @@
-"""Running independent training jobs (per-cluster GAILs, seeds) on the local cores.
+"""Running independent training jobs: per-cluster GAILs, per-group baselines, seeds, sweep runs.
 
-One process per job slot, one torch thread per process: on a 2-core laptop two jobs run at
-full speed side by side instead of fighting over threads. ``n_workers`` 1 runs the jobs in this
-process, in order (what the tests use).
+Two executors behind one call, ``run_jobs(fn, jobs, executor)``:
+
+- ``local`` (the default): one process per job slot, one torch thread per process, so on a
+  2-core laptop two jobs run at full speed side by side instead of fighting over threads.
+  ``n_workers`` 1 runs the jobs in this process, in order (what most tests use).
+- ``ray``: each job is a Ray task, on an existing cluster joined by address or on a local Ray
+  started with ``n_workers`` CPUs. Ray is an optional extra (``pip install '.[ray]'``).
+
+Jobs are frozen dataclasses. Their files travel with them, so a job that ran on another machine
+leaves its outputs exactly where a local job would: a job writes under its ``out_dir`` (or to
+``out_path``); on a Ray worker that is redirected to a scratch folder whose files come back with
+the result and are written, each atomically, in the stage's own output folder on this machine.
+The files a job reads (``INPUT_FIELDS``) are sent along when the worker cannot see them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
+import os
+import shutil
+import tempfile
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypeVar
 
 import torch
@@ -17,36 +33,58 @@ import torch
 T = TypeVar("T")
 R = TypeVar("R")
 
+KINDS = ("local", "ray")
+OUTPUT_FIELDS = ("out_dir", "out_path")  # where a job writes (a folder, or one file)
+INPUT_FIELDS = ("policy_path", "init_policy", "init_discriminator", "experts_dir")  # what it reads
+
+
+class ExecutorError(RuntimeError):
+    """The executor cannot run (Ray missing, a bad setting)."""
+
+
+@dataclass(frozen=True)
+class Executor:
+    """Where jobs run (``executor`` and ``n_workers`` in params.yaml)."""
+
+    kind: str = "local"
+    n_workers: int = 1  # local: processes; ray without an address: CPUs of the local Ray
+    address: str | None = None  # ray: an existing cluster ("auto", "ray://head:10001")
+    cpus_per_job: float = 1.0  # ray: CPUs each task reserves (and torch threads it uses)
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"executor.kind must be one of {', '.join(KINDS)}, got "
+                             f"{self.kind!r}")
+        if self.n_workers < 1 or self.cpus_per_job <= 0:
+            raise ValueError("n_workers must be >= 1 and executor.cpus_per_job > 0")
+
+    @classmethod
+    def from_params(cls, params: dict) -> Executor:
+        ex = params.get("executor") or {}
+        if not isinstance(ex, dict):
+            raise ValueError("params 'executor' must be a mapping (kind, address, cpus_per_job)")
+        unknown = set(ex) - {"kind", "address", "cpus_per_job"}
+        if unknown:
+            raise ValueError(f"unknown executor setting(s): {', '.join(sorted(unknown))}")
+        return cls(kind=str(ex.get("kind", "local")),
+                   n_workers=resolve_workers(params.get("n_workers", "auto")),
+                   address=ex.get("address") or None,
+                   cpus_per_job=float(ex.get("cpus_per_job", 1.0)))
+
+    def describe(self) -> str:
+        if self.kind == "local":
+            return f"{self.n_workers} local worker{'s' * (self.n_workers > 1)}"
+        where = self.address or f"a local Ray with {self.n_workers} CPUs"
+        return f"Ray ({where}, {self.cpus_per_job:g} CPU per job)"
+
 
 def _init_worker() -> None:
     torch.set_num_threads(1)
 
 
 def default_workers() -> int:
-    import os
-
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                else os.cpu_count() or 1)
-
-
-def run_jobs(fn: Callable[[T], R], jobs: Iterable[T], n_workers: int) -> Iterator[R]:
-    """Yield ``fn(job)`` for every job, as each finishes (order not kept when parallel)."""
-    jobs = list(jobs)
-    if n_workers <= 1 or len(jobs) <= 1:
-        previous = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
-            for job in jobs:
-                yield fn(job)
-        finally:
-            torch.set_num_threads(previous)
-        return
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(n_workers, len(jobs)), mp_context=ctx,
-                             initializer=_init_worker) as pool:
-        futures = [pool.submit(fn, job) for job in jobs]
-        for future in as_completed(futures):
-            yield future.result()
 
 
 def resolve_workers(value: Any) -> int:
@@ -57,3 +95,161 @@ def resolve_workers(value: Any) -> int:
     if n < 1:
         raise ValueError(f"n_workers must be >= 1 or 'auto', got {value}")
     return n
+
+
+def as_executor(executor: Executor | int) -> Executor:
+    return executor if isinstance(executor, Executor) else Executor(n_workers=int(executor))
+
+
+def run_jobs(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor | int) -> Iterator[R]:
+    """Yield ``fn(job)`` for every job, as each finishes (order not kept when parallel); the
+    first job that fails raises, as a stage should."""
+    for _, outcome in run_jobs_settled(fn, jobs, executor):
+        if isinstance(outcome, BaseException):
+            raise outcome
+        yield outcome
+
+
+def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor | int
+                     ) -> Iterator[tuple[T, R | BaseException]]:
+    """Yield ``(job, result or the exception it failed with)`` for every job: a failed job
+    (even a killed worker) does not stop the others. What ``oodil sweep`` needs."""
+    jobs = list(jobs)
+    ex = as_executor(executor)
+    if ex.kind == "ray":
+        yield from _ray_settled(fn, jobs, ex)
+    elif ex.n_workers <= 1 or len(jobs) <= 1:
+        previous = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            for job in jobs:
+                try:
+                    yield job, fn(job)
+                except Exception as exc:
+                    yield job, exc
+        finally:
+            torch.set_num_threads(previous)
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(ex.n_workers, len(jobs)), mp_context=ctx,
+                                 initializer=_init_worker) as pool:
+            futures = {pool.submit(fn, job): job for job in jobs}
+            for future in as_completed(futures):
+                exc = future.exception()
+                yield futures[future], (future.result() if exc is None else exc)
+
+
+# --- Ray -------------------------------------------------------------------------------------
+
+def import_ray() -> Any:
+    try:
+        import ray
+    except ImportError as exc:
+        raise ExecutorError("executor 'ray' needs Ray: pip install 'oodil[ray]' (or "
+                            "pip install ray==2.60.0) on this machine and every node") from exc
+    return ray
+
+
+def start_ray(ex: Executor, code_root: Path | None = None) -> Any:
+    """Join ``ex.address``, or start a local Ray with ``ex.n_workers`` CPUs (once a process).
+
+    Joining a cluster ships this checkout's code (``code_root``) to the workers, so every node
+    runs the same oodil as this one."""
+    ray = import_ray()
+    if ray.is_initialized():
+        return ray
+    quiet = {"include_dashboard": False, "configure_logging": False, "log_to_driver": True}
+    if ex.address:
+        runtime_env = None
+        if code_root is not None:
+            runtime_env = {"working_dir": str(code_root),
+                           "excludes": [".git", ".venv", "data", ".dvc/cache", "*.zip"]}
+        ray.init(address=ex.address, runtime_env=runtime_env, **quiet)
+    else:
+        ray.init(num_cpus=ex.n_workers, **quiet)
+    return ray
+
+
+def _files_under(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes()
+            for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def _pack_inputs(job: Any) -> dict[str, tuple[str, bool, dict[str, bytes]]]:
+    """The files a job reads, by field: (original path, is a file, {relative name: bytes})."""
+    packed = {}
+    for name in INPUT_FIELDS:
+        path = getattr(job, name, None)
+        if path and Path(path).is_file():
+            packed[name] = (str(path), True, {Path(path).name: Path(path).read_bytes()})
+        elif path and Path(path).is_dir():
+            packed[name] = (str(path), False, _files_under(Path(path)))
+    return packed
+
+
+def _on_worker(fn: Callable[[Any], Any], job: Any, inputs: dict, threads: int
+               ) -> tuple[Any, dict[str, bytes]]:
+    """Run one job in a Ray worker: inputs the worker cannot see are written to a scratch
+    folder, outputs go to another, and the outputs come back as bytes."""
+    torch.set_num_threads(max(1, threads))
+    scratch = Path(tempfile.mkdtemp(prefix="oodil-job-"))
+    try:
+        changes: dict[str, str] = {}
+        for name, (original, is_file, files) in inputs.items():
+            if Path(original).exists():
+                continue  # same machine or a shared file system
+            where = scratch / "in" / name
+            for rel, data in files.items():
+                (where / rel).parent.mkdir(parents=True, exist_ok=True)
+                (where / rel).write_bytes(data)
+            changes[name] = str(where / Path(original).name) if is_file else str(where)
+        out = scratch / "out"
+        if getattr(job, "out_dir", None) is not None:
+            changes["out_dir"] = str(out)
+        elif getattr(job, "out_path", None) is not None:
+            changes["out_path"] = str(out / Path(job.out_path).name)
+        result = fn(dataclasses.replace(job, **changes) if changes else job)
+        return result, (_files_under(out) if out.exists() else {})
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def land_outputs(job: Any, files: dict[str, bytes]) -> None:
+    """Write a job's returned files where it would have written them itself, each atomically."""
+    from oodil.data.atomic import atomic_path
+
+    if getattr(job, "out_dir", None) is not None:
+        root = Path(job.out_dir)
+    elif getattr(job, "out_path", None) is not None:
+        root = Path(job.out_path).parent
+    else:
+        return
+    for rel, data in files.items():
+        with atomic_path(root / rel) as tmp:
+            tmp.write_bytes(data)
+
+
+def _ray_settled(fn: Callable[[T], R], jobs: list[T], ex: Executor
+                 ) -> Iterator[tuple[T, R | BaseException]]:
+    if not jobs:
+        return
+    ray = start_ray(ex, code_root=Path(__file__).resolve().parents[1])
+    task = ray.remote(num_cpus=ex.cpus_per_job, max_retries=0)(_on_worker)
+    pending = {task.remote(fn, job, _pack_inputs(job), int(ex.cpus_per_job)): job
+               for job in jobs}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        job = pending.pop(done[0])
+        try:
+            result, files = ray.get(done[0])
+        except Exception as exc:  # the task raised, or its worker died
+            yield job, _unwrap(exc)
+            continue
+        land_outputs(job, files)
+        yield job, result
+
+
+def _unwrap(exc: Exception) -> BaseException:
+    """A task's own exception rather than Ray's wrapper, where Ray kept it."""
+    cause = getattr(exc, "cause", None)
+    return cause if isinstance(cause, BaseException) else exc

@@ -40,10 +40,12 @@ def run_stage(main: Callable[[], None]) -> None:
     outputs as an interrupted one does."""
     import signal
 
+    from oodil.parallel import ExecutorError
+
     signal.signal(signal.SIGTERM, _terminate)
     try:
         main()
-    except (DataError, ParamsError, ValueError, FileNotFoundError) as exc:
+    except (DataError, ParamsError, ValueError, FileNotFoundError, ExecutorError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except KeyError as exc:

@@ -23,7 +23,7 @@ from oodil.clustering import ClusterConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, clusterings_for
-from oodil.parallel import run_jobs
+from oodil.parallel import Executor, run_jobs
 from oodil.scenarios import TargetEnv
 from oodil.transfer import TransferJob, TransferResult, run_transfer_job, transfer_jobs
 
@@ -59,7 +59,8 @@ def cost_entry(res: TransferResult | FmdpResult | IdResult) -> dict:
 
 
 def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np.ndarray,
-                   target: TargetEnv, s: WeightSettings, models_dir: Path, n_workers: int,
+                   target: TargetEnv, s: WeightSettings, models_dir: Path,
+                   executor: Executor | int,
                    on_done=None) -> tuple[dict[str, Weights], list]:
     """Weights for every method in ``methods`` (naive_gail: uniform) and every job's result."""
     for m in FEASIBILITY:
@@ -85,7 +86,7 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
         if on_done is not None:
             on_done(res)
 
-    for res in run_jobs(_run, jobs, n_workers):
+    for res in run_jobs(_run, jobs, executor):
         collect(res)
     if "id_gail" in methods:
         gail_all = next(r for r in results
@@ -93,7 +94,7 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
         for res in run_jobs(_run, [IdJob(
                 "id_gail", demos, target, s.baselines, s.seed, str(models_dir / "id_gail"),
                 str(models_dir / "ours_no_cluster" / "cluster_0" / "policy.zip"),
-                gail_all.env_steps)], 1):
+                gail_all.env_steps)], executor):
             collect(res)
     return _assemble(demos, methods, clusterings, results), results
 

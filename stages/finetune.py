@@ -12,7 +12,7 @@ from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
-from oodil.parallel import resolve_workers, run_jobs
+from oodil.parallel import Executor, run_jobs
 from oodil.params import load_params, run_stage
 from oodil.scenarios import target_env
 from oodil.scoring import Scorer
@@ -63,7 +63,7 @@ def main() -> None:
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)
-        results = list(run_jobs(run_imitate_job, jobs, resolve_workers(params["n_workers"])))
+        results = list(run_jobs(run_imitate_job, jobs, Executor.from_params(params)))
         per_seed = [{"seed": seed, "before": returns(trained(seed)),
                      "after": returns(str(out / "policy" / method / f"seed_{seed}.zip"))}
                     for seed in seeds]

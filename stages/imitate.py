@@ -11,7 +11,7 @@ from oodil.adversarial.gail import GAILConfig
 from oodil.data import atomic_path, read_demos, read_weights
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
 from oodil.methods import check_methods
-from oodil.parallel import resolve_workers, run_jobs
+from oodil.parallel import Executor, run_jobs
 from oodil.params import load_params, run_stage
 from oodil.reporting import mean_std
 from oodil.scenarios import target_env
@@ -39,12 +39,13 @@ def main() -> None:
                                        int(p["eval_every"]), int(p["eval_episodes"]),
                                        int(p["eval_seed"]),
                                        str(models / method / f"seed_{seed}.zip")))
-        workers = resolve_workers(params["n_workers"])
+        executor = Executor.from_params(params)
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(seeds)} seeds) x "
-              f"{p['steps']} steps on {workers} workers", flush=True)
+              f"{p['steps']} steps on {executor.describe()}", flush=True)
         start = time.perf_counter()
-        results = list(run_jobs(run_imitate_job, jobs, workers))
-        cost = {"wall_clock_s": round(time.perf_counter() - start, 2), "workers": workers,
+        results = list(run_jobs(run_imitate_job, jobs, executor))
+        cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
+                "workers": executor.n_workers, "executor": executor.kind,
                 "env_steps": sum(r.env_steps for r in results),
                 "jobs": [{"method": r.method, "seed": r.seed, "env_steps": r.env_steps,
                           "seconds": round(r.seconds, 2)} for r in results]}

@@ -11,7 +11,7 @@ from oodil.clustering import ClusterConfig
 from oodil.data import atomic_path, read_demos, write_weights
 from oodil.data.assignments import read_assignments
 from oodil.methods import check_methods
-from oodil.parallel import resolve_workers
+from oodil.parallel import Executor
 from oodil.params import load_params, run_stage
 from oodil.scenarios import target_env
 from oodil.weighting import WeightSettings, cost_entry, method_weights
@@ -29,8 +29,8 @@ def main() -> None:
                               BaselineConfig.from_params(params["baselines"]),
                               int(params["seed"]))
     env = target_env(params)
-    workers = resolve_workers(params["n_workers"])
-    print(f"transfer: weights of {', '.join(methods)} on {workers} workers", flush=True)
+    executor = Executor.from_params(params)
+    print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)
     start = time.perf_counter()
 
     def done(res) -> None:
@@ -44,8 +44,9 @@ def main() -> None:
     with atomic_path("data/models/transfer") as models:
         models.mkdir()
         weights, results = method_weights(demos, methods, labels, env, settings, models,
-                                          workers, done)
-        cost = {"wall_clock_s": round(time.perf_counter() - start, 2), "workers": workers,
+                                          executor, done)
+        cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
+                "workers": executor.n_workers, "executor": executor.kind,
                 "env_steps": sum(r.env_steps for r in results),
                 "jobs": [cost_entry(r) for r in results]}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")

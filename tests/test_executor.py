@@ -1,0 +1,120 @@
+"""The executors: local and Ray give the same weights; failures are reported per job."""
+
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from conftest import run_stage, tiny_params
+
+from oodil.parallel import Executor, ExecutorError, land_outputs, run_jobs, run_jobs_settled
+
+
+@dataclass(frozen=True)
+class FileJob:
+    value: int
+    out_dir: str
+
+
+def write_square(job: FileJob) -> int:
+    if job.value < 0:
+        raise ValueError(f"negative {job.value}")
+    Path(job.out_dir).mkdir(parents=True, exist_ok=True)
+    (Path(job.out_dir) / "square.txt").write_text(str(job.value ** 2))
+    return job.value ** 2
+
+
+def test_executor_settings_are_checked():
+    assert Executor.from_params({"n_workers": 2}).kind == "local"
+    ex = Executor.from_params({"n_workers": 2, "executor": {"kind": "ray", "cpus_per_job": 1}})
+    assert (ex.kind, ex.n_workers, ex.address) == ("ray", 2, None)
+    with pytest.raises(ValueError, match=r"executor\.kind"):
+        Executor(kind="slurm")
+    with pytest.raises(ValueError, match="unknown executor"):
+        Executor.from_params({"n_workers": 1, "executor": {"kind": "ray", "cpu": 1}})
+
+
+def test_settled_reports_a_failing_job_and_runs_the_rest(tmp_path):
+    jobs = [FileJob(v, str(tmp_path / str(v))) for v in (2, -1, 3)]
+    outcomes = {job.value: out for job, out in run_jobs_settled(write_square, jobs, 1)}
+    assert outcomes[2] == 4 and outcomes[3] == 9
+    assert isinstance(outcomes[-1], ValueError)
+    with pytest.raises(ValueError, match="negative"):
+        list(run_jobs(write_square, jobs, 1))
+
+
+def test_returned_files_land_where_the_job_would_have_written_them(tmp_path):
+    job = FileJob(3, str(tmp_path / "out" / "job"))
+    land_outputs(job, {"square.txt": b"9", "sub/more.txt": b"x"})
+    assert (tmp_path / "out/job/square.txt").read_text() == "9"
+    assert (tmp_path / "out/job/sub/more.txt").read_text() == "x"
+
+
+def test_ray_missing_is_a_clear_error(monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_ray(name, *args, **kwargs):
+        if name == "ray":
+            raise ImportError("No module named 'ray'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    with pytest.raises(ExecutorError, match=r"pip install 'oodil\[ray\]'"):
+        list(run_jobs(write_square, [FileJob(1, "unused")], Executor(kind="ray")))
+
+
+ray = pytest.importorskip("ray")
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    # the workers import this module's job function: put tests/ on their path
+    ray.init(num_cpus=2, include_dashboard=False,
+             runtime_env={"env_vars": {"PYTHONPATH": str(Path(__file__).parent)}})
+    yield
+    ray.shutdown()
+
+
+def test_ray_jobs_return_their_files_and_failures(local_ray, tmp_path):
+    jobs = [FileJob(v, str(tmp_path / str(v))) for v in (2, -1, 3)]
+    outcomes = {job.value: out for job, out in
+                run_jobs_settled(write_square, jobs, Executor(kind="ray", n_workers=2))}
+    assert outcomes[2] == 4 and outcomes[3] == 9
+    assert isinstance(outcomes[-1], Exception) and "negative" in str(outcomes[-1])
+    assert (tmp_path / "3" / "square.txt").read_text() == "9"
+    assert not (tmp_path / "-1").exists()
+
+
+def test_transfer_with_ray_gives_the_weights_of_local(local_ray, tmp_path):
+    params = tiny_params(**{"transfer.steps": 2048, "n_workers": 2,
+                            "methods": ["ours", "naive_gail", "fmdp"],
+                            "baselines.fmdp_steps": 2048})
+    base = tmp_path / "local"
+    base.mkdir()
+    for stage in ("demos", "cluster", "transfer"):
+        run = run_stage(base, stage, params)
+        assert run.returncode == 0, run.stderr
+    other = tmp_path / "ray"
+    other.mkdir()
+    shutil.copytree(base / "data/demos", other / "data/demos")
+    shutil.copytree(base / "data/clusters", other / "data/clusters")
+    params["executor"] = {"kind": "ray", "address": None, "cpus_per_job": 1}
+    run = run_stage(other, "transfer", params)
+    assert run.returncode == 0, run.stderr
+    assert "Ray" in run.stdout
+    for method in ("ours", "fmdp"):
+        a = pq.read_table(base / f"data/weights/{method}.parquet").to_pandas()
+        b = pq.read_table(other / f"data/weights/{method}.parquet").to_pandas()
+        assert a[["traj_id", "t", "cluster"]].equals(b[["traj_id", "t", "cluster"]])
+        np.testing.assert_array_equal(a.weight.to_numpy(), b.weight.to_numpy())
+    models = sorted(str(p.relative_to(base / "data/models/transfer"))
+                    for p in (base / "data/models/transfer").rglob("*") if p.is_file())
+    assert models == sorted(str(p.relative_to(other / "data/models/transfer"))
+                            for p in (other / "data/models/transfer").rglob("*")
+                            if p.is_file())
+    assert not any(name.startswith(".") for name in os.listdir(other / "data/models"))
