@@ -129,6 +129,23 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from oodil.parallel import Executor, resolve_workers
+    from oodil.sweep import Grid, sweep
+
+    grid = Grid.load(args.grid)
+    executor = Executor(kind=args.executor, n_workers=resolve_workers(args.workers),
+                        address=args.address, cpus_per_job=args.cpus_per_job)
+    _, failures = sweep(grid, args.output, executor, redo=args.redo)
+    if failures:
+        print(f"error: {len(failures)} run(s) failed ({', '.join(failures)}); see "
+              f"{args.output}/failed.json and each run's logs/. Run the same command again to "
+              f"redo only the unfinished runs.", file=sys.stderr)
+        return 1
+    print(f"sweep: all runs finished; tables: oodil report {args.output}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="oodil", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -169,6 +186,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder for report.md, report.csv, report.png")
     r.set_defaults(func=_report)
 
+    sw = sub.add_parser("sweep", help="run a grid (compositions x methods x seeds) as Ray jobs, "
+                        "resumable; results in the layout oodil report reads")
+    sw.add_argument("grid", help="a sweep YAML file (scenario, compositions, methods, seeds, "
+                    "overrides; see the README)")
+    sw.add_argument("-o", "--output", default="data/sweep", help="where runs land")
+    sw.add_argument("--executor", choices=["ray", "local"], default="ray",
+                    help="ray (default): Ray tasks; local: a process pool on this machine")
+    sw.add_argument("--address", default=None,
+                    help="a Ray cluster to join (auto, ray://head:10001); default: a local Ray")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="runs at once on this machine (local Ray or pool; default: cores)")
+    sw.add_argument("--cpus-per-job", type=float, default=1.0, help="CPUs each run reserves")
+    sw.add_argument("--redo", action="store_true", help="run finished runs again too")
+    sw.set_defaults(func=_sweep)
+
     inspect = sub.add_parser("inspect", help="print a summary table of a pipeline file")
     what = inspect.add_subparsers(dest="what", required=True)
     d = what.add_parser("demos", help="per source: trajectories, steps, share transferable")
@@ -185,9 +217,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from oodil.parallel import ExecutorError
+
     try:
         return int(args.func(args))
-    except (DataError, ValueError, FileNotFoundError) as exc:
+    except (DataError, ValueError, FileNotFoundError, ExecutorError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

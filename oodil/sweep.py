@@ -1,0 +1,229 @@
+"""`oodil sweep`: a grid of scenario x composition x method x seed, one pipeline run per cell.
+
+The multi-machine counterpart of ``dvc exp run --queue`` (which is single-host): each run is
+one job of the executor (a Ray task by default), so a Ray cluster spreads the grid over its
+machines. A run is the pipeline's own stage scripts (experts, demos, cluster, transfer,
+imitate, evaluate) in a scratch folder, on the run's params.yaml; its metrics, learning curves
+and stage logs come back to ``<out>/<run>/`` in the layout ``oodil report`` reads. A run is
+finished when its ``run.json`` exists, written last; re-running the sweep skips finished runs,
+so a failed, killed or interrupted run is the only one done again.
+
+Each run is a whole replicate: ``seed`` seeds the demonstrations, clustering and transfer as
+well as the final policy (``imitate.seeds: [seed]``), so the spread over a sweep's seeds is the
+spread of the method, not only of its last stage.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from oodil.config import CONF_DIR, compose, dump
+from oodil.data.atomic import atomic_path
+from oodil.methods import check_methods
+from oodil.parallel import Executor, run_jobs_settled
+from oodil.params import ParamsError
+
+PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
+DONE = "run.json"
+
+
+class RunFailed(RuntimeError):
+    """One run's stage exited non-zero; the message carries the end of its log."""
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    name: str
+    params: dict  # this run's params.yaml
+    out_dir: str  # <sweep>/<name>: its metrics, curves and logs
+    experts_dir: str | None = None  # trained experts to reuse (their stages are skipped)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A sweep file: which runs, and the overrides every run shares."""
+
+    scenario: str
+    compositions: dict[str, list[str]]  # name -> Hydra overrides setting the pool
+    methods: list[str]
+    seeds: list[int]
+    overrides: list[str]  # applied to every run (budgets, ...)
+    experts: str | None = None  # a data/models/experts folder to reuse (MuJoCo)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Grid:
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"no sweep file {path}")
+        spec = yaml.safe_load(path.read_text()) or {}
+        if not isinstance(spec, dict):
+            raise ParamsError(f"{path} must hold a mapping (scenario, compositions, ...)")
+        unknown = set(spec) - {"scenario", "compositions", "methods", "seeds", "overrides",
+                               "experts"}
+        if unknown:
+            raise ParamsError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}")
+        comps = spec.get("compositions") or {"default": []}
+        if not isinstance(comps, dict) or not all(isinstance(v, list | type(None))
+                                                  for v in comps.values()):
+            raise ParamsError(f"{path}: compositions maps a name to a list of overrides")
+        methods = [str(m) for m in spec.get("methods") or ["ours"]]
+        check_methods(methods)
+        return cls(scenario=str(spec.get("scenario", "driving")),
+                   compositions={str(k): [str(o) for o in v or []] for k, v in comps.items()},
+                   methods=methods, seeds=[int(s) for s in spec.get("seeds") or [0]],
+                   overrides=[str(o) for o in spec.get("overrides") or []],
+                   experts=spec.get("experts"))
+
+    def runs(self, out_dir: str | os.PathLike, conf_dir: str | os.PathLike = CONF_DIR,
+             workers_per_run: int = 1) -> list[SweepRun]:
+        out = Path(out_dir)
+        runs = []
+        for comp, comp_overrides in self.compositions.items():
+            for method in self.methods:
+                for seed in self.seeds:
+                    name = _slug(f"{self.scenario}_{comp}_{method}_seed{seed}")
+                    params = compose([f"scenario={self.scenario}", *self.overrides,
+                                      *comp_overrides, f"methods=[{method}]", f"seed={seed}",
+                                      f"imitate.seeds=[{seed}]"], conf_dir=conf_dir)
+                    params["n_workers"] = workers_per_run  # the cores its job reserves
+                    params["executor"] = {"kind": "local", "address": None, "cpus_per_job": 1}
+                    runs.append(SweepRun(name, params, str(out / name),
+                                         str(Path(self.experts).resolve())
+                                         if self.experts else None))
+        return runs
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", text)
+
+
+def is_finished(run: SweepRun) -> bool:
+    return (Path(run.out_dir) / DONE).exists()
+
+
+def stage_dir() -> Path:
+    """The pipeline's stage scripts, beside the oodil package this process imports."""
+    stages = Path(__file__).resolve().parents[1] / "stages"
+    if not stages.is_dir():
+        raise FileNotFoundError(f"oodil sweep runs the pipeline's stage scripts, and there are "
+                                f"none at {stages}: use oodil from a checkout (pip install -e)")
+    return stages
+
+
+def _die_with_parent() -> None:
+    """In the stage's process: end it if the run's worker dies (Linux), so a killed run leaves
+    no stage running on behind it."""
+    import contextlib
+    import ctypes
+    import signal
+
+    with contextlib.suppress(OSError):
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
+def _run_stage(script: Path, args: list[str], cwd: Path, log: Path) -> float:
+    env = dict(os.environ)
+    root = str(script.parents[1])
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    start = time.perf_counter()
+    with open(log, "w") as f:
+        rc = subprocess.run([sys.executable, str(script), *args], cwd=cwd, env=env,
+                            stdout=f, stderr=subprocess.STDOUT,
+                            preexec_fn=_die_with_parent if sys.platform == "linux" else None
+                            ).returncode
+    if rc != 0:
+        tail = "".join(log.read_text().splitlines(keepends=True)[-15:])
+        raise RunFailed(f"stage {script.stem} {' '.join(args)} exited {rc}:\n{tail}")
+    return time.perf_counter() - start
+
+
+def run_sweep_job(run: SweepRun) -> dict:
+    """The whole pipeline for one run in a scratch folder; its results land in ``out_dir``."""
+    stages = stage_dir()
+    work = Path(tempfile.mkdtemp(prefix=f"oodil-sweep-{run.name}-"))
+    start = time.perf_counter()
+    try:
+        (work / "params.yaml").write_text(dump(run.params))
+        logs = work / "data" / "logs"
+        logs.mkdir(parents=True)
+        seconds: dict[str, float] = {}
+        if run.experts_dir:
+            shutil.copytree(run.experts_dir, work / "data/models/experts")
+        else:
+            for source in run.params["source_names"]:
+                seconds[f"experts@{source}"] = round(_run_stage(
+                    stages / "experts.py", [source], work, logs / f"experts@{source}.log"), 2)
+        for stage in PIPELINE:
+            seconds[stage] = round(_run_stage(stages / f"{stage}.py", [], work,
+                                              logs / f"{stage}.log"), 2)
+        with atomic_path(run.out_dir) as out:
+            out.mkdir()
+            shutil.copy(work / "params.yaml", out / "params.yaml")
+            for part in ("metrics", "plots", "logs"):
+                if (work / "data" / part).exists():
+                    shutil.copytree(work / "data" / part, out / part)
+        return {"name": run.name, "seconds": round(time.perf_counter() - start, 2),
+                "stage_seconds": seconds, "host": os.uname().nodename}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def mark_finished(run: SweepRun, result: dict) -> None:
+    with atomic_path(Path(run.out_dir) / DONE) as tmp:
+        tmp.write_text(json.dumps(result, indent=2) + "\n")
+
+
+def record_failures(out_dir: Path, failures: dict[str, str]) -> Path:
+    """``failed.json``: which runs failed this time and why (rewritten by every sweep)."""
+    path = out_dir / "failed.json"
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(failures, indent=2) + "\n")
+    return path
+
+
+def _echo(line: str) -> None:
+    print(line, flush=True)
+
+
+def sweep(grid: Grid, out_dir: str | os.PathLike, executor: Executor, redo: bool = False,
+          echo=_echo) -> tuple[list[SweepRun], dict[str, str]]:
+    """Run every unfinished run of ``grid``; returns (runs done now, failures by name)."""
+    out = Path(out_dir)
+    runs = grid.runs(out, workers_per_run=max(1, int(executor.cpus_per_job)))
+    todo = [r for r in runs if redo or not is_finished(r)]
+    echo(f"sweep: {len(runs)} runs, {len(runs) - len(todo)} finished before, {len(todo)} to "
+         f"run on {executor.describe()} -> {out}/")
+    out.mkdir(parents=True, exist_ok=True)
+    failures: dict[str, str] = {}
+    done: list[SweepRun] = []
+    for i, (run, outcome) in enumerate(run_jobs_settled(run_sweep_job, todo, executor), 1):
+        if isinstance(outcome, BaseException):
+            failures[run.name] = f"{type(outcome).__name__}: {outcome}"
+            echo(f"[{i}/{len(todo)}] {run.name} FAILED: {failures[run.name]}")
+            continue
+        mark_finished(run, outcome)
+        done.append(run)
+        echo(f"[{i}/{len(todo)}] {run.name} finished in {outcome['seconds']:.0f} s "
+             f"on {outcome['host']}{_headline(run)}")
+    record_failures(out, failures)
+    return done, failures
+
+
+def _headline(run: SweepRun) -> str:
+    path = Path(run.out_dir) / "metrics" / "evaluate.json"
+    try:
+        methods = json.loads(path.read_text())["methods"]
+    except (OSError, ValueError, KeyError):
+        return ""
+    return "".join(f", {m} return {v['return_mean']:.1f}" for m, v in methods.items())

@@ -1,0 +1,65 @@
+"""`oodil sweep`: runs land in the report's layout; failures are reported and resumed alone."""
+
+import json
+
+import yaml
+from conftest import REPO
+
+from oodil.cli import main
+from oodil.sweep import PIPELINE, Grid
+
+TINY = ["demos.fraction=0.002", "transfer.steps=2048", "imitate.steps=2048",
+        "imitate.eval_every=0", "evaluate.episodes=3", "cluster.hidden=32",
+        "cluster.batch_size=32", "cluster.pretrain_iters=10", "cluster.joint_iters=20",
+        "cluster.n_clusters=3"]
+
+
+def test_the_sweep_runs_the_stages_of_dvc_yaml_in_order():
+    stages = list(yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"])
+    assert stages[0] == "experts"
+    assert [s for s in stages if s in PIPELINE] == list(PIPELINE)
+
+
+def test_grid_names_every_run_and_composes_its_params(tmp_path):
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(yaml.safe_dump({
+        "scenario": "driving", "methods": ["ours", "naive_gail"], "seeds": [0, 3],
+        "compositions": {"paper": [], "more_left": [
+            "driving.sources.obstacles_0p1_0p5_speed_1.steps=2500000"]},
+        "overrides": ["transfer.steps=1000"]}))
+    runs = Grid.load(spec).runs(tmp_path / "out")
+    assert len(runs) == 8
+    by_name = {r.name: r for r in runs}
+    run = by_name["driving_more_left_naive_gail_seed3"]
+    assert run.params["methods"] == ["naive_gail"]
+    assert run.params["seed"] == 3 and run.params["imitate"]["seeds"] == [3]
+    assert run.params["transfer"]["steps"] == 1000
+    assert run.params["driving"]["sources"]["obstacles_0p1_0p5_speed_1"]["steps"] == 2500000
+
+
+def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, capsys):
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(yaml.safe_dump({
+        "scenario": "driving", "methods": ["ours"], "seeds": [0], "overrides": TINY,
+        "compositions": {"paper": [], "broken": ["cluster.method=bogus"]}}))
+    out = tmp_path / "sweep"
+    args = ["sweep", str(spec), "-o", str(out), "--executor", "local", "--workers", "2"]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert "driving_broken_ours_seed0" in err and "again" in err
+    failed = json.loads((out / "failed.json").read_text())
+    assert list(failed) == ["driving_broken_ours_seed0"]
+    assert "cluster" in failed["driving_broken_ours_seed0"]
+    assert not (out / "driving_broken_ours_seed0").exists()
+    good = out / "driving_paper_ours_seed0"
+    assert (good / "run.json").exists() and (good / "metrics/evaluate.json").exists()
+    assert (good / "logs/transfer.log").exists()
+    stamp = (good / "run.json").stat().st_mtime_ns
+
+    assert main(args) == 1  # again: only the broken run is tried
+    assert "1 finished before, 1 to run" in capsys.readouterr().out
+    assert (good / "run.json").stat().st_mtime_ns == stamp
+
+    assert main(["report", str(out), "-o", str(tmp_path / "report")]) == 0
+    table = capsys.readouterr().out
+    assert "ours" in table and "driving" in table
