@@ -151,7 +151,8 @@ def _run_stage(script: Path, args: list[str], cwd: Path, log: Path) -> float:
 def run_sweep_job(run: SweepRun) -> dict:
     """The whole pipeline for one run in a scratch folder; its results land in ``out_dir``."""
     stages = stage_dir()
-    work = Path(tempfile.mkdtemp(prefix=f"oodil-sweep-{run.name}-"))
+    _remove_stale_scratch(run.name)
+    work = Path(tempfile.mkdtemp(prefix=f"oodil-sweep-{run.name}-{os.getpid()}-"))
     start = time.perf_counter()
     try:
         (work / "params.yaml").write_text(dump(run.params))
@@ -177,6 +178,16 @@ def run_sweep_job(run: SweepRun) -> dict:
                 "stage_seconds": seconds, "host": os.uname().nodename}
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def _remove_stale_scratch(name: str) -> None:
+    """Scratch folders of this run left by workers that were killed (they never cleaned up)."""
+    from oodil.data.atomic import process_alive
+
+    for old in Path(tempfile.gettempdir()).glob(f"oodil-sweep-{name}-*-*"):
+        pid = old.name[len(f"oodil-sweep-{name}-"):].split("-")[0]
+        if pid.isdigit() and not process_alive(int(pid)):
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def mark_finished(run: SweepRun, result: dict) -> None:

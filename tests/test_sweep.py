@@ -63,3 +63,19 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     assert main(["report", str(out), "-o", str(tmp_path / "report")]) == 0
     table = capsys.readouterr().out
     assert "ours" in table and "driving" in table
+
+
+def test_scratch_folders_of_killed_workers_are_removed(tmp_path, monkeypatch):
+    import os
+    import tempfile
+
+    from oodil.sweep import _remove_stale_scratch
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    dead = tmp_path / "oodil-sweep-run_a-999999999-x1"
+    alive = tmp_path / f"oodil-sweep-run_a-{os.getpid()}-x2"
+    other = tmp_path / "oodil-sweep-run_b-999999999-x3"
+    for d in (dead, alive, other):
+        d.mkdir()
+    _remove_stale_scratch("run_a")
+    assert not dead.exists() and alive.exists() and other.exists()
