@@ -88,6 +88,9 @@ class Grid:
     def runs(self, out_dir: str | os.PathLike, conf_dir: str | os.PathLike = CONF_DIR,
              workers_per_run: int = 1) -> list[SweepRun]:
         out = Path(out_dir)
+        if self.experts and not Path(self.experts).is_dir():
+            raise FileNotFoundError(f"experts: {self.experts} is not a folder (train them once "
+                                    f"with dvc repro -s experts, or drop the line)")
         runs = []
         for comp, comp_overrides in self.compositions.items():
             for method in self.methods:
