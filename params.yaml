@@ -71,6 +71,7 @@ gail:
   disc_batch: 1024
 transfer:
   steps: 600000
+  score: transition
 baselines:
   gamma: 0.99
   fail_distance: 3.0

@@ -25,7 +25,14 @@ from oodil.data.weights import Weights
 from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, clusterings_for
 from oodil.parallel import Executor, run_jobs
 from oodil.scenarios import TargetEnv
-from oodil.transfer import TransferJob, TransferResult, run_transfer_job, transfer_jobs
+from oodil.transfer import (
+    TransferJob,
+    TransferResult,
+    check_score,
+    run_transfer_job,
+    trajectory_score,
+    transfer_jobs,
+)
 
 
 @dataclass(frozen=True)
@@ -35,6 +42,7 @@ class WeightSettings:
     cluster: ClusterConfig
     baselines: BaselineConfig
     seed: int
+    transfer_score: str = "transition"  # Eq. 6 per transition, or per trajectory (transfer.py)
 
 
 def _run(job: Any) -> Any:
@@ -63,6 +71,7 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
                    executor: Executor | int,
                    on_done=None) -> tuple[dict[str, Weights], list]:
     """Weights for every method in ``methods`` (naive_gail: uniform) and every job's result."""
+    check_score(s.transfer_score)
     for m in FEASIBILITY:
         if m in methods:
             require_sim_state(demos, m)
@@ -96,11 +105,11 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
                 str(models_dir / "ours_no_cluster" / "cluster_0" / "policy.zip"),
                 gail_all.env_steps)], executor):
             collect(res)
-    return _assemble(demos, methods, clusterings, results), results
+    return _assemble(demos, methods, clusterings, results, s.transfer_score), results
 
 
 def _assemble(demos: Demonstrations, methods: list[str], clusterings: dict[str, np.ndarray],
-              results: list) -> dict[str, Weights]:
+              results: list, score: str = "transition") -> dict[str, Weights]:
     rows, traj = demos.transition_index()
     one_cluster = np.zeros(demos.n_trajectories, dtype=np.int32)
     out = {}
@@ -111,6 +120,8 @@ def _assemble(demos: Demonstrations, methods: list[str], clusterings: dict[str, 
             for res in results:
                 if isinstance(res, TransferResult) and res.method == method:
                     w[trans_cluster == res.cluster] = res.weights
+            if score == "trajectory":
+                w = trajectory_score(w, traj)
             out[method] = Weights.for_demos(demos, w, clusterings[method])
         elif method == "fmdp":
             per_traj = np.zeros(demos.n_trajectories, dtype=np.float32)

@@ -27,7 +27,8 @@ def main() -> None:
                               int(params["transfer"]["steps"]),
                               ClusterConfig.from_params(params["cluster"]),
                               BaselineConfig.from_params(params["baselines"]),
-                              int(params["seed"]))
+                              int(params["seed"]),
+                              params["transfer"].get("score", "transition"))
     env = target_env(params)
     executor = Executor.from_params(params)
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

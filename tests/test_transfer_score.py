@@ -1,0 +1,24 @@
+"""transfer.score: trajectory gives each transition its trajectory's geometric-mean D."""
+
+import numpy as np
+import pytest
+
+from oodil.transfer import check_score, trajectory_score
+
+
+def test_trajectory_score_is_the_geometric_mean_per_trajectory():
+    w = np.array([0.5, 0.5, 0.5, 0.9, 1e-3, 0.9, 0.0], dtype=np.float32)
+    traj = np.array([0, 0, 0, 1, 1, 1, 2])
+    out = trajectory_score(w, traj)
+    assert out.dtype == np.float32 and out.shape == w.shape
+    np.testing.assert_allclose(out[:3], 0.5, rtol=1e-6)
+    np.testing.assert_allclose(out[3:6], (0.9 * 1e-3 * 0.9) ** (1 / 3), rtol=1e-5)
+    # one near-zero step pulls the whole trajectory down, unlike the arithmetic mean
+    assert out[3] < 0.1 < w[3:6].mean()
+    assert 0 < out[6] <= 1e-6  # floored, never 0: the sampler still normalises
+
+
+def test_unknown_score_is_refused():
+    assert check_score("trajectory") == "trajectory"
+    with pytest.raises(ValueError, match=r"transfer\.score must be one of"):
+        check_score("episode")
