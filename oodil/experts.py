@@ -26,6 +26,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.params import dataclass_from_section
+from oodil.progress import silence_sb3
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,7 @@ def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                  cg_max_steps=cfg.cg_max_steps, cg_damping=cfg.cg_damping,
                  n_critic_updates=cfg.n_critic_updates, target_kl=cfg.target_kl, seed=seed,
                  device="cpu", verbose=0, policy_kwargs={"net_arch": list(cfg.policy_hidden)})
+    silence_sb3(model)
     model.learn(total_timesteps=cfg.steps,
                 callback=_Progress(progress) if progress is not None else None)
     return model, venv

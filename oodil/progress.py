@@ -6,6 +6,16 @@ import sys
 import time
 from collections.abc import Callable
 
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.logger import Logger
+
+
+def silence_sb3(model: BaseAlgorithm) -> BaseAlgorithm:
+    """Our progress lines replace SB3's logs; without a logger of its own, every ``learn()``
+    leaves an empty SB3-<date> folder in the temp dir."""
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    return model
+
 
 def step_printer(label: str, total: int, every: float = 0.1) -> Callable[[int, dict], None]:
     """A GAIL progress callback printing one line per ``every`` of ``total`` steps, with steps/s."""

@@ -9,8 +9,10 @@ TINY = ExpertConfig(steps=512, n_envs=2, n_steps=128, batch_size=64, n_critic_up
                     policy_hidden=(16, 16))
 
 
-def test_expert_trains_saves_and_rolls_out_valid_demos(tmp_path):
+def test_expert_trains_saves_and_rolls_out_valid_demos(tmp_path, monkeypatch):
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3_log"))  # SB3's default log folder
     model, norm = train_expert("hopper", {"gravity": 9.8}, TINY, seed=0)
+    assert not (tmp_path / "sb3_log").exists()  # no SB3 folder left behind per learn()
     save_expert(tmp_path / "e", model, norm)
     expert = Expert(tmp_path / "e")
     obs = np.zeros((1, 11))

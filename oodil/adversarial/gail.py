@@ -17,7 +17,6 @@ import torch
 from gymnasium.vector import VectorEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
@@ -25,6 +24,7 @@ from oodil.adversarial.discriminator import TransitionDiscriminator, discriminat
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.params import dataclass_from_section
+from oodil.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
 Evaluator = Callable[[PPO], dict]
@@ -71,8 +71,7 @@ class GAILConfig:
                     gae_lambda=self.gae_lambda, clip_range=self.clip_range,
                     ent_coef=self.ent_coef, seed=seed, verbose=0, device="cpu",
                     policy_kwargs=kwargs)
-        model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-* dirs in /tmp
-        return model
+        return silence_sb3(model)
 
 
 @dataclass
@@ -211,7 +210,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     else:
         model = init_policy
         model.set_env(learner_env)
-        model.set_logger(Logger(folder=None, output_formats=[]))
+        silence_sb3(model)
     callback = _GAILCallback(venv, disc, torch.from_numpy(demo_s), torch.from_numpy(demo_next),
                              sampler, cfg, rng, evaluator, eval_every, progress)
     model.learn(total_timesteps=total_steps, callback=callback,
