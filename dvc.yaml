@@ -10,6 +10,8 @@ stages:
         - oodil/experts.py
         - oodil/envs/mujoco_dynamics.py
         - oodil/scenarios/driving.py
+        - oodil/scenarios/panda.py
+        - oodil/envs/panda.py
       params:
         - scenario
         - seed

@@ -61,6 +61,35 @@ def plot_driving_demos(demos: Demonstrations, target: DrivingDynamics,
     finish_figure(fig, path)
 
 
+def plot_panda_demos(demos: Demonstrations, frame: np.ndarray, goal_x: float,
+                     path: str | os.PathLike) -> None:
+    """A rendered frame of the target arm and the box, and the end-effector paths by source
+    from above (x-y) and from the side (x-z); dashed paths are the non-transferable ones."""
+    rng = np.random.default_rng(0)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8),
+                             gridspec_kw={"width_ratios": [1.1, 1, 1]})
+    axes[0].imshow(frame)
+    axes[0].set_axis_off()
+    axes[0].set_title("Target arm at home, box at its start")
+    colours = plt.get_cmap("tab10")
+    for k, name in enumerate(dict.fromkeys(demos.source.tolist())):
+        idx = _subsample(np.flatnonzero(demos.source == name), rng)
+        for j, i in enumerate(idx):
+            traj = demos.trajectory(int(i))
+            style = "-" if demos.transferable is None or demos.transferable[i] else "--"
+            for ax, col in ((axes[1], 1), (axes[2], 2)):
+                ax.plot(traj[:, 0], traj[:, col], style, color=colours(k % 10), lw=0.7,
+                        alpha=0.6, label=name if j == 0 and col == 1 else None)
+    for ax, label in ((axes[1], "y (m)"), (axes[2], "z (m)")):
+        ax.axvline(goal_x, color="tab:green", lw=1.5, ls="--")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel(label)
+    axes[1].set_title("End-effector paths from above (dashed: not transferable)")
+    axes[2].set_title("End-effector paths from the side")
+    axes[1].legend(fontsize=8, loc="lower right")
+    finish_figure(fig, path)
+
+
 def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray,
                   path: str | os.PathLike) -> None:
     """2-D PCA of the trajectory representations, coloured by source and by cluster (Fig. 1b)."""

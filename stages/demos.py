@@ -43,6 +43,14 @@ def main() -> None:
     if params["scenario"] == "driving":
         target = scenarios.build(params).target
         plot_driving_demos(demos, target, Path("data/plots/demos.png"))
+    elif params["scenario"] == "panda":
+        from oodil.envs.panda import GOAL_X, PandaPushEnv
+        from oodil.plots import plot_panda_demos
+
+        env = PandaPushEnv(scenarios.build(params).target)
+        env.reset(seed=0)
+        plot_panda_demos(demos, env.render(), GOAL_X, Path("data/plots/demos.png"))
+        env.close()
     else:
         from oodil.plots import plot_source_returns
 

@@ -1,7 +1,8 @@
 """DVC stage `experts@<source>`: the demonstrator of one source, evaluated on its own dynamics.
 
-MuJoCo: PPO on the source's true reward, saved with its normaliser. Driving: the handmade rule
-(nothing to train), evaluated the same way so every source's demonstrator is on record.
+MuJoCo: TRPO on the source's true reward, saved with its normaliser. Driving and Panda: the
+handmade rule (nothing to train), evaluated the same way so every source's demonstrator is on
+record.
 """
 
 import sys
@@ -19,6 +20,7 @@ from oodil.experts import (
 )
 from oodil.params import load_params, run_stage
 from oodil.progress import step_printer
+from oodil.scenarios import panda
 from oodil.scenarios.driving import DrivingScenario, evaluate_rule
 
 EVAL_SEED = 900_000  # evaluation episodes use seeds apart from the demonstrations'
@@ -40,6 +42,11 @@ def main() -> None:
             info = {"source": name, "kind": "rule", **source.dynamics.to_dict(),
                     "evaluation": evaluate_rule(source.dynamics, cfg.eval_episodes,
                                                 EVAL_SEED + seed)}
+        elif isinstance(scenario, panda.PandaScenario):
+            info = {"source": name, "kind": "rule", **source.dynamics,
+                    "evaluation": panda.evaluate_rule(source, cfg.eval_episodes,
+                                                      EVAL_SEED + seed,
+                                                      scenario.max_episode_steps)}
         else:
             report = step_printer(f"experts {name}", cfg.steps, every=0.1)
             if source.expert_seed is not None:

@@ -1,4 +1,5 @@
-"""Environments: the paper's Driving task (single and vectorised), registered with gymnasium."""
+"""Environments: the paper's Driving task and the Panda push (single and vectorised),
+registered with gymnasium; the MuJoCo tasks are gymnasium's own v5 envs with changed models."""
 
 import gymnasium as gym
 
@@ -6,6 +7,7 @@ from oodil.envs.driving import DrivingEnv, DrivingVectorEnv, render_map
 from oodil.envs.driving_world import DrivingDynamics
 
 DRIVING_ID = "oodil/Driving-v0"
+PANDA_ID = "oodil/PandaPush-v0"  # PyBullet loads only when the env is made
 
 if DRIVING_ID not in gym.registry:
     gym.register(
@@ -14,4 +16,13 @@ if DRIVING_ID not in gym.registry:
         vector_entry_point="oodil.envs.driving:DrivingVectorEnv",
     )
 
-__all__ = ["DRIVING_ID", "DrivingDynamics", "DrivingEnv", "DrivingVectorEnv", "render_map"]
+
+if PANDA_ID not in gym.registry:
+    gym.register(
+        id=PANDA_ID,
+        entry_point="oodil.envs.panda:PandaPushEnv",
+        vector_entry_point="oodil.envs.panda:PandaVectorEnv",
+    )
+
+__all__ = ["DRIVING_ID", "PANDA_ID", "DrivingDynamics", "DrivingEnv", "DrivingVectorEnv",
+           "render_map"]

@@ -1,8 +1,8 @@
 """Scenarios: where the demonstration pool and the target environment come from.
 
-``driving`` has handmade rule demonstrators; ``hopper``, ``walker2d`` and ``halfcheetah`` have
-one PPO expert per source dynamics (``oodil.experts``). Each scenario reads its own block of
-params.yaml (``params[params["scenario"]]``).
+``driving`` and ``panda`` have handmade rule demonstrators; ``hopper``, ``walker2d`` and
+``halfcheetah`` have one RL expert per source dynamics (``oodil.experts``). Each scenario reads
+its own block of params.yaml (``params[params["scenario"]]``).
 """
 
 from __future__ import annotations
@@ -18,8 +18,11 @@ from oodil.envs import driving_world
 from oodil.envs.mujoco_dynamics import ENV_IDS
 from oodil.scenarios.driving import DrivingScenario
 from oodil.scenarios.mujoco import MujocoScenario
+from oodil.scenarios.panda import PandaScenario
 
-SCENARIOS = ("driving", *ENV_IDS)
+SCENARIOS = ("driving", *ENV_IDS, "panda")
+RULE_SCENARIOS = (DrivingScenario, PandaScenario)  # demonstrators are handmade rules
+PANDA_OBS_DIM = 6  # end-effector xyz, box xyz
 EXPERTS_DIR = Path("data/models/experts")
 # Observation sizes of the v5 envs without the x-position (one more with it).
 MUJOCO_OBS_DIM = {"hopper": 11, "walker2d": 17, "halfcheetah": 17}
@@ -36,28 +39,32 @@ def obs_dim(params: dict) -> int:
     check_scenario(name)
     if name == "driving":
         return driving_world.OBS_DIM
+    if name == "panda":
+        return PANDA_OBS_DIM
     return MUJOCO_OBS_DIM[name] + int(bool(params[name]["include_x"]))
 
 
-def build(params: dict) -> DrivingScenario | MujocoScenario:
+def build(params: dict) -> DrivingScenario | MujocoScenario | PandaScenario:
     name = params["scenario"]
     check_scenario(name)
     fraction = float(params["demos"]["fraction"])
     if name == "driving":
         return DrivingScenario.from_params(params[name], fraction=fraction)
+    if name == "panda":
+        return PandaScenario.from_params(params[name], fraction=fraction)
     return MujocoScenario.from_params(name, params[name], fraction=fraction)
 
 
 def composition(params: dict) -> dict[str, float] | None:
     """How much each source contributes, as configured (the paper's Tables 2-4 vary this):
-    trajectories per source for MuJoCo, interaction steps per source for Driving; None for an
-    imported dataset."""
+    trajectories per source for MuJoCo, interaction steps per source for Driving and Panda;
+    None for an imported dataset."""
     if params["demos"].get("path"):
         return None
     name = params["scenario"]
     check_scenario(name)
     block = params[name]
-    if name == "driving":
+    if name in ("driving", "panda"):
         return {src: float(cfg["steps"]) for src, cfg in block["sources"].items()}
     return {src: float(block["trajectories"][src]) for src in block["sources"]}
 
@@ -71,7 +78,7 @@ def generate_demos(params: dict, on_steps: Callable[[int], None] | None = None,
     """Generate the scenario's pool; returns (demos, description of the dynamics per source)."""
     scenario = build(params)
     seed = int(params["seed"])
-    if isinstance(scenario, DrivingScenario):
+    if isinstance(scenario, RULE_SCENARIOS):
         return scenario.generate(seed, on_steps=on_steps), scenario.describe()
     demos, returns = scenario.generate(seed, experts_dir, on_steps=on_steps)
     description = scenario.describe()
@@ -82,7 +89,7 @@ def generate_demos(params: dict, on_steps: Callable[[int], None] | None = None,
 
 def total_steps(params: dict) -> int:
     scenario = build(params)
-    if isinstance(scenario, DrivingScenario):
+    if isinstance(scenario, RULE_SCENARIOS):
         return sum(s.steps for s in scenario.sources)
     return scenario.total_steps
 
@@ -143,6 +150,10 @@ class TargetEnv:
             return DrivingVectorEnv(n, obstacles=tuple(self.dynamics["obstacles"]),
                                     speed=float(self.dynamics["speed"]),
                                     max_episode_steps=self.max_episode_steps)
+        if self.scenario == "panda":
+            from oodil.envs.panda import PandaVectorEnv
+
+            return PandaVectorEnv(n, tuple(self.dynamics["disabled"]), self.max_episode_steps)
         from oodil.envs.mujoco_vector import MujocoVectorEnv
 
         return MujocoVectorEnv(n, self.scenario, self.dynamics, self.include_x,

@@ -1,0 +1,29 @@
+# @package _global_
+# The paper's Franka Panda setting (§5.3): push a box from x = 0.5 to x = 0.81 with an arm whose
+# joints 1 and 3 are disabled, from the scripted pushes of arms with other joints disabled.
+# Rules and the replay that decides `transferable`: oodil/scenarios/panda.py.
+scenario: panda
+source_names: ${oc.dict.keys:panda.sources}
+
+panda:
+  target: {disabled: [1, 3]}
+  sources:               # by name; disabled = the paper's joint numbers (1..7), rule = the
+                         # scripted push: straight | left | right (a swing out to y = ±0.15 m
+                         # first); steps = the paper's interaction steps (before `fraction`)
+    joint_1: {disabled: [1], rule: straight, steps: 1000000}
+    joint_6: {disabled: [6], rule: right, steps: 1000000}
+                         # The paper's third arm, joint 4 (the elbow) disabled with 1e5 steps,
+                         # is left out: with its elbow held at home this arm cannot bring its
+                         # hand along the push line (measured: it stops ~0.37 m short of the goal,
+                         # and no elbow angle within the joint limits lets it reach the start
+                         # with the hand over the table), so its rule never succeeds. Add
+                         #   joint_4: {disabled: [4], rule: straight, steps: 100000}
+                         # to see the demos stage say so.
+  max_episode_steps: 200 # 30 Hz control: 6.7 s
+
+demos: {fraction: 0.1}   # 2e5 of the paper's 2e6 steps: ~1/3 h of PyBullet on 2 cores
+cluster: {n_clusters: 10, sub_length: 20}  # the paper's K and sub-trajectory length for Panda
+gail: {n_envs: 16, n_steps: 256}
+transfer: {steps: 300000}
+imitate: {steps: 1000000, seeds: [0, 1], eval_every: 100000, eval_episodes: 10}
+evaluate: {episodes: 50}
