@@ -23,6 +23,7 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch
+from gymnasium.vector import VectorEnv
 from stable_baselines3.common.env_util import make_vec_env
 
 from oodil.adversarial.gail import GAILConfig, train_gail
@@ -34,7 +35,11 @@ from oodil.scenarios import target_env
 
 
 def raw_single(scenario: str, dynamics: dict, steps: int) -> float:
-    env = make_mujoco_env(scenario, dynamics)
+    return random_action_rate(make_mujoco_env(scenario, dynamics), steps)
+
+
+def random_action_rate(env: gym.Env, steps: int) -> float:
+    """Steps/s of one env under uniform random actions, resets included."""
     env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, *env.action_space.shape))
     start = time.perf_counter()
@@ -46,14 +51,18 @@ def raw_single(scenario: str, dynamics: dict, steps: int) -> float:
 
 
 def raw_vector(scenario: str, dynamics: dict, n_envs: int, steps: int) -> float:
-    env = MujocoVectorEnv(n_envs, scenario, dynamics)
+    return vector_random_action_rate(MujocoVectorEnv(n_envs, scenario, dynamics), steps)
+
+
+def vector_random_action_rate(env: VectorEnv, steps: int) -> float:
+    """Steps/s (all envs together) of a vector env under uniform random actions."""
     env.reset(seed=0)
     rng = np.random.default_rng(0)
-    shape = (n_envs, *env.single_action_space.shape)
+    shape = (env.num_envs, *env.single_action_space.shape)
     start = time.perf_counter()
-    for _ in range(steps // n_envs):
+    for _ in range(steps // env.num_envs):
         env.step(rng.uniform(-1, 1, shape))
-    return (steps // n_envs) * n_envs / (time.perf_counter() - start)
+    return (steps // env.num_envs) * env.num_envs / (time.perf_counter() - start)
 
 
 def sb3_ppo(scenario: str, dynamics: dict, cfg: GAILConfig, steps: int) -> float:

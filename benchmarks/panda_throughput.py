@@ -13,9 +13,12 @@ import argparse
 import os
 import time
 
-import numpy as np
 import torch
-from mujoco_throughput import our_gail  # the same GAIL measurement as for MuJoCo
+from mujoco_throughput import (  # the same measurements as for MuJoCo
+    our_gail,
+    random_action_rate,
+    vector_random_action_rate,
+)
 
 from oodil.adversarial.gail import GAILConfig
 from oodil.config import compose
@@ -26,27 +29,14 @@ from oodil.scenarios.panda import PandaSource, ScriptedPush, generate_source, ru
 
 def raw_single(disabled: tuple[int, ...], steps: int) -> float:
     env = PandaPushEnv(disabled)
-    env.reset(seed=0)
-    actions = np.random.default_rng(0).uniform(-1, 1, (steps, *env.action_space.shape))
-    start = time.perf_counter()
-    for a in actions:
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-    rate = steps / (time.perf_counter() - start)
+    rate = random_action_rate(env, steps)
     env.close()
     return rate
 
 
 def raw_vector(disabled: tuple[int, ...], n_envs: int, steps: int) -> float:
     env = PandaVectorEnv(n_envs, disabled)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    shape = (n_envs, *env.single_action_space.shape)
-    start = time.perf_counter()
-    for _ in range(steps // n_envs):
-        env.step(rng.uniform(-1, 1, shape))
-    rate = (steps // n_envs) * n_envs / (time.perf_counter() - start)
+    rate = vector_random_action_rate(env, steps)
     env.close()
     return rate
 

@@ -15,7 +15,7 @@ from oodil.data import read_demos
 def test_panda_runs_end_to_end(tmp_path):
     params = compose(["scenario=panda", "demos.fraction=0.0003", "experts.eval_episodes=2",
                       "panda.max_episode_steps=120", *TINY_REST])
-    assert params["source_names"] == ["joint_1", "joint_6"]
+    assert params["source_names"] == ["joint_1", "joint_4", "joint_6"]
     for source in params["source_names"]:
         run = run_stage(tmp_path, "experts", params, source)
         assert run.returncode == 0, run.stderr
@@ -24,10 +24,12 @@ def test_panda_runs_end_to_end(tmp_path):
     run = run_stage(tmp_path, "demos", params)
     assert run.returncode == 0, run.stderr
     demos = read_demos(tmp_path / "data/demos/demos.parquet", obs_dim=6)
-    assert set(demos.source) == {"joint_1", "joint_6"} and demos.sim_state.shape[1] == 27
-    # the straight pushes replay on the target arm, the swings out to the side do not
+    assert set(demos.source) == {"joint_1", "joint_4", "joint_6"}
+    assert demos.sim_state.shape[1] == 27
+    # the straight pushes replay on the target arm; the swings out to the side do not, nor do
+    # the elbow-held arm's pushes with the hand turned back
     assert demos.transferable[demos.source == "joint_1"].mean() >= 0.5
-    assert not demos.transferable[demos.source == "joint_6"].any()
+    assert not demos.transferable[demos.source != "joint_1"].any()
     assert (tmp_path / "data/plots/demos.png").stat().st_size > 20_000
     for stage in ("cluster", "transfer", "imitate", "evaluate"):
         run = run_stage(tmp_path, stage, params)
@@ -40,11 +42,10 @@ def test_panda_runs_end_to_end(tmp_path):
 
 def test_an_arm_that_cannot_push_is_named(tmp_path):
     params = compose(["scenario=panda", "demos.fraction=0.0003", "experts.eval_episodes=1",
-                      "panda.max_episode_steps=100",
-                      "+panda.sources.joint_4={disabled: [4], rule: straight, steps: 100000}"])
+                      "panda.max_episode_steps=100", "~panda.sources.joint_4.held"])
     for source in params["source_names"]:
         run = run_stage(tmp_path, "experts", params, source)
-        assert run.returncode == 0, run.stderr  # joint_4's rule is evaluated, and fails
+        assert run.returncode == 0, run.stderr  # the elbow at home: evaluated, and fails
     assert json.loads((tmp_path / "data/models/experts/joint_4/expert.json").read_text()
                       )["evaluation"]["success_rate"] == 0.0
     run = run_stage(tmp_path, "demos", params)

@@ -11,14 +11,12 @@ panda:
                          # scripted push: straight | left | right (a swing out to y = ±0.15 m
                          # first); steps = the paper's interaction steps (before `fraction`)
     joint_1: {disabled: [1], rule: straight, steps: 1000000}
+    joint_4: {disabled: [4], rule: straight, steps: 100000, held: {"4": -1.6}}
+                         # the elbow held at -1.6 rad, not at home (-2.69): held at home this
+                         # arm's hand cannot follow the push line (it stops 0.52 m short;
+                         # `python benchmarks/panda_reach.py`); at -1.6 it pushes with the hand
+                         # turned back, the box ~10 cm ahead of the fingertips
     joint_6: {disabled: [6], rule: right, steps: 1000000}
-                         # The paper's third arm, joint 4 (the elbow) disabled with 1e5 steps,
-                         # is left out: with its elbow held at home this arm cannot bring its
-                         # hand along the push line (measured: it stops ~0.37 m short of the goal,
-                         # and no elbow angle within the joint limits lets it reach the start
-                         # with the hand over the table), so its rule never succeeds. Add
-                         #   joint_4: {disabled: [4], rule: straight, steps: 100000}
-                         # to see the demos stage say so.
   max_episode_steps: 200 # 30 Hz control: 6.7 s
 
 demos: {fraction: 0.1}   # 2e5 of the paper's 2e6 steps: ~1/3 h of PyBullet on 2 cores

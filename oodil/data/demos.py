@@ -115,6 +115,23 @@ class Demonstrations:
             sim_state=take(self.sim_state), action=take(self.action), reward=take(self.reward),
             metadata=dict(self.metadata))
 
+    @classmethod
+    def from_episodes(cls, episodes: list[dict[str, np.ndarray]], source: str,
+                      first_traj_id: int = 0) -> Demonstrations:
+        """One source's episodes, each a dict of ``obs``, ``sim_state``, ``action``, ``reward``
+        (one row per state) and ``transferable`` (one flag), numbered from ``first_traj_id``."""
+        lengths = np.array([len(e["obs"]) for e in episodes], dtype=np.int64)
+        return cls(
+            traj_id=np.arange(first_traj_id, first_traj_id + len(episodes), dtype=np.int64),
+            offsets=np.concatenate([[0], np.cumsum(lengths)]),
+            obs=np.concatenate([e["obs"] for e in episodes]).astype(np.float32),
+            source=np.full(len(episodes), source, dtype=object),
+            transferable=np.array([bool(e["transferable"]) for e in episodes]),
+            sim_state=np.concatenate([e["sim_state"] for e in episodes]),
+            action=np.concatenate([e["action"] for e in episodes]).astype(np.float32),
+            reward=np.concatenate([e["reward"] for e in episodes]).astype(np.float32),
+        )
+
     @staticmethod
     def concatenate(parts: list[Demonstrations]) -> Demonstrations:
         """Join sets with disjoint traj_ids (optional columns kept only if all parts have them)."""

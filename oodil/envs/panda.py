@@ -2,8 +2,9 @@
 
 PyBullet in direct mode (no GUI) with the Panda model bundled in ``pybullet_data``. The arm
 stands at the origin of a table (the ground plane, z = 0); a 5 cm box starts at x = 0.5 and is
-pushed along +x to the goal x = 0.81. A disabled joint is held at its home angle by a stiff
-position controller and has no action dimension; every enabled joint takes a velocity target
+pushed along +x to the goal x = 0.81. A disabled joint is held at its home angle (or at the
+angle given in ``held``, the other joints' home then found by IK) by a stiff position
+controller and has no action dimension; every enabled joint takes a velocity target
 (action in [-1, 1] times ``MAX_JOINT_SPEED``). Observation: end-effector xyz and box xyz.
 
 Reward (the paper's): progress of the box towards the goal (metres × ``PROGRESS_SCALE``),
@@ -33,6 +34,7 @@ FINGERS = (9, 10)
 EE_LINK = 11  # panda_grasptarget: between the fingertips
 # hand pointing down 3 cm above the table at x = 0.40, 7.5 cm behind the box's centre (IK)
 HOME = np.array([0.0, 0.305, 0.0, -2.688, 0.0, 2.993, 0.785])
+HOME_HAND = np.array([0.40, 0.0, 0.03])
 START_NOISE = 0.03  # rad, std of the Gaussian noise on every enabled joint's home angle at reset
 MAX_JOINT_SPEED = 1.0  # rad/s at |action| = 1
 SIM_DT = 1.0 / 240.0
@@ -58,15 +60,21 @@ def enabled_joints(disabled: tuple[int, ...]) -> list[int]:
 
 
 class PandaPushEnv(gym.Env):
-    """One arm and one box; ``disabled`` lists the paper's joint numbers (1..7) held fixed."""
+    """One arm and one box; ``disabled`` lists the paper's joint numbers (1..7) held fixed, at
+    their HOME angles or at the angles in ``held`` (joint number -> radians)."""
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, disabled: tuple[int, ...] = (1, 3),
                  max_episode_steps: int = MAX_EPISODE_STEPS,
-                 render_mode: str | None = None) -> None:
+                 render_mode: str | None = None,
+                 held: dict[int, float] | None = None) -> None:
         self.disabled = tuple(sorted(int(j) for j in disabled))
         self.enabled = enabled_joints(self.disabled)
+        self.held = {int(j): float(a) for j, a in (held or {}).items()}
+        if not set(self.held) <= set(self.disabled):
+            raise ValueError(f"held angles are for disabled joints only: held "
+                             f"{sorted(self.held)}, disabled {list(self.disabled)}")
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.enabled),), np.float32)
@@ -93,6 +101,27 @@ class PandaPushEnv(gym.Env):
                          if self.sim.getJointInfo(self.arm, i)[2] != pybullet.JOINT_FIXED]
         self._steps = 0
         self._box_x = BOX_START[0]
+        self.home = self._home_pose()
+
+    def _home_pose(self) -> np.ndarray:
+        """HOME, or, when a disabled joint is held at another angle, the pose the enabled joints
+        reach (kinematic damped least squares, joint limits kept) with the hand at HOME_HAND."""
+        q = HOME.copy()
+        if not self.held:
+            return q
+        for j, angle in self.held.items():
+            q[j - 1] = angle
+        info = [self.sim.getJointInfo(self.arm, j) for j in range(ARM_JOINTS)]
+        lo, hi = (np.array([i[k] for i in info]) for k in (8, 9))
+        for _ in range(300):
+            for j in range(ARM_JOINTS):
+                self.sim.resetJointState(self.arm, j, q[j], 0.0)
+            jac = self.ee_jacobian()
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-3 * np.eye(3),
+                                         HOME_HAND - self.ee_position())
+            q[self.enabled] = np.clip(q[self.enabled] + np.clip(dq, -0.1, 0.1),
+                                      lo[self.enabled] + 0.01, hi[self.enabled] - 0.01)
+        return q
 
     # -- state -------------------------------------------------------------------------------
     @property
@@ -140,7 +169,7 @@ class PandaPushEnv(gym.Env):
         super().reset(seed=seed)
         state = (options or {}).get("state")
         if state is None:
-            q = HOME.copy()
+            q = self.home.copy()
             q[self.enabled] += START_NOISE * self.np_random.standard_normal(len(self.enabled))
             state = np.concatenate([q, np.zeros(ARM_JOINTS), BOX_START, [0, 0, 0, 1],
                                     np.zeros(6)])

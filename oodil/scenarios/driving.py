@@ -133,17 +133,7 @@ def generate_source(source: DrivingSource, target: DrivingDynamics, rng: np.rand
             total += n
         if not success.any():
             raise RuntimeError(f"the rule for source {source.name} never reaches the goal")
-    lengths = np.array([len(p["obs"]) for p in parts], dtype=np.int64)
-    return Demonstrations(
-        traj_id=np.arange(first_traj_id, first_traj_id + len(parts), dtype=np.int64),
-        offsets=np.concatenate([[0], np.cumsum(lengths)]),
-        obs=np.concatenate([p["obs"] for p in parts]).astype(np.float32),
-        source=np.full(len(parts), source.name, dtype=object),
-        transferable=np.array([bool(p["transferable"]) for p in parts]),
-        sim_state=np.concatenate([p["sim_state"] for p in parts]),
-        action=np.concatenate([p["action"] for p in parts]),
-        reward=np.concatenate([p["reward"] for p in parts]),
-    )
+    return Demonstrations.from_episodes(parts, source.name, first_traj_id)
 
 
 def generate_pool(sources: list[DrivingSource], target: DrivingDynamics, seed: int,

@@ -31,7 +31,6 @@ from oodil.envs.panda import (
     ARM_JOINTS,
     FRAME_SKIP,
     GOAL_X,
-    HOME,
     MAX_EPISODE_STEPS,
     MAX_JOINT_SPEED,
     SIM_DT,
@@ -121,11 +120,11 @@ def replay_errors(target: PandaPushEnv, obs: np.ndarray, sim_state: np.ndarray
                   ) -> tuple[float, float]:
     """Replay a demonstration on the ``target`` arm: (largest hand error along the path, the
     box's end-point error), in metres. The target starts from the demonstration's first state
-    with its own disabled joints at home, and each step aims at the next demonstrated hand
-    position (reaching it in one control step if its joints allow)."""
+    with its own disabled joints where it holds them, and each step aims at the next
+    demonstrated hand position (reaching it in one control step if its joints allow)."""
     start = np.array(sim_state[0], dtype=np.float64)
     fixed = [j for j in range(ARM_JOINTS) if j not in target.enabled]
-    start[fixed] = HOME[fixed]
+    start[fixed] = target.home[fixed]
     start[ARM_JOINTS:2 * ARM_JOINTS][fixed] = 0.0
     o, _ = target.reset(options={"state": start})
     hand_error = 0.0
@@ -154,10 +153,17 @@ class PandaSource:
     disabled: tuple[int, ...]
     rule: str
     steps: int
+    held: tuple[tuple[int, float], ...] = ()  # (joint, angle) for joints held off HOME
 
     @property
     def dynamics(self) -> dict:
-        return {"disabled": list(self.disabled), "rule": self.rule}
+        out: dict = {"disabled": list(self.disabled), "rule": self.rule}
+        if self.held:
+            out["held"] = {str(j): a for j, a in self.held}
+        return out
+
+    def make_env(self, max_episode_steps: int = MAX_EPISODE_STEPS) -> PandaPushEnv:
+        return PandaPushEnv(self.disabled, max_episode_steps, held=dict(self.held))
 
 
 def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
@@ -165,7 +171,7 @@ def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
                     max_episode_steps: int = MAX_EPISODE_STEPS) -> Demonstrations:
     """Successful rule episodes of one arm until ``source.steps`` transitions, each flagged
     ``transferable`` by replay on the target arm."""
-    env = PandaPushEnv(source.disabled, max_episode_steps)
+    env = source.make_env(max_episode_steps)
     target_env = PandaPushEnv(target, max_episode_steps)
     rule = ScriptedPush(source.rule, np.random.default_rng([seed, 1]))
     parts: list[dict[str, np.ndarray]] = []
@@ -193,17 +199,7 @@ def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
     finally:
         env.close()
         target_env.close()
-    lengths = np.array([len(p["obs"]) for p in parts], dtype=np.int64)
-    return Demonstrations(
-        traj_id=np.arange(first_traj_id, first_traj_id + len(parts), dtype=np.int64),
-        offsets=np.concatenate([[0], np.cumsum(lengths)]),
-        obs=np.concatenate([p["obs"] for p in parts]).astype(np.float32),
-        source=np.full(len(parts), source.name, dtype=object),
-        transferable=np.array([bool(p["transferable"]) for p in parts]),
-        sim_state=np.concatenate([p["sim_state"] for p in parts]),
-        action=np.concatenate([p["action"] for p in parts]).astype(np.float32),
-        reward=np.concatenate([p["reward"] for p in parts]),
-    )
+    return Demonstrations.from_episodes(parts, source.name, first_traj_id)
 
 
 @dataclass(frozen=True)
@@ -221,7 +217,9 @@ class PandaScenario:
             raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
         sources = tuple(
             PandaSource(name, tuple(sorted(int(j) for j in s["disabled"])), str(s["rule"]),
-                        max(1, round(float(s["steps"]) * fraction)))
+                        max(1, round(float(s["steps"]) * fraction)),
+                        tuple(sorted((int(j), float(a)) for j, a in
+                                     (s.get("held") or {}).items())))
             for name, s in p["sources"].items())
         for s in sources:
             if s.rule not in RULES:
@@ -257,7 +255,7 @@ def evaluate_rule(source: PandaSource, episodes: int, seed: int,
     """The rule on its own arm: return and success over ``episodes`` (failures included)."""
     from oodil.experts import return_summary
 
-    env = PandaPushEnv(source.disabled, max_episode_steps)
+    env = source.make_env(max_episode_steps)
     rule = ScriptedPush(source.rule, np.random.default_rng([seed, 2]))
     returns, lengths, success = [], [], []
     try:

@@ -1,0 +1,75 @@
+"""Which Panda arms can push the box at all: the reason the joint-4 arm is not a source.
+
+    python benchmarks/panda_reach.py
+
+For each arm (its disabled joints held at home): (1) the `straight` rule's success rate over 10
+episodes in the simulator; (2) a kinematic check without contacts: from the home pose, damped
+least squares on the enabled joints (joint limits kept) drives the hand along the push line
+(y = 0, z = 3 cm, x from 0.40 to 0.84) and the largest hand error is printed; for the joint-4
+arm also with the elbow held at other angles (the rest of its home pose by IK, as
+``PandaPushEnv(held=...)`` does).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from oodil.envs.panda import ARM_JOINTS, GOAL_X, HOME, PandaPushEnv
+from oodil.inspect import format_table
+from oodil.scenarios.panda import PUSH_HEIGHT, ScriptedPush, run_episode
+
+
+def _set(env: PandaPushEnv, q: np.ndarray) -> None:
+    for j in range(ARM_JOINTS):
+        env.sim.resetJointState(env.arm, j, q[j], 0.0)
+
+
+def push_line_error(env: PandaPushEnv, home: np.ndarray) -> float:
+    """Largest hand error along the push line, kinematics only."""
+    info = [env.sim.getJointInfo(env.arm, j) for j in range(ARM_JOINTS)]
+    lo = np.array([i[8] for i in info]) + 0.01
+    hi = np.array([i[9] for i in info]) - 0.01
+    q = home.copy()
+    worst = 0.0
+    for x in np.linspace(0.40, GOAL_X + 0.03, 23):
+        target = np.array([x, 0.0, PUSH_HEIGHT])
+        for _ in range(40):
+            _set(env, q)
+            jac = env.ee_jacobian()
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-3 * np.eye(3),
+                                         target - env.ee_position())
+            q[env.enabled] = np.clip(q[env.enabled] + np.clip(dq, -0.1, 0.1),
+                                     lo[env.enabled], hi[env.enabled])
+        _set(env, q)
+        worst = max(worst, float(np.linalg.norm(target - env.ee_position())))
+    return worst
+
+
+def rule_success(disabled: tuple[int, ...], episodes: int = 10,
+                 held: dict[int, float] | None = None) -> float:
+    env = PandaPushEnv(disabled, held=held)
+    rule = ScriptedPush("straight")
+    ok = [run_episode(env, rule, seed)[4] for seed in range(episodes)]
+    env.close()
+    return float(np.mean(ok))
+
+
+def main() -> None:
+    rows = []
+    for disabled in [(1, 3), (1,), (6,), (4,)]:
+        env = PandaPushEnv(disabled)
+        rows.append({"disabled joints": str(list(disabled)), "elbow held at": "home",
+                     "rule success": rule_success(disabled),
+                     "push-line max error (m)": round(push_line_error(env, HOME.copy()), 3)})
+        env.close()
+    for elbow in (-2.2, -1.8, -1.6, -1.4, -1.0, -0.6):
+        env = PandaPushEnv((4,), held={4: elbow})  # its other joints' home by IK
+        rows.append({"disabled joints": "[4]", "elbow held at": f"{elbow} rad",
+                     "rule success": rule_success((4,), held={4: elbow}),
+                     "push-line max error (m)": round(push_line_error(env, env.home), 3)})
+        env.close()
+    print(format_table(rows))
+
+
+if __name__ == "__main__":
+    main()
