@@ -9,6 +9,7 @@ from conftest import run_stage
 
 from oodil.config import compose
 from oodil.data import read_demos
+from oodil.data.weights import read_weights
 
 TINY_EXPERT = ["experts.steps=512", "experts.n_envs=2", "experts.n_steps=128",
                "experts.batch_size=128", "experts.n_critic_updates=1", "experts.eval_episodes=2",
@@ -72,6 +73,11 @@ def test_hopper_runs_end_to_end_with_x_in_obs(tmp_path):
     # obs[:, 0] is the torso's x, which is qpos[0] of the stored simulator state
     np.testing.assert_allclose(demos.obs[:, 0], demos.sim_state[:, 0], atol=1e-5)
     run_rest(tmp_path, params)
+    # Hopper scores per trajectory (transfer.score: trajectory): one weight per trajectory
+    assert params["transfer"]["score"] == "trajectory"
+    w = read_weights(tmp_path / "data/weights/ours.parquet")
+    for tid in np.unique(w.traj_id):
+        assert np.ptp(w.weight[w.traj_id == tid]) == 0
 
 
 def test_demos_stage_without_experts_says_which_stage_to_run(tmp_path):

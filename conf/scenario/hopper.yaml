@@ -27,6 +27,9 @@ gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: t
                          # transferable demos wandered (554-3071) and ended at 1,636 after 1M
                          # steps; with 2 and this PPO it held ~3,500 from 500k steps on
                          # (measured: benchmarks/hopper_gail_recipe.py)
-transfer: {steps: 1000000}
+transfer: {steps: 1000000, score: trajectory}  # at 10/10/250/250 the paper's per-transition
+                         # score gave the 20 transferable trajectories 38 % of the sampling mass
+                         # (the start steps and landings of the other 500 look reproducible);
+                         # per trajectory, 91 %, at the same ROC-AUC 1.0 (measured, README)
 imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
 evaluate: {episodes: 20}
