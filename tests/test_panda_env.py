@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from oodil.envs.panda import ARM_JOINTS, GOAL_X, PandaPushEnv, enabled_joints
+from oodil.envs.panda import ARM_JOINTS, GOAL_X, HOME_HAND, PandaPushEnv, enabled_joints
 from oodil.scenarios.panda import ScriptedPush
 
 
@@ -70,3 +70,17 @@ def test_the_reward_of_a_scripted_success_and_of_a_failure(env):
     env.reset(options={"state": state})
     _, r, ended, _, info = env.step(np.zeros(env.action_space.shape))
     assert ended and not info["success"] and r == pytest.approx(-1000, abs=1.0)
+
+
+def test_a_joint_held_off_home_stays_there_and_the_hand_starts_at_the_usual_point():
+    e = PandaPushEnv(disabled=(4,), held={4: -1.6})
+    e.reset(seed=0)
+    np.testing.assert_allclose(e.sim_state[3], -1.6, atol=1e-9)
+    np.testing.assert_allclose(e.ee_position(), HOME_HAND, atol=0.02)  # start noise only
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        e.step(rng.uniform(-1, 1, e.action_space.shape))
+    np.testing.assert_allclose(e.sim_state[3], -1.6, atol=1e-9)
+    e.close()
+    with pytest.raises(ValueError, match="held angles are for disabled joints only"):
+        PandaPushEnv(disabled=(1,), held={4: -1.6})
