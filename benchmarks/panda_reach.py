@@ -14,33 +14,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from oodil.envs.panda import ARM_JOINTS, GOAL_X, HOME, PandaPushEnv
+from oodil.envs.panda import GOAL_X, HOME, PandaPushEnv
 from oodil.inspect import format_table
 from oodil.scenarios.panda import PUSH_HEIGHT, ScriptedPush, run_episode
 
 
-def _set(env: PandaPushEnv, q: np.ndarray) -> None:
-    for j in range(ARM_JOINTS):
-        env.sim.resetJointState(env.arm, j, q[j], 0.0)
-
-
 def push_line_error(env: PandaPushEnv, home: np.ndarray) -> float:
-    """Largest hand error along the push line, kinematics only."""
-    info = [env.sim.getJointInfo(env.arm, j) for j in range(ARM_JOINTS)]
-    lo = np.array([i[8] for i in info]) + 0.01
-    hi = np.array([i[9] for i in info]) - 0.01
-    q = home.copy()
-    worst = 0.0
+    """Largest hand error along the push line, kinematics only (``PandaPushEnv.reach``)."""
+    q, worst = home.copy(), 0.0
     for x in np.linspace(0.40, GOAL_X + 0.03, 23):
         target = np.array([x, 0.0, PUSH_HEIGHT])
-        for _ in range(40):
-            _set(env, q)
-            jac = env.ee_jacobian()
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-3 * np.eye(3),
-                                         target - env.ee_position())
-            q[env.enabled] = np.clip(q[env.enabled] + np.clip(dq, -0.1, 0.1),
-                                     lo[env.enabled], hi[env.enabled])
-        _set(env, q)
+        q = env.reach(q, target, iterations=40)
         worst = max(worst, float(np.linalg.norm(target - env.ee_position())))
     return worst
 

@@ -23,6 +23,7 @@ import numpy as np
 from oodil.adversarial.discriminator import save_discriminator
 from oodil.adversarial.gail import GAILConfig, train_gail
 from oodil.data.demos import Demonstrations
+from oodil.data.weights import runs
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
 
@@ -40,9 +41,7 @@ def trajectory_score(w: np.ndarray, traj: np.ndarray) -> np.ndarray:
     """Geometric mean of ``w`` over each trajectory (``traj``: trajectory index per transition,
     sorted), broadcast back to its transitions."""
     w = np.asarray(w, dtype=np.float64)
-    traj = np.asarray(traj)
-    starts = np.flatnonzero(np.concatenate([[True], traj[1:] != traj[:-1]]))
-    counts = np.diff(np.concatenate([starts, [len(traj)]]))
+    starts, counts = runs(traj)
     log_mean = np.add.reduceat(np.log(np.clip(w, _FLOOR, 1.0)), starts) / counts
     return np.repeat(np.exp(log_mean), counts).astype(np.float32)
 

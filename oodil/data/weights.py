@@ -24,6 +24,14 @@ WEIGHTS_SCHEMA = pa.schema([
 ])
 
 
+def runs(ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(start, length) of every run of equal consecutive ``ids``: the trajectories of a
+    per-transition array in file order."""
+    ids = np.asarray(ids)
+    starts = np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
+    return starts, np.diff(np.concatenate([starts, [len(ids)]]))
+
+
 @dataclass
 class Weights:
     """Per-transition weights aligned with ``Demonstrations.transition_index()``."""
@@ -59,8 +67,7 @@ class Weights:
 
     def trajectory_view(self) -> pa.Table:
         """Mean weight per trajectory with its cluster, source and transition count."""
-        starts = np.flatnonzero(np.concatenate([[True], self.traj_id[1:] != self.traj_id[:-1]]))
-        counts = np.diff(np.concatenate([starts, [len(self.traj_id)]]))
+        starts, counts = runs(self.traj_id)
         sums = np.add.reduceat(self.weight.astype(np.float64), starts)
         cols = {"traj_id": self.traj_id[starts], "cluster": self.cluster[starts],
                 "source": None if self.source is None else self.source[starts],

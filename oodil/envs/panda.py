@@ -51,6 +51,14 @@ SIM_STATE_DIM = 2 * ARM_JOINTS + 13  # joints (q, qdot), box (pos 3, quat 4, lin
 OBS_DIM = 6
 
 
+DAMPING = 1e-3  # of the damped least squares below
+
+
+def damped_least_squares(jac: np.ndarray, v: np.ndarray, damping: float = DAMPING) -> np.ndarray:
+    """Joint velocities that move the hand at ``v`` (m/s) through the (3, n) Jacobian ``jac``."""
+    return jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(3), v)
+
+
 def enabled_joints(disabled: tuple[int, ...]) -> list[int]:
     """PyBullet indices of the enabled arm joints, for disabled joints numbered 1..7."""
     bad = [j for j in disabled if not 1 <= int(j) <= ARM_JOINTS]
@@ -96,7 +104,7 @@ class PandaPushEnv(gym.Env):
         self.sim.createMultiBody(0, -1, goal, [GOAL_X + BOX_HALF, 0.0, 0.0005])
         for link in (6, 7, 8, *FINGERS):  # a slippery hand: the box does not pivot on the
             self.sim.changeDynamics(self.arm, link, lateralFriction=0.05)  # finger tip
-        self._fixed = [j for j in range(ARM_JOINTS) if j not in self.enabled]
+        self.fixed = [j for j in range(ARM_JOINTS) if j not in self.enabled]  # 0-based
         self._movable = [i for i in range(self.sim.getNumJoints(self.arm))
                          if self.sim.getJointInfo(self.arm, i)[2] != pybullet.JOINT_FIXED]
         self._steps = 0
@@ -105,29 +113,38 @@ class PandaPushEnv(gym.Env):
 
     def _home_pose(self) -> np.ndarray:
         """HOME, or, when a disabled joint is held at another angle, the pose the enabled joints
-        reach (kinematic damped least squares, joint limits kept) with the hand at HOME_HAND."""
+        reach (``reach``) with the hand at HOME_HAND."""
         q = HOME.copy()
         if not self.held:
             return q
         for j, angle in self.held.items():
             q[j - 1] = angle
+        return self.reach(q, HOME_HAND, iterations=300)
+
+    def reach(self, q: np.ndarray, target: np.ndarray, iterations: int) -> np.ndarray:
+        """Kinematics only (no contacts, no time): from joint angles ``q``, the enabled joints'
+        angles after ``iterations`` damped-least-squares steps (at most 0.1 rad each, joint
+        limits kept 0.01 rad inside) towards the hand at ``target``. Leaves the arm posed there."""
         info = [self.sim.getJointInfo(self.arm, j) for j in range(ARM_JOINTS)]
         lo, hi = (np.array([i[k] for i in info]) for k in (8, 9))
-        for _ in range(300):
-            for j in range(ARM_JOINTS):
-                self.sim.resetJointState(self.arm, j, q[j], 0.0)
-            jac = self.ee_jacobian()
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-3 * np.eye(3),
-                                         HOME_HAND - self.ee_position())
+        q = np.array(q, dtype=np.float64)
+        for _ in range(iterations):
+            self._pose(q)
+            dq = damped_least_squares(self.ee_jacobian(), np.asarray(target) - self.ee_position())
             q[self.enabled] = np.clip(q[self.enabled] + np.clip(dq, -0.1, 0.1),
                                       lo[self.enabled] + 0.01, hi[self.enabled] - 0.01)
+        self._pose(q)
         return q
+
+    def _pose(self, q: np.ndarray) -> None:
+        for j in range(ARM_JOINTS):
+            self.sim.resetJointState(self.arm, j, q[j], 0.0)
 
     # -- state -------------------------------------------------------------------------------
     @property
     def sim_state(self) -> np.ndarray:
-        q = [s[0] for s in self.sim.getJointStates(self.arm, range(ARM_JOINTS))]
-        qd = [s[1] for s in self.sim.getJointStates(self.arm, range(ARM_JOINTS))]
+        joints = self.sim.getJointStates(self.arm, range(ARM_JOINTS))
+        q, qd = [js[0] for js in joints], [js[1] for js in joints]
         pos, orn = self.sim.getBasePositionAndOrientation(self.box)
         lin, ang = self.sim.getBaseVelocity(self.box)
         return np.array([*q, *qd, *pos, *orn, *lin, *ang], dtype=np.float64)
@@ -182,17 +199,17 @@ class PandaPushEnv(gym.Env):
         self.sim.setJointMotorControlArray(self.arm, self.enabled, pybullet.VELOCITY_CONTROL,
                                            targetVelocities=(a * MAX_JOINT_SPEED).tolist(),
                                            forces=[87.0] * len(self.enabled))
-        if self._fixed:
-            self.sim.setJointMotorControlArray(self.arm, self._fixed, pybullet.POSITION_CONTROL,
-                                               targetPositions=self._hold[self._fixed].tolist(),
-                                               targetVelocities=[0.0] * len(self._fixed),
-                                               forces=[1e4] * len(self._fixed),
-                                               positionGains=[1.0] * len(self._fixed))
+        if self.fixed:
+            self.sim.setJointMotorControlArray(self.arm, self.fixed, pybullet.POSITION_CONTROL,
+                                               targetPositions=self._hold[self.fixed].tolist(),
+                                               targetVelocities=[0.0] * len(self.fixed),
+                                               forces=[1e4] * len(self.fixed),
+                                               positionGains=[1.0] * len(self.fixed))
         self.sim.setJointMotorControlArray(self.arm, list(FINGERS), pybullet.POSITION_CONTROL,
                                            targetPositions=[0.0, 0.0], forces=[20.0, 20.0])
         for _ in range(FRAME_SKIP):
             self.sim.stepSimulation()
-        for j in self._fixed:  # a disabled joint does not move, whatever the contacts do
+        for j in self.fixed:  # a disabled joint does not move, whatever the contacts do
             self.sim.resetJointState(self.arm, j, self._hold[j], 0.0)
         self._steps += 1
         obs = self._obs()

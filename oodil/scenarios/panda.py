@@ -35,6 +35,7 @@ from oodil.envs.panda import (
     MAX_JOINT_SPEED,
     SIM_DT,
     PandaPushEnv,
+    damped_least_squares,
 )
 from oodil.scenarios.sources import find_source
 
@@ -42,7 +43,6 @@ APPROACH_BEHIND = 0.07  # metres behind the box's centre before pushing
 PUSH_HEIGHT = 0.03  # the end effector's height while pushing
 CARTESIAN_GAIN = 4.0  # 1/s: the rule's desired velocity per metre of error
 MAX_CARTESIAN_SPEED = 0.25  # m/s, the rule's
-DAMPING = 1e-3
 APPROACH_TOLERANCE = 0.01
 SWING_WIDTH = (0.12, 0.18)  # the swing's lateral reach, drawn per episode (metres)
 SWING_LIFT = 0.10  # the swing's height
@@ -60,8 +60,7 @@ def cartesian_action(env: PandaPushEnv, target: np.ndarray, gain: float = CARTES
     speed = np.linalg.norm(v)
     if speed > max_speed:
         v *= max_speed / speed
-    jac = env.ee_jacobian()
-    dq = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(3), v)
+    dq = damped_least_squares(env.ee_jacobian(), v)
     return np.clip(dq / MAX_JOINT_SPEED, -1.0, 1.0).astype(np.float32)
 
 
@@ -123,9 +122,8 @@ def replay_errors(target: PandaPushEnv, obs: np.ndarray, sim_state: np.ndarray
     with its own disabled joints where it holds them, and each step aims at the next
     demonstrated hand position (reaching it in one control step if its joints allow)."""
     start = np.array(sim_state[0], dtype=np.float64)
-    fixed = [j for j in range(ARM_JOINTS) if j not in target.enabled]
-    start[fixed] = target.home[fixed]
-    start[ARM_JOINTS:2 * ARM_JOINTS][fixed] = 0.0
+    start[target.fixed] = target.home[target.fixed]
+    start[ARM_JOINTS:2 * ARM_JOINTS][target.fixed] = 0.0
     o, _ = target.reset(options={"state": start})
     hand_error = 0.0
     for t in range(1, len(obs)):
