@@ -71,6 +71,7 @@ _RULE_EXPERTS: dict[str, Path] = {}
 def _provide_driving_experts(workdir: Path) -> None:
     """The demos stage reads the experts stages' reports: for a Driving run without them, copy
     the rule evaluations of the default sources (made once per test session)."""
+    import atexit
     import shutil
     import tempfile
 
@@ -82,6 +83,7 @@ def _provide_driving_experts(workdir: Path) -> None:
         return
     if "dir" not in _RULE_EXPERTS:
         built = Path(tempfile.mkdtemp(prefix="oodil-rule-experts-"))
+        atexit.register(shutil.rmtree, built, ignore_errors=True)  # one per session, not kept
         (built / "params.yaml").write_text(yaml.safe_dump(tiny_params()))
         for name in params["source_names"]:
             run = run_stage(built, "experts", None, name)
