@@ -8,7 +8,9 @@ walker2d:
   target: {foot_friction: 19.9}
   sources:               # by name ('p' for the decimal point); experts@<name> depends on its
                          # entry only
-    foot_friction_24p8: {foot_friction: 24.8}
+    foot_friction_24p8: {foot_friction: 24.8, expert_seed: 1}  # seed 0's TRPO expert reached
+                         # only 825 ± 455 on its own dynamics at 1M steps (measured); seed 1
+                         # reached 4,102 ± 110
     foot_friction_9p9: {foot_friction: 9.9}
     foot_friction_3p9: {foot_friction: 3.9}
     foot_friction_1p1: {foot_friction: 1.1}
@@ -19,7 +21,8 @@ walker2d:
   max_episode_steps: 1000
 
 demos: {fraction: 1.0}
-experts: {steps: 2000000}
+experts: {steps: 1000000}  # measured on own dynamics, 10 episodes: 24.8 4,102 ± 110 (seed 1);
+                           # 9.9 2,379 ± 720; 3.9 4,778 ± 1,044; 1.1 4,123 ± 174
 cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
