@@ -29,8 +29,8 @@ def compare(factors: tuple[float, float], steps: int, episodes: int) -> dict:
     scaled = make_mujoco_env("halfcheetah", {"leg_force": [1.0, 1.0]}, include_x=True)
     unscaled = make_mujoco_env("halfcheetah", {"leg_force": [1.0, 1.0]}, include_x=True)
     model = source.unwrapped.model
-    scale = np.array([back if model.actuator(i).name.startswith("b") else front
-                      for i in range(model.nu)])
+    # γ per actuator, read back from the gears `apply_dynamics` compiled into each model
+    scale = model.actuator_gear[:, 0] / scaled.unwrapped.model.actuator_gear[:, 0]
     rng = np.random.default_rng(0)
     early, unscaled_err, diverge = 0.0, [], []
     for ep in range(episodes):
