@@ -22,6 +22,8 @@ import multiprocessing
 import os
 import shutil
 import tempfile
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -78,8 +80,28 @@ class Executor:
         return f"Ray ({where}, {self.cpus_per_job:g} CPU per job)"
 
 
-def _init_worker() -> None:
+def _init_worker(parent: int) -> None:
     torch.set_num_threads(1)
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
+def _exit_with_parent(parent: int) -> None:
+    """A worker whose stage was killed outright (SIGKILL, a closed terminal) would otherwise
+    train on, orphaned, for the rest of its job: it ends within a second of its parent."""
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End a pool now: its queued jobs are dropped and its running ones killed. Leaving the
+    ``with`` block instead waits for every job, so a stopped stage would run to the end."""
+    # ProcessPoolExecutor has no public way to stop a running job; shutdown forgets the
+    # processes, so they are read first
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
 
 
 def default_workers() -> int:
@@ -132,11 +154,15 @@ def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(ex.n_workers, len(jobs)), mp_context=ctx,
-                                 initializer=_init_worker) as pool:
-            futures = {pool.submit(fn, job): job for job in jobs}
-            for future in as_completed(futures):
-                exc = future.exception()
-                yield futures[future], (future.result() if exc is None else exc)
+                                 initializer=_init_worker, initargs=(os.getpid(),)) as pool:
+            try:
+                futures = {pool.submit(fn, job): job for job in jobs}
+                for future in as_completed(futures):
+                    exc = future.exception()
+                    yield futures[future], (future.result() if exc is None else exc)
+            except BaseException:  # SIGTERM (as SystemExit), Ctrl-C, a failed job, an early stop
+                _stop_workers(pool)
+                raise
 
 
 # --- Ray -------------------------------------------------------------------------------------

@@ -2,6 +2,10 @@
 
 import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -118,3 +122,60 @@ def test_transfer_with_ray_gives_the_weights_of_local(local_ray, tmp_path):
                             for p in (other / "data/models/transfer").rglob("*")
                             if p.is_file())
     assert not any(name.startswith(".") for name in os.listdir(other / "data/models"))
+
+
+SLEEPING_STAGE = """
+import signal, sys, time
+from oodil.parallel import run_jobs
+signal.signal(signal.SIGTERM, lambda *_: sys.exit(3))  # as run_stage does
+list(run_jobs(time.sleep, [60, 60, 60], 2))
+"""
+
+
+def _workers_of(pid: int) -> list[int]:
+    """Pool workers (spawned children) of process ``pid``, read from /proc."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (entry / "cmdline").read_bytes()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == pid and b"spawn_main" in cmd:
+            found.append(int(entry.name))
+    return found
+
+
+def _threads(pid: int) -> int:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return 0
+    return int(next(line.split()[1] for line in status.splitlines()
+                    if line.startswith("Threads:")))
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_a_stopped_stage_leaves_no_worker_training(sig):
+    stage = subprocess.Popen([sys.executable, "-c", SLEEPING_STAGE])
+    deadline = time.monotonic() + 120
+    workers: list[int] = []
+    while len(workers) < 2 or min(map(_threads, workers)) < 2:  # started, watchdog running
+        assert time.monotonic() < deadline and stage.poll() is None, "the pool never started"
+        time.sleep(0.2)
+        workers = _workers_of(stage.pid)
+    time.sleep(0.5)
+    stage.send_signal(sig)
+    assert stage.wait(timeout=30) == (3 if sig == signal.SIGTERM else -signal.SIGKILL)
+    deadline = time.monotonic() + 15  # the jobs would sleep for 60 s
+    while any(map(_alive, workers)):
+        assert time.monotonic() < deadline, "a worker outlived its stopped stage"
+        time.sleep(0.2)
