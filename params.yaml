@@ -63,6 +63,7 @@ gail:
   normalise_reward: true
   reward: positive
   reward_clip: 10.0
+  terminal: end
   disc_hidden:
   - 64
   - 64

@@ -78,6 +78,9 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   normalise_reward: true # PPO sees the GAIL reward scaled by its running return std
   reward: positive       # positive: -log D (>= 0) | logit: log(1 - D) - log D
   reward_clip: 10.0
+  terminal: end          # end: a terminated episode's GAIL return stops there | bootstrap:
+                         # every end counts as a time limit, so a task that ends at its goal
+                         # does not teach the policy to stop short of it (oodil/adversarial/vec_env.py)
   disc_hidden: [64, 64]
   disc_lr: 0.001
   disc_updates: 16       # discriminator steps per rollout

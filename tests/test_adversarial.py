@@ -1,5 +1,6 @@
 """The GAIL engine's parts: discriminator, weighted sampler, reward plumbing, alignment."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -12,6 +13,7 @@ from oodil.adversarial.discriminator import (
     load_discriminator,
     save_discriminator,
 )
+from oodil.adversarial.gail import GAILConfig
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.data import Weights, validate_table
@@ -101,6 +103,46 @@ def test_imitation_env_never_passes_the_true_reward_and_keeps_terminal_states():
     assert done.all() and all(info["TimeLimit.truncated"] for info in infos)
     s, s_next = venv.pop_transitions()
     assert s.shape == (120, 6) and venv.pop_transitions()[0].shape == (0, 6)
+
+
+class _EndsAtStepTwo(gym.vector.VectorEnv):
+    """Two envs whose episodes *terminate* (not time out) at their second step."""
+
+    def __init__(self) -> None:
+        self.num_envs = 2
+        self.single_observation_space = gym.spaces.Box(-1, 1, (1,), np.float32)
+        self.single_action_space = gym.spaces.Box(-1, 1, (1,), np.float32)
+        self.observation_space = self.single_observation_space
+        self.action_space = self.single_action_space
+        self._t = 0
+
+    def reset(self, seed=None, options=None):
+        self._t = 0
+        return np.zeros((2, 1), np.float32), {}
+
+    def step(self, actions):
+        self._t += 1
+        ended = np.full(2, self._t % 2 == 0)
+        obs = np.full((2, 1), self._t % 2, np.float32)
+        info = {"final_obs": np.ones((2, 1), np.float32)} if ended.any() else {}
+        return obs, np.zeros(2), ended, np.zeros(2, bool), info
+
+
+@pytest.mark.parametrize("bootstrap", [False, True])
+def test_a_terminated_episode_is_a_time_limit_to_ppo_only_when_bootstrapping(bootstrap):
+    venv = ImitationVecEnv(_EndsAtStepTwo(), lambda s, s_next: np.ones(len(s)),
+                           bootstrap_terminal=bootstrap)
+    venv.reset()
+    venv.step(np.zeros((2, 1), np.float32))
+    _, _, done, infos = venv.step(np.zeros((2, 1), np.float32))
+    assert done.all()
+    assert [info["TimeLimit.truncated"] for info in infos] == [bootstrap, bootstrap]
+    np.testing.assert_array_equal(infos[0]["terminal_observation"], [1.0])
+
+
+def test_gail_refuses_an_unknown_terminal_mode():
+    with pytest.raises(ValueError, match=r"gail\.terminal must be one of end, bootstrap"):
+        GAILConfig(terminal="absorb")
 
 
 def test_evaluate_counts_each_episode_once_with_the_true_reward():

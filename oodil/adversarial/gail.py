@@ -27,6 +27,7 @@ from oodil.params import dataclass_from_section
 from oodil.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
+TERMINAL_MODES = ("end", "bootstrap")
 Evaluator = Callable[[PPO], dict]
 
 
@@ -54,6 +55,13 @@ class GAILConfig:
     normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
     reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
     reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
+    terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
+    # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal
+
+    def __post_init__(self) -> None:
+        if self.terminal not in TERMINAL_MODES:
+            raise ValueError(f"gail.terminal must be one of {', '.join(TERMINAL_MODES)}, "
+                             f"got {self.terminal!r}")
 
     @classmethod
     def from_params(cls, p: dict) -> GAILConfig:
@@ -196,7 +204,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     def reward_fn(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
         return np.clip(disc.reward(s, s_next, cfg.reward), -cfg.reward_clip, cfg.reward_clip)
 
-    venv = ImitationVecEnv(make_env(cfg.n_envs), reward_fn)
+    venv = ImitationVecEnv(make_env(cfg.n_envs), reward_fn,
+                           bootstrap_terminal=cfg.terminal == "bootstrap")
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)

@@ -5,6 +5,13 @@ SB3 trains on ``VecEnv``; our environments are gymnasium ``VectorEnv``s with sam
 step, records the transitions (s, s') (with the true last state at episode ends) and replaces the
 environment's reward with the discriminator's, computed for all N envs in one batch. The true
 reward is dropped here and never reaches the learner.
+
+``bootstrap_terminal`` hides why an episode ended: every end is reported to SB3 as a time limit,
+so PPO bootstraps from the last state's value. With GAIL's positive reward an episode that
+*terminates* forfeits all later reward, so a policy learns to avoid ending it, including by
+reaching the goal of a task that ends there (Panda stops its box just short of the goal). This
+is the reward bias of Kostrikov et al. (ICLR 2019, "Discriminator-Actor-Critic", §4.2); treating
+ends as time limits is the simplest cure that reads nothing but what the env already shows.
 """
 
 from __future__ import annotations
@@ -20,10 +27,12 @@ RewardFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 class ImitationVecEnv(VecEnv):
-    def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None) -> None:
+    def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None,
+                 bootstrap_terminal: bool = False) -> None:
         self.env = env  # before VecEnv.__init__, which reads env attributes
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         self.reward_fn = reward_fn
+        self.bootstrap_terminal = bootstrap_terminal
         self._actions: np.ndarray | None = None
         self._last_obs: np.ndarray | None = None
         self._s: list[np.ndarray] = []
@@ -51,9 +60,10 @@ class ImitationVecEnv(VecEnv):
         reward = (np.zeros(self.num_envs, dtype=np.float32) if self.reward_fn is None
                   else self.reward_fn(self._last_obs, s_next).astype(np.float32))
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        timed_out = truncated & ~terminated
         for i in np.flatnonzero(done):
             infos[i] = {"terminal_observation": s_next[i],
-                        "TimeLimit.truncated": bool(truncated[i] and not terminated[i])}
+                        "TimeLimit.truncated": bool(self.bootstrap_terminal or timed_out[i])}
         self._last_obs = obs
         return obs, reward, done, infos
 
