@@ -11,7 +11,9 @@ so PPO bootstraps from the last state's value. With GAIL's positive reward an ep
 *terminates* forfeits all later reward, so a policy learns to avoid ending it, including by
 reaching the goal of a task that ends there (Panda stops its box just short of the goal). This
 is the reward bias of Kostrikov et al. (ICLR 2019, "Discriminator-Actor-Critic", §4.2); treating
-ends as time limits is the simplest cure that reads nothing but what the env already shows.
+ends as time limits is the simplest cure that reads nothing but what the env already shows. Its
+price: a failure end (the box knocked off) becomes as free as the goal. DAC's absorbing state
+would cure both; oodil does not have it yet.
 """
 
 from __future__ import annotations
