@@ -21,14 +21,14 @@ import numpy as np
 
 from oodil.adversarial.gail import GAILConfig, train_gail
 from oodil.config import compose
-from oodil.envs.panda import GOAL_X, PROGRESS_SCALE
+from oodil.envs.panda import BOX_START, GOAL_X, PROGRESS_SCALE
 from oodil.evaluation import evaluate
 from oodil.inspect import format_table
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.scenarios.panda import PandaSource, generate_source
 
-EPISODES, EVAL_SEED, BOX_START_X = 20, 777, 0.5
+EPISODES, EVAL_SEED = 20, 777
 
 
 @dataclass(frozen=True)
@@ -49,10 +49,10 @@ def run(job: Job) -> dict:
     # the return is box progress x PROGRESS_SCALE, plus 1000 at the goal or -1000 on a failure
     progress = np.where(ev.success, ev.returns - 1000.0,
                         np.where(ev.returns < -500.0, ev.returns + 1000.0, ev.returns))
-    box_x = BOX_START_X + progress / PROGRESS_SCALE
+    box_x = BOX_START[0] + progress / PROGRESS_SCALE
     return {"gail.terminal": job.terminal, "success": round(float(ev.success.mean()), 2),
             "return": f"{ev.returns.mean():.1f} ± {ev.returns.std():.1f}",
-            "box final x (goal 0.81)": f"{box_x.mean():.3f} ± {box_x.std():.3f}",
+            f"box final x (goal {GOAL_X})": f"{box_x.mean():.3f} ± {box_x.std():.3f}",
             "episode length": round(float(ev.lengths.mean()), 1),
             "train s": round(res.seconds), "steps/s": round(res.env_steps / res.seconds)}
 
