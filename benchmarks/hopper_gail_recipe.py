@@ -70,8 +70,7 @@ def main() -> None:
     if demos.transferable is None:
         raise SystemExit("error: the demonstrations have no 'transferable' column")
     rows, traj = demos.transition_index()
-    keep = rows[demos.transferable[traj]]
-    s, s_next = demos.obs[keep], demos.obs[keep + 1]
+    s, s_next = demos.transitions(rows[demos.transferable[traj]])
     jobs = [(name, s, s_next, args.steps, args.seed, args.episodes) for name in args.arms]
     results = sorted(run_jobs(arm, jobs, 2), key=lambda r: args.arms.index(r["recipe"]))
     print(f"Hopper, target gravity 12, GAIL on the transferable sources' {len(s)} transitions, "

@@ -52,8 +52,7 @@ def main() -> None:
         demos, _ = rollout_demos(Expert(f"{args.experts}/{src.name}"), "hopper", src.dynamics,
                                  src.demos, seed=50_000 + 1000 * i, source=src.name,
                                  include_x=True)
-        rows, _ = demos.transition_index()
-        parts.append((demos.obs[rows], demos.obs[rows + 1]))
+        parts.append(demos.transitions())
     s = np.concatenate([p[0] for p in parts])
     s_next = np.concatenate([p[1] for p in parts])
     jobs = [(True, s, s_next, args.steps, args.seed, args.episodes),

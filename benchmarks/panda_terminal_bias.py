@@ -68,8 +68,7 @@ def main() -> None:
     start = time.perf_counter()
     demos = generate_source(PandaSource("joint_1", (1,), "straight", args.demo_steps), target,
                             seed=0)
-    rows, _ = demos.transition_index()
-    s, s_next = demos.obs[rows], demos.obs[rows + 1]
+    s, s_next = demos.transitions()
     print(f"demos: {demos.n_trajectories} straight pushes of the joint-1 arm, "
           f"{demos.n_transitions} transitions, {demos.transferable.mean():.0%} transferable "
           f"({time.perf_counter() - start:.0f} s); GAIL {args.steps} steps per mode, "

@@ -60,7 +60,7 @@ def aligned_transitions(demos: Demonstrations, weights: Weights
             or not np.array_equal(weights.t, t)):
         raise ValueError("the weights file does not match the demonstrations (one row per "
                          "transition, same traj_id and t order); re-run the transfer stage")
-    return demos.obs[rows], demos.obs[rows + 1], weights.weight.astype(np.float64)
+    return (*demos.transitions(rows), weights.weight.astype(np.float64))
 
 
 def discriminator_path(policy_zip: str | Path) -> Path:

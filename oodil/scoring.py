@@ -113,7 +113,7 @@ class Scorer:
         for k, disc in self.discriminators.items():
             m = trans_cluster == k
             if m.any():
-                weight[m] = disc.probability_policy(demos.obs[rows[m]], demos.obs[rows[m] + 1])
+                weight[m] = disc.probability_policy(*demos.transitions(rows[m]))
         far = distance > self.cluster_model.far_threshold
         return Scored(Weights.for_demos(demos, weight, traj_cluster), distance, far)
 

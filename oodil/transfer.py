@@ -93,7 +93,7 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     trans_cluster = np.asarray(traj_cluster)[traj]
     jobs = []
     for k in np.unique(trans_cluster):
-        r = rows[trans_cluster == k]
-        jobs.append(TransferJob(method, int(k), demos.obs[r], demos.obs[r + 1], env, gail,
+        s, s_next = demos.transitions(rows[trans_cluster == k])
+        jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
                                 steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}")))
     return jobs

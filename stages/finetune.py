@@ -38,9 +38,9 @@ def main() -> None:
     score_s = time.perf_counter() - start
     old = read_demos("data/demos/demos.parquet")
     s_old, n_old, w_old = aligned_transitions(old, read_weights(f"data/weights/{method}.parquet"))
-    rows, _ = new.transition_index()
-    s = np.concatenate([s_old, new.obs[rows]])
-    s_next = np.concatenate([n_old, new.obs[rows + 1]])
+    s_new, n_new = new.transitions()
+    s = np.concatenate([s_old, s_new])
+    s_next = np.concatenate([n_old, n_new])
     w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
     env = target_env(params)
     gail = GAILConfig.from_params(params["gail"])

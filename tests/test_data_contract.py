@@ -211,3 +211,16 @@ def test_select_and_concatenate_keep_trajectories_whole():
     np.testing.assert_array_equal(part.trajectory(0), demos.trajectory(2))
     both = Demonstrations.concatenate([demos.select([0]), demos.select([1, 2])])
     np.testing.assert_array_equal(both.obs, demos.obs)
+
+
+def test_transitions_pair_each_state_with_its_successor_within_a_trajectory():
+    _, demos = validate_table(make_table(lengths=(5, 4, 6)))
+    s, s_next = demos.transitions()
+    assert s.shape == s_next.shape == (demos.n_transitions, 3)
+    trajs = [demos.trajectory(i) for i in range(3)]
+    np.testing.assert_array_equal(s, np.concatenate([x[:-1] for x in trajs]))
+    np.testing.assert_array_equal(s_next, np.concatenate([x[1:] for x in trajs]))
+    rows, traj = demos.transition_index()
+    s2, n2 = demos.transitions(rows[traj == 1])  # the second trajectory only
+    np.testing.assert_array_equal(s2, demos.trajectory(1)[:-1])
+    np.testing.assert_array_equal(n2, demos.trajectory(1)[1:])

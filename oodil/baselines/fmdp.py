@@ -77,8 +77,7 @@ def _input_statistics(demos: Demonstrations, trajectories: np.ndarray
                       ) -> tuple[list[float], list[float]]:
     """Mean and std of (s, s' - s) over the group's transitions: the policy's input layer."""
     part = demos.select(trajectories)
-    rows, _ = part.transition_index()
-    x = tracking_input(part.obs[rows], part.obs[rows + 1])
+    x = tracking_input(*part.transitions())
     return x.mean(axis=0).tolist(), safe_std(x).tolist()
 
 

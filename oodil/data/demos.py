@@ -98,6 +98,13 @@ class Demonstrations:
         keep = ~last
         return rows[keep], self.row_traj_index()[keep]
 
+    def transitions(self, rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(s, s') for the transitions starting at ``rows`` (rows of ``transition_index``; all
+        of them when None): the pairs every discriminator and tracking policy trains on."""
+        if rows is None:
+            rows, _ = self.transition_index()
+        return self.obs[rows], self.obs[rows + 1]
+
     def select(self, traj_indices: np.ndarray) -> Demonstrations:
         """A new set holding only the given trajectories (by index), in that order."""
         idx = np.asarray(traj_indices, dtype=np.int64)
