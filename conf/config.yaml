@@ -81,6 +81,8 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   terminal: end          # end: a terminated episode's GAIL return stops there | bootstrap:
                          # every end counts as a time limit, so a task that ends at its goal
                          # does not teach the policy to stop short of it (oodil/adversarial/vec_env.py)
+                         # | absorbing: DAC's absorbing state; the discriminator learns what an
+                         # end is worth from the demonstrations shorter than the time limit
   disc_hidden: [64, 64]
   disc_lr: 0.001
   disc_updates: 16       # discriminator steps per rollout

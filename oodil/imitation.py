@@ -39,6 +39,7 @@ class ImitateJob:
     out_path: str  # the SB3 zip to write
     init_policy: str | None = None  # an SB3 zip to fine-tune instead of starting afresh
     init_discriminator: str | None = None  # and the discriminator trained with it
+    terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,7 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
     result = train_gail(job.env.make, job.s, job.s_next, job.weights, job.gail, job.steps,
                         job.seed, evaluator=evaluator if job.eval_every else None,
                         eval_every=job.eval_every, init_policy=init, init_discriminator=disc,
+                        demo_terminal=job.terminal,
                         progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
                                               every=0.2))
     out = Path(job.out_path)

@@ -57,6 +57,7 @@ class TransferJob:
     steps: int
     seed: int
     out_dir: str  # where this job saves its policy and discriminator
+    terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,7 @@ class TransferResult:
 def run_transfer_job(job: TransferJob) -> TransferResult:
     """GAIL on one cluster; returns D_k on that cluster's transitions and saves both models."""
     result = train_gail(job.env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
+                        demo_terminal=job.terminal,
                         progress=step_printer(f"transfer {job.method} cluster {job.cluster}",
                                               job.steps, every=0.25))
     weights = result.discriminator.probability_policy(job.s, job.s_next)
@@ -91,9 +93,11 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``."""
     rows, traj = demos.transition_index()
     trans_cluster = np.asarray(traj_cluster)[traj]
+    terminal = demos.terminal_transitions(env.max_episode_steps)
     jobs = []
     for k in np.unique(trans_cluster):
         s, s_next = demos.transitions(rows[trans_cluster == k])
         jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
-                                steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}")))
+                                steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}"),
+                                terminal[trans_cluster == k]))
     return jobs

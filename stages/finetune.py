@@ -43,6 +43,8 @@ def main() -> None:
     s_next = np.concatenate([n_old, n_new])
     w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
     env = target_env(params)
+    terminal = np.concatenate([old.terminal_transitions(env.max_episode_steps),
+                               new.terminal_transitions(env.max_episode_steps)])
     gail = GAILConfig.from_params(params["gail"])
     imitate, ev = params["imitate"], params["evaluate"]
     seeds = [int(x) for x in imitate["seeds"]]
@@ -59,7 +61,8 @@ def main() -> None:
         jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
                            str(out / "policy" / method / f"seed_{seed}.zip"),
                            init_policy=trained(seed),
-                           init_discriminator=str(discriminator_path(trained(seed))))
+                           init_discriminator=str(discriminator_path(trained(seed))),
+                           terminal=terminal)
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)

@@ -28,6 +28,7 @@ def main() -> None:
     demos = read_demos("data/demos/demos.parquet")
     gail = GAILConfig.from_params(params["gail"])
     env = target_env(params)
+    terminal = demos.terminal_transitions(env.max_episode_steps)
     jobs = []
     with atomic_path("data/models/policy") as models:
         models.mkdir()
@@ -38,7 +39,8 @@ def main() -> None:
                 jobs.append(ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]),
                                        int(p["eval_every"]), int(p["eval_episodes"]),
                                        int(p["eval_seed"]),
-                                       str(models / method / f"seed_{seed}.zip")))
+                                       str(models / method / f"seed_{seed}.zip"),
+                                       terminal=terminal))
         executor = Executor.from_params(params)
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(seeds)} seeds) x "
               f"{p['steps']} steps on {executor.describe()}", flush=True)

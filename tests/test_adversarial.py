@@ -13,7 +13,7 @@ from oodil.adversarial.discriminator import (
     load_discriminator,
     save_discriminator,
 )
-from oodil.adversarial.gail import GAILConfig
+from oodil.adversarial.gail import GAILConfig, train_gail, with_absorbing_ends
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.data import Weights, validate_table
@@ -140,8 +140,60 @@ def test_a_terminated_episode_is_a_time_limit_to_ppo_only_when_bootstrapping(boo
     np.testing.assert_array_equal(infos[0]["terminal_observation"], [1.0])
 
 
+def test_an_absorbing_end_terminates_and_pays_the_absorbing_states_return():
+    venv = ImitationVecEnv(_EndsAtStepTwo(), lambda s, s_next: np.ones(len(s)),
+                           terminal_reward_fn=lambda s_end: 10 * s_end[:, 0] + 5)
+    venv.reset()
+    _, reward, _, _ = venv.step(np.zeros((2, 1), np.float32))
+    assert reward.tolist() == [1.0, 1.0] and venv.pop_terminal_states().shape == (0, 1)
+    _, reward, done, infos = venv.step(np.zeros((2, 1), np.float32))
+    assert done.all() and not any(info["TimeLimit.truncated"] for info in infos)
+    assert reward.tolist() == [16.0, 16.0]  # r(s, s_T) + the absorbing return of s_T = 1
+    np.testing.assert_array_equal(venv.pop_terminal_states(), [[1.0], [1.0]])
+    with pytest.raises(ValueError, match="choose one"):
+        ImitationVecEnv(_EndsAtStepTwo(), None, bootstrap_terminal=True,
+                        terminal_reward_fn=lambda s_end: s_end[:, 0])
+
+
+def test_absorbing_ends_add_two_flagged_transitions_per_terminal_state():
+    s, s_next = torch.ones(3, 2), 2 * torch.ones(3, 2)
+    ends = torch.tensor([[7.0, 8.0]])
+    a, b, absorbed, next_absorbed = with_absorbing_ends(s, s_next, ends)
+    assert a.shape == b.shape == (5, 2)
+    np.testing.assert_array_equal(a[3], [7.0, 8.0])  # (s_T, absorbing)
+    assert absorbed.tolist() == [0, 0, 0, 0, 1] and next_absorbed.tolist() == [0, 0, 0, 1, 1]
+
+
+def test_an_absorbing_discriminator_ignores_the_state_of_a_flagged_side(tmp_path):
+    torch.manual_seed(0)
+    disc = TransitionDiscriminator(2, (8,), np.zeros(2), np.ones(2), absorbing=True)
+    s = torch.randn(4, 2)
+    one = torch.ones(4)
+    flagged = disc.logits(s, torch.randn(4, 2), torch.zeros(4), one)
+    again = disc.logits(s, torch.randn(4, 2), torch.zeros(4), one)
+    torch.testing.assert_close(flagged, again)  # s' is the absorbing state either way
+    plain = disc.logits(s, s)  # no flags: no side is absorbing
+    torch.testing.assert_close(plain, disc.logits(s, s, torch.zeros(4), torch.zeros(4)))
+    save_discriminator(str(tmp_path / "d.pt"), disc)
+    assert load_discriminator(str(tmp_path / "d.pt")).absorbing
+    with pytest.raises(ValueError, match="absorbing"):
+        TransitionDiscriminator(2, (8,), np.zeros(2), np.ones(2)).logits(s, s, one, one)
+
+
+def test_gail_with_absorbing_states_needs_the_demonstrations_ends():
+    cfg = GAILConfig(terminal="absorbing", n_envs=2, n_steps=8, batch_size=16)
+    demo = np.zeros((4, 6), np.float32)
+    with pytest.raises(ValueError, match="which demonstrations terminated"):
+        train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=10), demo, demo, None, cfg,
+                   16, seed=0)
+    result = train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=10), demo, demo + 0.1,
+                        None, cfg, 32, seed=0, demo_terminal=np.array([0, 1, 0, 1], bool))
+    assert result.discriminator.absorbing and result.env_steps == 32
+
+
 def test_gail_refuses_an_unknown_terminal_mode():
-    with pytest.raises(ValueError, match=r"gail\.terminal must be one of end, bootstrap"):
+    with pytest.raises(ValueError,
+                       match=r"gail\.terminal must be one of end, bootstrap, absorbing"):
         GAILConfig(terminal="absorb")
 
 

@@ -224,3 +224,11 @@ def test_transitions_pair_each_state_with_its_successor_within_a_trajectory():
     s2, n2 = demos.transitions(rows[traj == 1])  # the second trajectory only
     np.testing.assert_array_equal(s2, demos.trajectory(1)[:-1])
     np.testing.assert_array_equal(n2, demos.trajectory(1)[1:])
+
+
+def test_a_trajectory_shorter_than_the_time_limit_ends_by_termination():
+    _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
+    terminal = demos.terminal_transitions(max_episode_steps=5)
+    assert terminal.tolist() == [False, False, False, True,  # 4 < 5 steps: terminated
+                                 False, False, True,
+                                 False, False, False, False, False]  # 5 steps: time limit

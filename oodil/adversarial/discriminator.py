@@ -4,6 +4,12 @@ Labels follow the paper: 0 for demonstration transitions, 1 for the policy's. So
 probability that a transition comes from the imitator, which is exactly the transferability
 score w(s, s') = D_k(s, s') of Eq. 6; the policy's reward is high where a transition looks like a
 demonstration (D small).
+
+With ``absorbing`` (DAC, Kostrikov et al., ICLR 2019) each side of a transition carries one more
+input, 1 for the absorbing state that follows an episode's termination (its state part is then
+the demonstrations' mean, i.e. zeros after normalisation). The discriminator so learns the
+reward of ending an episode, which tells a push that ends at the goal from one that knocks the
+box off, instead of the learner deciding by a fixed rule that every end is free or forfeit.
 """
 
 from __future__ import annotations
@@ -18,10 +24,11 @@ class TransitionDiscriminator(nn.Module):
     """MLP on (s, s') normalised by the demonstrations' state statistics; outputs a logit."""
 
     def __init__(self, obs_dim: int, hidden: tuple[int, ...], mean: np.ndarray,
-                 std: np.ndarray) -> None:
+                 std: np.ndarray, absorbing: bool = False) -> None:
         super().__init__()
+        self.absorbing = absorbing
         layers: list[nn.Module] = []
-        width = 2 * obs_dim
+        width = 2 * (obs_dim + absorbing)
         for h in hidden:
             layers += [nn.Linear(width, h), nn.Tanh()]
             width = h
@@ -32,8 +39,21 @@ class TransitionDiscriminator(nn.Module):
         self.register_buffer("std", torch.as_tensor(np.concatenate([std, std]),
                                                     dtype=torch.float32))
 
-    def logits(self, s: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
+    def logits(self, s: torch.Tensor, s_next: torch.Tensor,
+               absorbed: torch.Tensor | None = None,
+               next_absorbed: torch.Tensor | None = None) -> torch.Tensor:
+        """``absorbed``/``next_absorbed`` (0/1 floats, only with ``absorbing``): that side is
+        the absorbing state; None means no side is."""
         x = (torch.cat([s, s_next], dim=-1) - self.mean) / self.std
+        if self.absorbing:
+            zero = torch.zeros(x.shape[:-1], dtype=x.dtype)
+            a = zero if absorbed is None else absorbed
+            b = zero if next_absorbed is None else next_absorbed
+            d = s.shape[-1]
+            x = torch.cat([x[..., :d] * (1 - a)[..., None], a[..., None],
+                           x[..., d:] * (1 - b)[..., None], b[..., None]], dim=-1)
+        elif absorbed is not None or next_absorbed is not None:
+            raise ValueError("absorbing-state flags need a discriminator built with absorbing")
         return self.net(x).squeeze(-1)
 
     @torch.no_grad()
@@ -48,19 +68,26 @@ class TransitionDiscriminator(nn.Module):
         return np.concatenate(out) if out else np.zeros(0, dtype=np.float32)
 
     @torch.no_grad()
-    def reward(self, s: np.ndarray, s_next: np.ndarray, form: str = "positive") -> np.ndarray:
+    def reward(self, s: np.ndarray, s_next: np.ndarray, form: str = "positive",
+               absorbed: np.ndarray | None = None,
+               next_absorbed: np.ndarray | None = None) -> np.ndarray:
         """The policy's reward per transition: ``positive`` -log D (>= 0, GAIL's original form,
         which never makes ending an episode early attractive) or ``logit`` log(1 - D) - log D."""
+        def flags(f: np.ndarray | None) -> torch.Tensor | None:
+            return None if f is None else torch.as_tensor(f, dtype=torch.float32)
+
         logit = self.logits(torch.as_tensor(s, dtype=torch.float32),
-                            torch.as_tensor(s_next, dtype=torch.float32))
+                            torch.as_tensor(s_next, dtype=torch.float32),
+                            flags(absorbed), flags(next_absorbed))
         if form == "logit":
             return (-logit).numpy()
         return F.softplus(-logit).numpy()
 
 
-def discriminator_loss(disc: TransitionDiscriminator, demo: tuple[torch.Tensor, torch.Tensor],
-                       policy: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
-    """Binary cross-entropy with the paper's labels: demonstrations 0, policy 1 (Eq. 5)."""
+def discriminator_loss(disc: TransitionDiscriminator, demo: tuple[torch.Tensor, ...],
+                       policy: tuple[torch.Tensor, ...]) -> torch.Tensor:
+    """Binary cross-entropy with the paper's labels: demonstrations 0, policy 1 (Eq. 5).
+    Each side is (s, s') or, with absorbing states, (s, s', absorbed, next_absorbed)."""
     d_logit = disc.logits(*demo)
     p_logit = disc.logits(*policy)
     return (F.binary_cross_entropy_with_logits(d_logit, torch.zeros_like(d_logit))
@@ -71,13 +98,14 @@ def save_discriminator(path: str, disc: TransitionDiscriminator) -> None:
     """Weights and the shape needed to rebuild it (``load_discriminator``)."""
     hidden = tuple(m.out_features for m in disc.net if isinstance(m, nn.Linear))[:-1]
     torch.save({"obs_dim": disc.mean.shape[0] // 2, "hidden": hidden,
-                "state": disc.state_dict()}, path)
+                "absorbing": disc.absorbing, "state": disc.state_dict()}, path)
 
 
 def load_discriminator(path: str) -> TransitionDiscriminator:
     blob = torch.load(path, weights_only=True)
     d = blob["obs_dim"]
-    disc = TransitionDiscriminator(d, tuple(blob["hidden"]), np.zeros(d), np.ones(d))
+    disc = TransitionDiscriminator(d, tuple(blob["hidden"]), np.zeros(d), np.ones(d),
+                                   absorbing=bool(blob.get("absorbing", False)))
     disc.load_state_dict(blob["state"])
     disc.eval()
     return disc

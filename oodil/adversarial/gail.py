@@ -27,7 +27,7 @@ from oodil.params import dataclass_from_section
 from oodil.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
-TERMINAL_MODES = ("end", "bootstrap")
+TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 Evaluator = Callable[[PPO], dict]
 
 
@@ -56,7 +56,9 @@ class GAILConfig:
     reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
     reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
     terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
-    # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal
+    # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal;
+    # absorbing: DAC's absorbing state, whose reward the discriminator learns from the
+    # demonstrations that terminated (a failure end costs, a goal end pays)
 
     def __post_init__(self) -> None:
         if self.terminal not in TERMINAL_MODES:
@@ -113,13 +115,13 @@ class _GAILCallback(BaseCallback):
     Every ``eval_every`` steps: the evaluator (true reward, evaluation only) on a separate env."""
 
     def __init__(self, venv: ImitationVecEnv, disc: TransitionDiscriminator,
-                 demo_s: torch.Tensor, demo_next: torch.Tensor,
+                 demo: tuple[torch.Tensor, ...],
                  sampler: WeightedTransitionSampler, cfg: GAILConfig, rng: np.random.Generator,
                  evaluator: Evaluator | None, eval_every: int,
                  progress: Callable[[int, dict], None] | None) -> None:
         super().__init__()
         self.venv, self.disc, self.cfg, self.rng = venv, disc, cfg, rng
-        self.demo_s, self.demo_next, self.sampler = demo_s, demo_next, sampler
+        self.demo, self.sampler = demo, sampler  # (s, s') or (s, s', absorbed, next_absorbed)
         self.opt = torch.optim.Adam(disc.parameters(), lr=cfg.disc_lr)
         self.evaluator, self.eval_every, self.progress = evaluator, eval_every, progress
         self.curve: list[dict] = []
@@ -144,13 +146,16 @@ class _GAILCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         s, s_next = self.venv.pop_transitions()
-        s_t, n_t = torch.from_numpy(s), torch.from_numpy(s_next)
-        batch = min(self.cfg.disc_batch, len(s))
+        policy = (torch.from_numpy(s), torch.from_numpy(s_next))
+        if self.disc.absorbing:
+            policy = with_absorbing_ends(*policy, torch.from_numpy(self.venv.pop_terminal_states()))
+        n = len(policy[0])
+        batch = min(self.cfg.disc_batch, n)
         for _ in range(self.cfg.disc_updates):
-            p_idx = torch.from_numpy(self.rng.integers(0, len(s), batch))
+            p_idx = torch.from_numpy(self.rng.integers(0, n, batch))
             d_idx = torch.from_numpy(self.sampler.sample(batch))
-            loss = discriminator_loss(self.disc, (self.demo_s[d_idx], self.demo_next[d_idx]),
-                                      (s_t[p_idx], n_t[p_idx]))
+            loss = discriminator_loss(self.disc, tuple(t[d_idx] for t in self.demo),
+                                      tuple(t[p_idx] for t in policy))
             self.opt.zero_grad()
             loss.backward()
             self.opt.step()
@@ -160,6 +165,21 @@ class _GAILCallback(BaseCallback):
             if self.curve:
                 info.update({k: v for k, v in self.curve[-1].items() if k != "step"})
             self.progress(int(self.num_timesteps), info)
+
+
+def with_absorbing_ends(s: torch.Tensor, s_next: torch.Tensor, ends: torch.Tensor
+                        ) -> tuple[torch.Tensor, ...]:
+    """(s, s', absorbed, next_absorbed) with two more transitions per terminal state s_T:
+    (s_T, absorbing) and (absorbing, absorbing), as DAC adds them to its buffer. Absorbing sides
+    hold zeros (the discriminator ignores a flagged side's state)."""
+    k, n = len(ends), len(s)
+    zeros = torch.zeros_like(ends)
+    flag = torch.zeros(n + 2 * k)
+    absorbed, next_absorbed = flag.clone(), flag.clone()
+    absorbed[n + k:] = 1
+    next_absorbed[n:] = 1
+    return (torch.cat([s, ends, zeros]), torch.cat([s_next, zeros, zeros]), absorbed,
+            next_absorbed)
 
 
 def safe_std(x: np.ndarray) -> np.ndarray:
@@ -178,34 +198,61 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                evaluator: Evaluator | None = None, eval_every: int = 0,
                progress: Callable[[int, dict], None] | None = None,
                init_policy: PPO | None = None,
-               init_discriminator: TransitionDiscriminator | None = None) -> GAILResult:
+               init_discriminator: TransitionDiscriminator | None = None,
+               demo_terminal: np.ndarray | None = None) -> GAILResult:
     """GAIL in ``make_env``'s environment imitating the weighted demonstration transitions.
 
     ``weights`` None means uniform (plain GAIL). The environment's reward never reaches PPO:
     ``ImitationVecEnv`` replaces it with the discriminator's. Fine-tuning passes the trained
     policy and discriminator: a fresh discriminator would reward noise and knock a converged
-    policy off course before it learns anything.
+    policy off course before it learns anything. ``demo_terminal`` (one bool per transition:
+    its s' ended a trajectory by termination, see ``Demonstrations.terminal_transitions``) is
+    what ``terminal: absorbing`` learns the reward of ending from.
     """
+    absorbing = cfg.terminal == "absorbing"
+    if absorbing and demo_terminal is None:
+        raise ValueError("gail.terminal absorbing needs to know which demonstrations "
+                         "terminated (demo_terminal)")
     start = time.perf_counter()
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     demo_s = np.ascontiguousarray(demo_s, dtype=np.float32)
     demo_next = np.ascontiguousarray(demo_next, dtype=np.float32)
     weights = np.ones(len(demo_s)) if weights is None else np.asarray(weights, dtype=np.float64)
+    demo: tuple[torch.Tensor, ...] = (torch.from_numpy(demo_s), torch.from_numpy(demo_next))
+    if absorbing:
+        ends = np.flatnonzero(np.asarray(demo_terminal, dtype=bool))
+        demo = with_absorbing_ends(*demo, torch.from_numpy(demo_next[ends]))
+        weights = np.concatenate([weights, weights[ends], weights[ends]])
     sampler = WeightedTransitionSampler(weights, rng)
     if init_discriminator is None:
         both = np.concatenate([demo_s, demo_next])
         disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
-                                       safe_std(both))
+                                       safe_std(both), absorbing=absorbing)
     else:
         disc = init_discriminator
+        if disc.absorbing != absorbing:
+            raise ValueError(f"the discriminator to fine-tune was trained with"
+                             f"{'' if disc.absorbing else 'out'} absorbing states; "
+                             f"gail.terminal is {cfg.terminal!r}")
         disc.train()
 
     def reward_fn(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
         return np.clip(disc.reward(s, s_next, cfg.reward), -cfg.reward_clip, cfg.reward_clip)
 
+    def terminal_reward_fn(s_end: np.ndarray) -> np.ndarray:
+        """The discounted return of the absorbing state that follows s_T (DAC)."""
+        n = len(s_end)
+        zeros, ones = np.zeros_like(s_end), np.ones(n, np.float32)
+        into = disc.reward(s_end, zeros, cfg.reward, np.zeros(n, np.float32), ones)
+        stay = disc.reward(zeros, zeros, cfg.reward, ones, ones)
+        clip = cfg.reward_clip
+        return cfg.gamma * (np.clip(into, -clip, clip)
+                            + cfg.gamma / (1 - cfg.gamma) * np.clip(stay, -clip, clip))
+
     venv = ImitationVecEnv(make_env(cfg.n_envs), reward_fn,
-                           bootstrap_terminal=cfg.terminal == "bootstrap")
+                           bootstrap_terminal=cfg.terminal == "bootstrap",
+                           terminal_reward_fn=terminal_reward_fn if absorbing else None)
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)
@@ -220,8 +267,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         model = init_policy
         model.set_env(learner_env)
         silence_sb3(model)
-    callback = _GAILCallback(venv, disc, torch.from_numpy(demo_s), torch.from_numpy(demo_next),
-                             sampler, cfg, rng, evaluator, eval_every, progress)
+    callback = _GAILCallback(venv, disc, demo, sampler, cfg, rng, evaluator, eval_every,
+                             progress)
     model.learn(total_timesteps=total_steps, callback=callback,
                 reset_num_timesteps=init_policy is None)
     if eval_every and (not callback.curve or callback.curve[-1]["step"] != model.num_timesteps):

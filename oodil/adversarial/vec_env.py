@@ -12,8 +12,13 @@ so PPO bootstraps from the last state's value. With GAIL's positive reward an ep
 reaching the goal of a task that ends there (Panda stops its box just short of the goal). This
 is the reward bias of Kostrikov et al. (ICLR 2019, "Discriminator-Actor-Critic", §4.2); treating
 ends as time limits is the simplest cure that reads nothing but what the env already shows. Its
-price: a failure end (the box knocked off) becomes as free as the goal. DAC's absorbing state
-would cure both; oodil does not have it yet.
+price: a failure end (the box knocked off) becomes as free as the goal.
+
+``terminal_reward_fn`` is DAC's cure for both ends: a terminated episode is reported as
+terminated, and its last reward gains the discounted return of the absorbing state that follows
+it, gamma * (r(s_T, absorbing) + gamma / (1 - gamma) * r(absorbing, absorbing)), with both
+rewards read from the discriminator, which learns them from the demonstrations' own ends. The
+final states of terminated episodes are kept for the discriminator (``pop_terminal_states``).
 """
 
 from __future__ import annotations
@@ -26,15 +31,22 @@ from gymnasium.vector import VectorEnv
 from stable_baselines3.common.vec_env import VecEnv
 
 RewardFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+TerminalRewardFn = Callable[[np.ndarray], np.ndarray]
 
 
 class ImitationVecEnv(VecEnv):
     def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None,
-                 bootstrap_terminal: bool = False) -> None:
+                 bootstrap_terminal: bool = False,
+                 terminal_reward_fn: TerminalRewardFn | None = None) -> None:
+        if bootstrap_terminal and terminal_reward_fn is not None:
+            raise ValueError("bootstrap_terminal and terminal_reward_fn are two cures for the "
+                             "same ends: choose one")
         self.env = env  # before VecEnv.__init__, which reads env attributes
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         self.reward_fn = reward_fn
         self.bootstrap_terminal = bootstrap_terminal
+        self.terminal_reward_fn = terminal_reward_fn
+        self._ends: list[np.ndarray] = []
         self._actions: np.ndarray | None = None
         self._last_obs: np.ndarray | None = None
         self._s: list[np.ndarray] = []
@@ -63,6 +75,10 @@ class ImitationVecEnv(VecEnv):
                   else self.reward_fn(self._last_obs, s_next).astype(np.float32))
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         timed_out = truncated & ~terminated
+        ended = done & ~timed_out  # terminated, by the task's own rule
+        if self.terminal_reward_fn is not None and ended.any():
+            self._ends.append(s_next[ended])
+            reward[ended] += self.terminal_reward_fn(s_next[ended]).astype(np.float32)
         for i in np.flatnonzero(done):
             infos[i] = {"terminal_observation": s_next[i],
                         "TimeLimit.truncated": bool(self.bootstrap_terminal or timed_out[i])}
@@ -77,6 +93,14 @@ class ImitationVecEnv(VecEnv):
         s, s_next = np.concatenate(self._s), np.concatenate(self._s_next)
         self._s, self._s_next = [], []
         return s, s_next
+
+    def pop_terminal_states(self) -> np.ndarray:
+        """The last states of the episodes that terminated since the last call (recorded only
+        with ``terminal_reward_fn``): each is followed by the absorbing state."""
+        d = self.observation_space.shape[0]
+        ends = np.concatenate(self._ends) if self._ends else np.zeros((0, d), np.float32)
+        self._ends = []
+        return ends
 
     def close(self) -> None:
         self.env.close()

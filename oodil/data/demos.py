@@ -105,6 +105,17 @@ class Demonstrations:
             rows, _ = self.transition_index()
         return self.obs[rows], self.obs[rows + 1]
 
+    def terminal_transitions(self, max_episode_steps: int) -> np.ndarray:
+        """One bool per transition (``transition_index`` order): its s' ended the trajectory by
+        termination. The schema has no done flag, so a trajectory shorter than the time limit
+        is taken to have terminated (reached its goal or failed) and a full-length one to have
+        been cut off; what ``gail.terminal: absorbing`` learns the reward of ending from."""
+        transitions = self.lengths - 1
+        last = np.cumsum(transitions) - 1  # index of each trajectory's last transition
+        out = np.zeros(self.n_transitions, dtype=bool)
+        out[last[transitions < max_episode_steps]] = True
+        return out
+
     def select(self, traj_indices: np.ndarray) -> Demonstrations:
         """A new set holding only the given trajectories (by index), in that order."""
         idx = np.asarray(traj_indices, dtype=np.int64)
