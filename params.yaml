@@ -70,6 +70,7 @@ gail:
   disc_lr: 0.001
   disc_updates: 16
   disc_batch: 1024
+  disc_grad_penalty: 0.0
 transfer:
   steps: 600000
   score: transition

@@ -86,7 +86,8 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   disc_hidden: [64, 64]
   disc_lr: 0.001
   disc_updates: 16       # discriminator steps per rollout
-  disc_batch: 1024       # demonstration and policy transitions per discriminator step
+  disc_batch: 1024
+  disc_grad_penalty: 0.0 # weight of a gradient penalty on the discriminator (DAC uses 10)       # demonstration and policy transitions per discriminator step
 
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)

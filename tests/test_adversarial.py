@@ -10,6 +10,7 @@ from scipy.stats import chisquare
 from oodil.adversarial.discriminator import (
     TransitionDiscriminator,
     discriminator_loss,
+    gradient_penalty,
     load_discriminator,
     save_discriminator,
 )
@@ -160,18 +161,19 @@ def test_absorbing_ends_add_two_flagged_transitions_per_terminal_state():
     ends = torch.tensor([[7.0, 8.0]])
     a, b, absorbed, next_absorbed = with_absorbing_ends(s, s_next, ends)
     assert a.shape == b.shape == (5, 2)
-    np.testing.assert_array_equal(a[3], [7.0, 8.0])  # (s_T, absorbing)
+    np.testing.assert_array_equal(a[3:], [[7.0, 8.0]] * 2)  # (s_T, absorbing after s_T), and
+    np.testing.assert_array_equal(b[3:], [[7.0, 8.0]] * 2)  # that absorbing state repeated
     assert absorbed.tolist() == [0, 0, 0, 0, 1] and next_absorbed.tolist() == [0, 0, 0, 1, 1]
 
 
-def test_an_absorbing_discriminator_ignores_the_state_of_a_flagged_side(tmp_path):
+def test_an_absorbing_discriminator_tells_the_end_from_the_state_it_repeats(tmp_path):
     torch.manual_seed(0)
     disc = TransitionDiscriminator(2, (8,), np.zeros(2), np.ones(2), absorbing=True)
     s = torch.randn(4, 2)
     one = torch.ones(4)
-    flagged = disc.logits(s, torch.randn(4, 2), torch.zeros(4), one)
-    again = disc.logits(s, torch.randn(4, 2), torch.zeros(4), one)
-    torch.testing.assert_close(flagged, again)  # s' is the absorbing state either way
+    ended = disc.logits(s, s, torch.zeros(4), one)  # s, then the absorbing state after s
+    assert not torch.allclose(ended, disc.logits(s, s))  # not the same as staying at s
+    assert not torch.allclose(ended, disc.logits(s, s + 1, torch.zeros(4), one))  # where it ended
     plain = disc.logits(s, s)  # no flags: no side is absorbing
     torch.testing.assert_close(plain, disc.logits(s, s, torch.zeros(4), torch.zeros(4)))
     save_discriminator(str(tmp_path / "d.pt"), disc)
@@ -180,8 +182,21 @@ def test_an_absorbing_discriminator_ignores_the_state_of_a_flagged_side(tmp_path
         TransitionDiscriminator(2, (8,), np.zeros(2), np.ones(2)).logits(s, s, one, one)
 
 
+def test_gradient_penalty_is_the_squared_excess_of_the_gradient_norm_over_one():
+    disc = TransitionDiscriminator(1, (), np.zeros(1), np.full(1, 2.0))  # one linear layer
+    with torch.no_grad():
+        disc.net[0].weight.copy_(torch.tensor([[3.0, 4.0]]))  # |grad| = 5 on standardised input
+    batch = (torch.randn(6, 1), torch.randn(6, 1))
+    penalty = gradient_penalty(disc, batch, (torch.randn(6, 1), torch.randn(6, 1)),
+                               torch.rand(6, 1))
+    assert penalty.item() == pytest.approx(16.0)
+    penalty.backward()  # it trains the discriminator's weights
+    assert disc.net[0].weight.grad.abs().sum() > 0
+
+
 def test_gail_with_absorbing_states_needs_the_demonstrations_ends():
-    cfg = GAILConfig(terminal="absorbing", n_envs=2, n_steps=8, batch_size=16)
+    cfg = GAILConfig(terminal="absorbing", n_envs=2, n_steps=8, batch_size=16,
+                     disc_grad_penalty=10.0)
     demo = np.zeros((4, 6), np.float32)
     with pytest.raises(ValueError, match="which demonstrations terminated"):
         train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=10), demo, demo, None, cfg,

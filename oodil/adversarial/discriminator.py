@@ -5,11 +5,11 @@ probability that a transition comes from the imitator, which is exactly the tran
 score w(s, s') = D_k(s, s') of Eq. 6; the policy's reward is high where a transition looks like a
 demonstration (D small).
 
-With ``absorbing`` (DAC, Kostrikov et al., ICLR 2019) each side of a transition carries one more
-input, 1 for the absorbing state that follows an episode's termination (its state part is then
-the demonstrations' mean, i.e. zeros after normalisation). The discriminator so learns the
-reward of ending an episode, which tells a push that ends at the goal from one that knocks the
-box off, instead of the learner deciding by a fixed rule that every end is free or forfeit.
+With ``absorbing`` (after DAC, Kostrikov et al., ICLR 2019) each side of a transition carries one
+more input, 1 for the absorbing state that follows an episode's termination. Unlike DAC's single
+absorbing state, ours keeps the state the episode ended in (see ``with_absorbing_ends``), so
+the discriminator learns what ending *there* is worth: a push that ends at the goal, where the
+demonstrations end, against one that knocks the box off, where they never do.
 """
 
 from __future__ import annotations
@@ -43,18 +43,23 @@ class TransitionDiscriminator(nn.Module):
                absorbed: torch.Tensor | None = None,
                next_absorbed: torch.Tensor | None = None) -> torch.Tensor:
         """``absorbed``/``next_absorbed`` (0/1 floats, only with ``absorbing``): that side is
-        the absorbing state; None means no side is."""
+        the absorbing state entered from the state it holds; None means no side is."""
+        return self.net(self.features(s, s_next, absorbed, next_absorbed)).squeeze(-1)
+
+    def features(self, s: torch.Tensor, s_next: torch.Tensor,
+                 absorbed: torch.Tensor | None = None,
+                 next_absorbed: torch.Tensor | None = None) -> torch.Tensor:
+        """The network's input: (s, s') standardised, with the absorbing flags if any."""
         x = (torch.cat([s, s_next], dim=-1) - self.mean) / self.std
         if self.absorbing:
             zero = torch.zeros(x.shape[:-1], dtype=x.dtype)
             a = zero if absorbed is None else absorbed
             b = zero if next_absorbed is None else next_absorbed
             d = s.shape[-1]
-            x = torch.cat([x[..., :d] * (1 - a)[..., None], a[..., None],
-                           x[..., d:] * (1 - b)[..., None], b[..., None]], dim=-1)
+            x = torch.cat([x[..., :d], a[..., None], x[..., d:], b[..., None]], dim=-1)
         elif absorbed is not None or next_absorbed is not None:
             raise ValueError("absorbing-state flags need a discriminator built with absorbing")
-        return self.net(x).squeeze(-1)
+        return x
 
     @torch.no_grad()
     def probability_policy(self, s: np.ndarray, s_next: np.ndarray,
@@ -92,6 +97,18 @@ def discriminator_loss(disc: TransitionDiscriminator, demo: tuple[torch.Tensor, 
     p_logit = disc.logits(*policy)
     return (F.binary_cross_entropy_with_logits(d_logit, torch.zeros_like(d_logit))
             + F.binary_cross_entropy_with_logits(p_logit, torch.ones_like(p_logit)))
+
+
+def gradient_penalty(disc: TransitionDiscriminator, demo: tuple[torch.Tensor, ...],
+                     policy: tuple[torch.Tensor, ...], alpha: torch.Tensor) -> torch.Tensor:
+    """(||grad D|| - 1)^2 at points between demonstration and policy inputs (Gulrajani et al.
+    2017, as DAC uses it): it keeps the discriminator from becoming so sharp that the policy's
+    reward stops pointing anywhere. Taken on the standardised input, so that no state dimension
+    dominates by its units. ``alpha``: (batch, 1) mixing weights in [0, 1]."""
+    mixed = (alpha * disc.features(*demo) + (1 - alpha) * disc.features(*policy)).detach()
+    mixed.requires_grad_(True)
+    grad, = torch.autograd.grad(disc.net(mixed).sum(), mixed, create_graph=True)
+    return ((grad.norm(dim=-1) - 1) ** 2).mean()
 
 
 def save_discriminator(path: str, disc: TransitionDiscriminator) -> None:

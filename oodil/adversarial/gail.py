@@ -20,7 +20,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from oodil.adversarial.discriminator import TransitionDiscriminator, discriminator_loss
+from oodil.adversarial.discriminator import (
+    TransitionDiscriminator,
+    discriminator_loss,
+    gradient_penalty,
+)
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.params import dataclass_from_section
@@ -51,6 +55,7 @@ class GAILConfig:
     disc_lr: float = 1e-3
     disc_updates: int = 16  # discriminator gradient steps per rollout
     disc_batch: int = 1024  # demonstration and policy transitions per discriminator step
+    disc_grad_penalty: float = 0.0  # weight of the gradient penalty (DAC: 10); 0 = none
     normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
     normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
     reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
@@ -154,12 +159,18 @@ class _GAILCallback(BaseCallback):
         for _ in range(self.cfg.disc_updates):
             p_idx = torch.from_numpy(self.rng.integers(0, n, batch))
             d_idx = torch.from_numpy(self.sampler.sample(batch))
-            loss = discriminator_loss(self.disc, tuple(t[d_idx] for t in self.demo),
-                                      tuple(t[p_idx] for t in policy))
+            demo_batch = tuple(t[d_idx] for t in self.demo)
+            policy_batch = tuple(t[p_idx] for t in policy)
+            bce = discriminator_loss(self.disc, demo_batch, policy_batch)
+            loss = bce
+            if self.cfg.disc_grad_penalty:
+                alpha = torch.from_numpy(self.rng.random((batch, 1), dtype=np.float32))
+                loss = bce + self.cfg.disc_grad_penalty * gradient_penalty(
+                    self.disc, demo_batch, policy_batch, alpha)
             self.opt.zero_grad()
             loss.backward()
             self.opt.step()
-        self.last_loss = loss.item()
+        self.last_loss = bce.item()  # the cross-entropy alone, comparable with or without GP
         if self.progress is not None:
             info = {"disc_loss": self.last_loss}
             if self.curve:
@@ -170,15 +181,19 @@ class _GAILCallback(BaseCallback):
 def with_absorbing_ends(s: torch.Tensor, s_next: torch.Tensor, ends: torch.Tensor
                         ) -> tuple[torch.Tensor, ...]:
     """(s, s', absorbed, next_absorbed) with two more transitions per terminal state s_T:
-    (s_T, absorbing) and (absorbing, absorbing), as DAC adds them to its buffer. Absorbing sides
-    hold zeros (the discriminator ignores a flagged side's state)."""
+    (s_T, absorbing) and (absorbing, absorbing), as DAC adds them to its buffer.
+
+    The absorbing side holds s_T, not DAC's one shared absorbing state: where every
+    demonstration terminates (Panda's pushes all end at the goal) a shared one is simply
+    "expert-like", and its discounted return made *any* end worth chasing (measured: the
+    straight-push cluster's policy learned to knock the box off within 6 steps). Remembering
+    s_T lets the discriminator pay for ending where the demonstrations end, and only there."""
     k, n = len(ends), len(s)
-    zeros = torch.zeros_like(ends)
     flag = torch.zeros(n + 2 * k)
     absorbed, next_absorbed = flag.clone(), flag.clone()
     absorbed[n + k:] = 1
     next_absorbed[n:] = 1
-    return (torch.cat([s, ends, zeros]), torch.cat([s_next, zeros, zeros]), absorbed,
+    return (torch.cat([s, ends, ends]), torch.cat([s_next, ends, ends]), absorbed,
             next_absorbed)
 
 
@@ -243,9 +258,9 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     def terminal_reward_fn(s_end: np.ndarray) -> np.ndarray:
         """The discounted return of the absorbing state that follows s_T (DAC)."""
         n = len(s_end)
-        zeros, ones = np.zeros_like(s_end), np.ones(n, np.float32)
-        into = disc.reward(s_end, zeros, cfg.reward, np.zeros(n, np.float32), ones)
-        stay = disc.reward(zeros, zeros, cfg.reward, ones, ones)
+        ones = np.ones(n, np.float32)
+        into = disc.reward(s_end, s_end, cfg.reward, np.zeros(n, np.float32), ones)
+        stay = disc.reward(s_end, s_end, cfg.reward, ones, ones)
         clip = cfg.reward_clip
         return cfg.gamma * (np.clip(into, -clip, clip)
                             + cfg.gamma / (1 - cfg.gamma) * np.clip(stay, -clip, clip))
