@@ -17,8 +17,9 @@ price: a failure end (the box knocked off) becomes as free as the goal.
 ``terminal_reward_fn`` is DAC's cure for both ends: a terminated episode is reported as
 terminated, and its last reward gains the discounted return of the absorbing state that follows
 it, gamma * (r(s_T, absorbing) + gamma / (1 - gamma) * r(absorbing, absorbing)), with both
-rewards read from the discriminator, which learns them from the demonstrations' own ends. The
-final states of terminated episodes are kept for the discriminator (``pop_terminal_states``).
+rewards read from the discriminator, which learns them from the demonstrations' own ends (the
+absorbing state remembers s_T: see ``oodil.adversarial.gail.with_absorbing_ends``). The final
+states of terminated episodes are kept for the discriminator (``pop_terminal_states``).
 """
 
 from __future__ import annotations
