@@ -81,13 +81,14 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   terminal: end          # end: a terminated episode's GAIL return stops there | bootstrap:
                          # every end counts as a time limit, so a task that ends at its goal
                          # does not teach the policy to stop short of it (oodil/adversarial/vec_env.py)
-                         # | absorbing: DAC's absorbing state; the discriminator learns what an
-                         # end is worth from the demonstrations shorter than the time limit
+                         # | absorbing: an absorbing state after each end (after DAC, but one
+                         # per end state); the discriminator learns what ending there is worth
+                         # from the demonstrations shorter than the time limit
   disc_hidden: [64, 64]
   disc_lr: 0.001
   disc_updates: 16       # discriminator steps per rollout
-  disc_batch: 1024
-  disc_grad_penalty: 0.0 # weight of a gradient penalty on the discriminator (DAC uses 10)       # demonstration and policy transitions per discriminator step
+  disc_batch: 1024       # demonstration and policy transitions per discriminator step
+  disc_grad_penalty: 0.0 # weight of a gradient penalty on the discriminator (DAC uses 10)
 
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)

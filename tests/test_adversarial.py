@@ -204,6 +204,10 @@ def test_gail_with_absorbing_states_needs_the_demonstrations_ends():
     result = train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=10), demo, demo + 0.1,
                         None, cfg, 32, seed=0, demo_terminal=np.array([0, 1, 0, 1], bool))
     assert result.discriminator.absorbing and result.env_steps == 32
+    with pytest.raises(ValueError, match=r"trained with absorbing states; gail\.terminal is 'end'"):
+        train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=10), demo, demo, None,
+                   GAILConfig(n_envs=2, n_steps=8, batch_size=16), 16, seed=0,
+                   init_discriminator=result.discriminator)
 
 
 def test_gail_refuses_an_unknown_terminal_mode():

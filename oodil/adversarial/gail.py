@@ -62,8 +62,8 @@ class GAILConfig:
     reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
     terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
     # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal;
-    # absorbing: DAC's absorbing state, whose reward the discriminator learns from the
-    # demonstrations that terminated (a failure end costs, a goal end pays)
+    # absorbing: an absorbing state after each end, remembering the end state (after DAC),
+    # whose reward the discriminator learns from the demonstrations that terminated
 
     def __post_init__(self) -> None:
         if self.terminal not in TERMINAL_MODES:
@@ -247,8 +247,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     else:
         disc = init_discriminator
         if disc.absorbing != absorbing:
-            raise ValueError(f"the discriminator to fine-tune was trained with"
-                             f"{'' if disc.absorbing else 'out'} absorbing states; "
+            raise ValueError(f"the discriminator to fine-tune was trained "
+                             f"{'with' if disc.absorbing else 'without'} absorbing states; "
                              f"gail.terminal is {cfg.terminal!r}")
         disc.train()
 
