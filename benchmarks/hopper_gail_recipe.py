@@ -43,7 +43,7 @@ def arm(args: tuple) -> dict:
     env = target_env(params)
     cfg = dataclasses.replace(GAILConfig.from_params(params["gail"]), **ARMS[name])
 
-    def evaluator(model) -> dict:
+    def evaluator(model, _disc) -> dict:
         r = evaluate(lambda o: model.predict(o, deterministic=True)[0], env.make, episodes,
                      10_000).summary()
         return {"return_mean": r["return_mean"], "length": r["episode_length_mean"]}

@@ -92,6 +92,8 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
 
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
+  gail: {}               # gail settings for the per-cluster GAILs only (and the baselines'
+                         # PPO), over the gail block; the final GAIL uses gail as it is
   score: transition      # transition: w = D_k(s, s'), the paper's Eq. 6; trajectory: the
                          # geometric mean of D_k over each trajectory, for every one of its
                          # transitions (ours, ours_no_cluster, kmeans; see oodil/transfer.py)

@@ -71,7 +71,7 @@ def discriminator_path(policy_zip: str | Path) -> Path:
 
 
 def run_imitate_job(job: ImitateJob) -> ImitateResult:
-    def evaluator(model: PPO) -> dict:
+    def evaluator(model: PPO, _disc: object) -> dict:
         r = evaluate(lambda o: model.predict(o, deterministic=True)[0], job.env.make,
                      job.eval_episodes, job.eval_seed)
         s = r.summary()

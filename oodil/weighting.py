@@ -105,11 +105,14 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
                 str(models_dir / "ours_no_cluster" / "cluster_0" / "policy.zip"),
                 gail_all.env_steps)], executor):
             collect(res)
-    return _assemble(demos, methods, clusterings, results, s.transfer_score), results
+    return assemble_weights(demos, methods, clusterings, results, s.transfer_score), results
 
 
-def _assemble(demos: Demonstrations, methods: list[str], clusterings: dict[str, np.ndarray],
-              results: list, score: str = "transition") -> dict[str, Weights]:
+def assemble_weights(demos: Demonstrations, methods: list[str],
+                     clusterings: dict[str, np.ndarray], results: list,
+                     score: str = "transition") -> dict[str, Weights]:
+    """Every method's weights from its jobs' results (a clustered GAIL: each cluster's D_k on
+    that cluster's transitions; naive_gail: 1)."""
     rows, traj = demos.transition_index()
     one_cluster = np.zeros(demos.n_trajectories, dtype=np.int32)
     out = {}

@@ -53,7 +53,7 @@ def main() -> None:
                           "seconds": round(r.seconds, 2)} for r in results]}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
         with open(models / "curves.csv", "w", newline="") as f:
-            writer = csv.DictWriter(f, ["method", "seed", "step", "return_mean",
+            writer = csv.DictWriter(f, ["method", "seed", "step", "seconds", "return_mean",
                                         "success_rate"])
             writer.writeheader()
             for r in sorted(results, key=lambda r: (r.method, r.seed)):

@@ -23,7 +23,7 @@ def main() -> None:
     check_methods(methods)
     demos = read_demos("data/demos/demos.parquet")
     labels = read_assignments("data/clusters/assignments.parquet").labels_for(demos.traj_id)
-    settings = WeightSettings(GAILConfig.from_params(params["gail"]),
+    settings = WeightSettings(GAILConfig.for_transfer(params),
                               int(params["transfer"]["steps"]),
                               ClusterConfig.from_params(params["cluster"]),
                               BaselineConfig.from_params(params["baselines"]),

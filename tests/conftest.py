@@ -40,6 +40,7 @@ def tiny_params(**overrides) -> dict:
     params["demos"]["fraction"] = 0.002
     params["cluster"].update(hidden=32, batch_size=32, pretrain_iters=10, joint_iters=20,
                              n_clusters=4)
+    params["transfer"]["gail"] = {}  # the per-cluster GAILs take the tests' gail settings too
     for key, value in overrides.items():
         node = params
         *parents, leaf = key.split(".")

@@ -228,3 +228,25 @@ def test_evaluate_counts_each_episode_once_with_the_true_reward():
     # driving straight ends in a crash (-1000) or at the goal (+1000) after some -1 steps
     for ret, ok, n in zip(result.returns, result.success, result.lengths, strict=True):
         assert ret == pytest.approx((1000 if ok else -1000) - n)
+
+
+def test_learning_curve_gets_the_discriminator_and_training_seconds_without_evaluations():
+    import time
+
+    cfg = GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=1, disc_batch=32)
+    demo = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
+    seen = []
+
+    def slow_evaluator(model, disc) -> dict:
+        seen.append(disc)
+        time.sleep(0.3)  # evaluation time must not count as training time
+        return {"d": float(disc.probability_policy(demo, demo).mean())}
+
+    result = train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=50), demo, demo + 0.1,
+                        None, cfg, 256, seed=0, evaluator=slow_evaluator, eval_every=64)
+    assert [row["step"] for row in result.curve] == [0, 64, 128, 192, 256]
+    assert all(d is result.discriminator for d in seen)
+    seconds = [row["seconds"] for row in result.curve]
+    assert seconds == sorted(seconds)
+    # result.seconds holds every evaluation; the last row's clock was read before its own
+    assert result.seconds - seconds[-1] >= 0.3 * len(result.curve) - 0.05

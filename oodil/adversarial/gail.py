@@ -27,12 +27,12 @@ from oodil.adversarial.discriminator import (
 )
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
-from oodil.params import dataclass_from_section
+from oodil.params import ParamsError, dataclass_from_section
 from oodil.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
-Evaluator = Callable[[PPO], dict]
+Evaluator = Callable[[PPO, "TransitionDiscriminator"], dict]  # the policy and discriminator
 
 
 @dataclass(frozen=True)
@@ -71,8 +71,17 @@ class GAILConfig:
                              f"got {self.terminal!r}")
 
     @classmethod
-    def from_params(cls, p: dict) -> GAILConfig:
-        return dataclass_from_section(cls, "gail", p)
+    def from_params(cls, p: dict, overrides: dict | None = None,
+                    where: str = "gail") -> GAILConfig:
+        """The ``gail`` block, with a stage's own ``overrides`` (``transfer.gail``) on top."""
+        if overrides is not None and not isinstance(overrides, dict):
+            raise ParamsError(f"params '{where}' must be a mapping of gail settings")
+        return dataclass_from_section(cls, where, {**p, **(overrides or {})})
+
+    @classmethod
+    def for_transfer(cls, params: dict) -> GAILConfig:
+        """The per-cluster GAILs' settings: ``gail`` with ``transfer.gail`` on top."""
+        return cls.from_params(params["gail"], params["transfer"].get("gail"), "transfer.gail")
 
     def make_ppo(self, env: VecEnv, seed: int, policy_kwargs: dict | None = None) -> PPO:
         """SB3 PPO with these settings: the one policy optimiser of GAIL, f-MDP and the
@@ -117,14 +126,16 @@ class StandardisedInput(BaseFeaturesExtractor):
 
 class _GAILCallback(BaseCallback):
     """After every rollout: discriminator steps on that rollout against weighted demo batches.
-    Every ``eval_every`` steps: the evaluator (true reward, evaluation only) on a separate env."""
+    Every ``eval_every`` steps: the evaluator (true reward, evaluation only) on a separate env;
+    its row also holds ``seconds``, the training time so far without the evaluations."""
 
     def __init__(self, venv: ImitationVecEnv, disc: TransitionDiscriminator,
                  demo: tuple[torch.Tensor, ...],
                  sampler: WeightedTransitionSampler, cfg: GAILConfig, rng: np.random.Generator,
                  evaluator: Evaluator | None, eval_every: int,
-                 progress: Callable[[int, dict], None] | None) -> None:
+                 progress: Callable[[int, dict], None] | None, start: float) -> None:
         super().__init__()
+        self.start, self.eval_seconds = start, 0.0
         self.venv, self.disc, self.cfg, self.rng = venv, disc, cfg, rng
         self.demo, self.sampler = demo, sampler  # (s, s') or (s, s', absorbed, next_absorbed)
         self.opt = torch.optim.Adam(disc.parameters(), lr=cfg.disc_lr)
@@ -135,8 +146,15 @@ class _GAILCallback(BaseCallback):
 
     def _evaluate(self) -> None:
         if self.evaluator is not None:
-            row = {"step": int(self.num_timesteps), **self.evaluator(self.model)}
+            began = time.perf_counter()
+            row = {"step": int(self.num_timesteps),
+                   "seconds": round(began - self.start - self.eval_seconds, 3)}
+            was_training = self.disc.training
+            self.disc.eval()
+            row.update(self.evaluator(self.model, self.disc))
+            self.disc.train(was_training)
             self.curve.append(row)
+            self.eval_seconds += time.perf_counter() - began
 
     def _on_training_start(self) -> None:
         if self.eval_every:
@@ -174,7 +192,8 @@ class _GAILCallback(BaseCallback):
         if self.progress is not None:
             info = {"disc_loss": self.last_loss}
             if self.curve:
-                info.update({k: v for k, v in self.curve[-1].items() if k != "step"})
+                info.update({k: v for k, v in self.curve[-1].items()
+                             if k not in ("step", "seconds") and np.isscalar(v)})
             self.progress(int(self.num_timesteps), info)
 
 
@@ -283,7 +302,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         model.set_env(learner_env)
         silence_sb3(model)
     callback = _GAILCallback(venv, disc, demo, sampler, cfg, rng, evaluator, eval_every,
-                             progress)
+                             progress, start)
     model.learn(total_timesteps=total_steps, callback=callback,
                 reset_num_timesteps=init_policy is None)
     if eval_every and (not callback.curve or callback.curve[-1]["step"] != model.num_timesteps):
