@@ -2,10 +2,11 @@
 
     python benchmarks/pipeline.py [--keep DIR] [-S key=value ...]
 
-For each stage (run with ``dvc repro <stage>`` one after the other): wall-clock, environment
-steps, steps/s, and peak memory of the whole process tree (sampled every 0.2 s with psutil,
-workers included). The raw speed of the vectorised target env is measured in the same run, so
-the ratio of GAIL training to raw simulation speed can be read off directly.
+For each stage (run with ``dvc repro <stage>`` one after the other): wall-clock and its share
+of the total, environment steps, steps/s, and peak memory of the whole process tree (sampled
+every 0.2 s with psutil, workers included). The raw speed of the vectorised target env is
+measured in the same run, so the ratio of GAIL training to raw simulation speed can be read
+off directly.
 """
 
 from __future__ import annotations
@@ -125,8 +126,11 @@ def main() -> None:
         rows.append({"stage": stage, "wall_clock_s": round(seconds, 1), "env_steps": steps,
                      "steps_per_s": round(steps / seconds) if steps else "",
                      "peak_memory_MB": round(peak / 2**20)})
+    for row in rows:
+        row["share"] = f"{100 * row['wall_clock_s'] / total:.0f} %"
     rows.append({"stage": "total", "wall_clock_s": round(total, 1), "env_steps": "",
-                 "steps_per_s": "", "peak_memory_MB": max(r["peak_memory_MB"] for r in rows)})
+                 "steps_per_s": "", "peak_memory_MB": max(r["peak_memory_MB"] for r in rows),
+                 "share": "100 %"})
     print(f"raw DrivingVectorEnv (N = {params['gail']['n_envs']}, one process): "
           f"{raw:.0f} steps/s")
     print(format_table(rows))
