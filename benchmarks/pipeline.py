@@ -26,7 +26,7 @@ import psutil
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-STAGES = ("demos", "cluster", "transfer", "imitate", "evaluate")
+STAGES = ("experts", "demos", "cluster", "transfer", "imitate", "evaluate")
 sys.path.insert(0, str(REPO))
 
 
