@@ -38,18 +38,18 @@ cluster:
   lam: 0.01
   temperature: 0.5
   pretrain_iters: 200
-  joint_iters: 2000
+  joint_iters: 600
   batch_sampling: length
   centre_init: kmeans++
   init_max_windows: 5000
   kmeans_max_windows: 20000
   far_quantile: 0.99
 gail:
-  n_envs: 32
-  n_steps: 128
+  n_envs: 128
+  n_steps: 32
   batch_size: 1024
   n_epochs: 5
-  learning_rate: 0.0003
+  learning_rate: 0.0006
   anneal_lr: true
   gamma: 0.99
   gae_lambda: 0.95
@@ -67,12 +67,19 @@ gail:
   disc_hidden:
   - 64
   - 64
-  disc_lr: 0.001
-  disc_updates: 16
+  disc_lr: 0.002
+  disc_updates: 8
   disc_batch: 1024
   disc_grad_penalty: 0.0
 transfer:
   steps: 600000
+  gail:
+    n_envs: 256
+    n_steps: 16
+    batch_size: 4096
+    n_epochs: 2
+    learning_rate: 0.001
+    disc_lr: 0.003
   score: transition
 baselines:
   gamma: 0.99
@@ -90,12 +97,12 @@ baselines:
   fmdp_steps: 300000
   fmdp_group_by: source
 imitate:
-  steps: 1500000
+  steps: 786432
   seeds:
   - 0
   - 1
   - 2
-  eval_every: 150000
+  eval_every: 131072
   eval_episodes: 30
   eval_seed: 5000
 evaluate:

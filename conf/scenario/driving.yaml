@@ -11,3 +11,13 @@ driving:
     obstacles_0p5_0p25_speed_1: {obstacles: [0.5, 0.25], speed: 1.0, steps: 2500000}
     obstacles_0p25_0p25_speed_5: {obstacles: [0.25, 0.25], speed: 5.0, steps: 2500000}
   max_episode_steps: 700 # time limit of the target env while training and evaluating
+
+# Driving's GAIL recipe, chosen by time to quality (benchmarks/time_to_quality.py; how, in
+# docs/protocol.md). The final GAIL: 128 cars x 32 steps per rollout, 8 discriminator steps.
+gail: {n_envs: 128, n_steps: 32, batch_size: 1024, n_epochs: 5, learning_rate: 0.0006,
+       disc_lr: 0.002, disc_updates: 8}
+transfer:                # the per-cluster GAILs only: a discriminator that ranks quickly
+  gail: {n_envs: 256, n_steps: 16, batch_size: 4096, n_epochs: 2, learning_rate: 0.001,
+         disc_lr: 0.003}  # (transfer.steps stays 600k: at 196k the final GAIL failed)
+imitate: {steps: 786432, eval_every: 131072}  # was 1.5M and 150k
+cluster: {joint_iters: 600}  # was 2000: the same purity on the validation pools (seeds 1, 2)
