@@ -28,8 +28,10 @@ marked. Prints one row per setting (mean and min-max over seeds) and the ratios 
 from __future__ import annotations
 
 import argparse
+import atexit
 import csv
 import dataclasses
+import shutil
 import sys
 import tempfile
 from dataclasses import dataclass
@@ -188,7 +190,8 @@ def main() -> None:
     chosen = [s for s in settings(params) if args.only in (None, s.name)]
     executor = Executor(n_workers=args.workers)
     seeds = list(range(args.seeds))
-    scratch = Path(tempfile.mkdtemp(prefix="oodil-ttq-"))
+    scratch = Path(tempfile.mkdtemp(prefix="oodil-ttq-"))  # the final policies; removed at exit
+    atexit.register(shutil.rmtree, scratch, ignore_errors=True)
 
     tasks = [CheckpointedTransfer(s.name, seed, job, args.every)
              for seed in seeds for s in chosen
