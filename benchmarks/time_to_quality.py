@@ -178,7 +178,7 @@ def main() -> None:
 
     params = compose(args.overrides)
     if params["scenario"] != "driving":
-        sys.exit("time_to_quality: params.yaml must be the default Driving scenario")
+        sys.exit("time_to_quality: the composed settings must be the Driving scenario")
     demos_path = REPO / "data/demos/demos.parquet"
     assign_path = REPO / "data/clusters/assignments.parquet"
     if not assign_path.exists():
@@ -187,6 +187,7 @@ def main() -> None:
     labels = read_assignments(assign_path).labels_for(demos.traj_id)
     env: TargetEnv = target_env(params)
     score = params["transfer"].get("score", "transition")
+    terminal = demos.terminal_transitions(env.max_episode_steps)
     chosen = [s for s in settings(params) if args.only in (None, s.name)]
     executor = Executor(n_workers=args.workers)
     seeds = list(range(args.seeds))
@@ -224,8 +225,7 @@ def main() -> None:
                 "ours", seed, s_, s_next, w, env, s.imitate_gail,
                 s.imitate_steps, args.eval_every, args.eval_episodes,
                 int(params["imitate"]["eval_seed"]),
-                str(scratch / s.name / f"policy_{seed}.zip"),
-                terminal=demos.terminal_transitions(env.max_episode_steps)),
+                str(scratch / s.name / f"policy_{seed}.zip"), terminal=terminal),
                 int(params["evaluate"]["episodes"]), int(params["evaluate"]["seed"])))
     print(f"time_to_quality: {len(imitate_tasks)} final GAIL jobs", flush=True)
     for name, seed, curve, final_success in run_jobs(run_timed_imitate, imitate_tasks,
