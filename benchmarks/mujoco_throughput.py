@@ -1,7 +1,10 @@
 """MuJoCo training throughput, measured in one run on one core: the raw simulator, SB3 PPO on
 the true reward, and our GAIL (PPO + discriminator reward) at the same PPO settings.
 
-    python benchmarks/mujoco_throughput.py [--scenario hopper] [--steps 65536]
+    python benchmarks/mujoco_throughput.py [--scenario hopper] [--steps 65536] [KEY=VALUE ...]
+
+KEY=VALUE pairs override the composed settings, e.g. ``gail.n_epochs=5`` to time another
+recipe.
 
 * raw gymnasium env: ``gym.make("Hopper-v5")`` stepped with uniform random actions (resets
   included), the simulator as users meet it;
@@ -96,11 +99,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--scenario", default="hopper", choices=list(ENV_IDS))
     parser.add_argument("--steps", type=int, default=65_536, help="training steps per learner")
+    parser.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
+                        help="settings over the scenario's, e.g. gail.n_epochs=5")
     args = parser.parse_args()
     torch.set_num_threads(1)
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-    params = compose([f"scenario={args.scenario}"])
+    params = compose([f"scenario={args.scenario}", *args.overrides])
     cfg = GAILConfig.from_params(params["gail"])
     dynamics = dict(params[args.scenario]["target"])
     raw = raw_single(args.scenario, dynamics, 20_000)

@@ -1,6 +1,7 @@
 """The MuJoCo target vector env: same streams as single envs, same-step autoreset."""
 
 import numpy as np
+import pytest
 
 from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
@@ -28,3 +29,32 @@ def test_time_limit_autoresets_in_the_same_step_with_the_final_obs():
     assert info["_final_obs"].all() and info["final_obs"].shape == obs.shape
     assert not np.allclose(info["final_obs"], obs)  # obs is already the next episode's first
     assert (vec.steps == 0).all()
+
+
+@pytest.mark.parametrize("scenario, dynamics", [("hopper", {"gravity": 12.0}),
+                                                ("walker2d", {"foot_friction": 19.9}),
+                                                ("halfcheetah", {"leg_force": [1.0, 0.05]})])
+@pytest.mark.parametrize("include_x", [False, True])
+def test_every_stream_equals_the_gymnasium_envs_step(scenario, dynamics, include_x):
+    """The vectorised step gives the v5 env's obs, reward and termination, bit for bit."""
+    n = 3
+    vec = MujocoVectorEnv(n, scenario, dynamics, include_x, max_episode_steps=10_000)
+    refs = [make_mujoco_env(scenario, dynamics, include_x).unwrapped for _ in range(n)]
+    obs, _ = vec.reset(seed=4)
+    for i, ref in enumerate(refs):
+        np.testing.assert_array_equal(obs[i], ref.reset(seed=4 + i)[0].astype(np.float32))
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(300):
+        actions = rng.uniform(-1, 1, (n, *vec.single_action_space.shape)).astype(np.float32)
+        obs, reward, terminated, truncated, info = vec.step(actions)
+        assert not truncated.any()
+        for i, ref in enumerate(refs):
+            ref_obs, ref_reward, ref_term, _, _ = ref.step(actions[i])
+            assert terminated[i] == ref_term and reward[i] == ref_reward
+            if ref_term:
+                np.testing.assert_array_equal(info["final_obs"][i], ref_obs.astype(np.float32))
+                ref_obs = ref.reset()[0]
+                ended += 1
+            np.testing.assert_array_equal(obs[i], ref_obs.astype(np.float32))
+    assert ended > 0 or scenario == "halfcheetah"  # random actions topple the legged robots

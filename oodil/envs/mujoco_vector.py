@@ -1,22 +1,77 @@
 """N MuJoCo envs of one dynamics stepped in a loop, with same-step autoreset: the imitator's env.
 
-gymnasium's ``SyncVectorEnv`` would do, but it merges every sub-env's info dict (x-position,
-reward terms, ``sim_state``) on every step; GAIL needs none of that, so this loop calls the raw
-``MujocoEnv`` (no wrappers), applies the time limit itself and reports only ``final_obs`` (and
-``sim_state`` on request), which keeps the learner close to the simulator's own speed
-(``benchmarks/mujoco_throughput.py``).
+A step calls ``mujoco.mj_step`` on each env's compiled model and computes the v5 envs'
+observation, reward and termination for all N envs at once (``LocomotionRule``), with the same
+floating-point operations as the v5 envs, so every stream equals the gymnasium env's (tested).
+Resets go through the gymnasium env, so its reset noise is the same too. gymnasium's
+``SyncVectorEnv`` would call each env's Python ``step`` and merge its info dict on every step;
+that costs about as much as the physics (``benchmarks/mujoco_throughput.py``).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.envs.seeding import per_env_seeds
+
+
+@dataclass(frozen=True)
+class LocomotionRule:
+    """A v5 locomotion env's observation, reward and termination, over N envs at once.
+
+    Hopper and Walker2d clip qvel to ±10 in obs and end an episode when unhealthy; HalfCheetah
+    neither. Healthy: z and pitch (qpos[1], qpos[2]) inside their open ranges and, for Hopper,
+    every value of (qpos ‖ qvel)[2:] inside its range.
+    """
+
+    forward_weight: float
+    ctrl_weight: float
+    healthy_reward: float = 0.0
+    z_range: tuple[float, float] | None = None
+    angle_range: tuple[float, float] | None = None
+    state_range: tuple[float, float] | None = None
+    terminate_when_unhealthy: bool = False
+    clip_qvel: bool = False
+    include_x: bool = False
+
+    @classmethod
+    def of(cls, env: Any, include_x: bool) -> LocomotionRule:
+        """Read the rule's constants from an unwrapped v5 ``MujocoEnv``."""
+        legged = hasattr(env, "_healthy_z_range")
+        return cls(forward_weight=env._forward_reward_weight, ctrl_weight=env._ctrl_cost_weight,
+                   healthy_reward=getattr(env, "_healthy_reward", 0.0),
+                   z_range=getattr(env, "_healthy_z_range", None),
+                   angle_range=getattr(env, "_healthy_angle_range", None),
+                   state_range=getattr(env, "_healthy_state_range", None),
+                   terminate_when_unhealthy=legged and env._terminate_when_unhealthy,
+                   clip_qvel=legged, include_x=include_x)
+
+    def obs(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        velocity = np.clip(qvel, -10, 10) if self.clip_qvel else qvel
+        return np.concatenate([qpos if self.include_x else qpos[:, 1:], velocity], axis=1)
+
+    def healthy(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        ok = np.ones(len(qpos), dtype=bool)
+        if self.z_range is not None:
+            ok &= (self.z_range[0] < qpos[:, 1]) & (qpos[:, 1] < self.z_range[1])
+        if self.angle_range is not None:
+            ok &= (self.angle_range[0] < qpos[:, 2]) & (qpos[:, 2] < self.angle_range[1])
+        if self.state_range is not None:
+            state = np.concatenate([qpos, qvel], axis=1)[:, 2:]
+            ok &= ((self.state_range[0] < state) & (state < self.state_range[1])).all(axis=1)
+        return ok
+
+    def reward(self, x_velocity: np.ndarray, healthy: np.ndarray, actions: np.ndarray
+               ) -> np.ndarray:
+        rewards = self.forward_weight * x_velocity + healthy * self.healthy_reward
+        return rewards - self.ctrl_weight * np.sum(np.square(actions), axis=1)
 
 
 class MujocoVectorEnv(VectorEnv):
@@ -39,6 +94,12 @@ class MujocoVectorEnv(VectorEnv):
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._obs = np.zeros((self.num_envs, *self.single_observation_space.shape), np.float64)
         self.steps = np.zeros(self.num_envs, dtype=np.int64)
+        first = self._envs[0]
+        self._rule = LocomotionRule.of(first, include_x)
+        self._frame_skip = first.frame_skip
+        self._dt = first.dt
+        self._qpos = np.zeros((self.num_envs, first.model.nq))
+        self._qvel = np.zeros((self.num_envs, first.model.nv))
 
     def sim_states(self) -> np.ndarray:
         """(num_envs, nq + nv) qpos ‖ qvel of every env: what ``reset_to`` takes back."""
@@ -73,10 +134,20 @@ class MujocoVectorEnv(VectorEnv):
     def step(self, actions: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = np.asarray(actions).reshape(self.num_envs, -1)
-        reward = np.zeros(self.num_envs)
-        terminated = np.zeros(self.num_envs, dtype=bool)
+        x_before = np.empty(self.num_envs)
         for i, env in enumerate(self._envs):
-            self._obs[i], reward[i], terminated[i], _, _ = env.step(actions[i])
+            data = env.data
+            x_before[i] = data.qpos[0]
+            data.ctrl[:] = actions[i]
+            mujoco.mj_step(env.model, data, nstep=self._frame_skip)
+            self._qpos[i] = data.qpos
+            self._qvel[i] = data.qvel
+        rule = self._rule
+        x_velocity = (self._qpos[:, 0] - x_before) / self._dt
+        healthy = rule.healthy(self._qpos, self._qvel)
+        reward = rule.reward(x_velocity, healthy, actions)
+        terminated = ~healthy & rule.terminate_when_unhealthy
+        self._obs[:] = rule.obs(self._qpos, self._qvel)
         self.steps += 1
         truncated = (self.steps >= self.max_episode_steps) & ~terminated
         done = terminated | truncated
