@@ -7,7 +7,10 @@ KEY=VALUE pairs override the composed settings, e.g. ``gail.n_epochs=5`` to time
 recipe.
 
 * raw gymnasium env: ``gym.make("Hopper-v5")`` stepped with uniform random actions (resets
-  included), the simulator as users meet it;
+  included), the simulator as users meet it; measured before, between and after the learners,
+  and the median taken, since the machine's speed drifts during a run;
+* bare ``mujoco.mj_step``: the same model stepped frame-skip times per action, no Python env
+  around it (no resets, obs or reward): the physics alone;
 * raw target vector env: our ``MujocoVectorEnv`` with the scenario's n_envs, same actions;
 * SB3 PPO: ``PPO("MlpPolicy")`` on SB3's ``DummyVecEnv`` of the v5 env, true reward, the
   scenario's gail settings (n_envs, n_steps, batch_size, n_epochs, net);
@@ -24,6 +27,7 @@ import os
 import time
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import torch
 from gymnasium.vector import VectorEnv
@@ -50,6 +54,19 @@ def random_action_rate(env: gym.Env, steps: int) -> float:
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def bare_mj_step(scenario: str, dynamics: dict, steps: int) -> float:
+    """Env steps/s of ``mujoco.mj_step`` alone on the env's compiled model."""
+    env = make_mujoco_env(scenario, dynamics).unwrapped
+    env.reset(seed=0)
+    model, data = env.model, env.data
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, model.nu))
+    start = time.perf_counter()
+    for a in actions:
+        data.ctrl[:] = a
+        mujoco.mj_step(model, data, nstep=env.frame_skip)
     return steps / (time.perf_counter() - start)
 
 
@@ -108,13 +125,19 @@ def main() -> None:
     params = compose([f"scenario={args.scenario}", *args.overrides])
     cfg = GAILConfig.from_params(params["gail"])
     dynamics = dict(params[args.scenario]["target"])
-    raw = raw_single(args.scenario, dynamics, 20_000)
-    rows = [("raw gymnasium env (single, random actions)", raw),
-            (f"raw target vector env (N={cfg.n_envs}, random actions)",
-             raw_vector(args.scenario, dynamics, cfg.n_envs, 20_000)),
-            ("SB3 PPO, true reward, DummyVecEnv", sb3_ppo(args.scenario, dynamics, cfg,
-                                                         args.steps)),
-            ("our GAIL (PPO + discriminator)", our_gail(params, cfg, args.steps))]
+    raws = [raw_single(args.scenario, dynamics, 20_000)]
+    bare = bare_mj_step(args.scenario, dynamics, 20_000)
+    vector = raw_vector(args.scenario, dynamics, cfg.n_envs, 20_000)
+    ppo = sb3_ppo(args.scenario, dynamics, cfg, args.steps)
+    raws.append(raw_single(args.scenario, dynamics, 20_000))
+    gail = our_gail(params, cfg, args.steps)
+    raws.append(raw_single(args.scenario, dynamics, 20_000))
+    raw = float(np.median(raws))
+    rows = [(f"raw gymnasium env (single, random actions; median of {len(raws)})", raw),
+            ("bare mujoco.mj_step on the same model (physics only)", bare),
+            (f"raw target vector env (N={cfg.n_envs}, random actions)", vector),
+            ("SB3 PPO, true reward, DummyVecEnv", ppo),
+            ("our GAIL (PPO + discriminator)", gail)]
     print(f"{ENV_IDS[args.scenario]}, target {dynamics}, one core, PPO: n_envs {cfg.n_envs}, "
           f"n_steps {cfg.n_steps}, batch {cfg.batch_size}, epochs {cfg.n_epochs}, net "
           f"{list(cfg.policy_hidden)}; discriminator {list(cfg.disc_hidden)}, "
@@ -122,7 +145,10 @@ def main() -> None:
     print(format_table([{"what": name, "steps/s": round(rate), "ratio to raw": round(rate / raw,
                                                                                      3)}
                         for name, rate in rows]))
-    print(f"our GAIL / SB3 PPO: {rows[3][1] / rows[2][1]:.3f}")
+    print(f"raw gymnasium env, the {len(raws)} measurements: "
+          f"{', '.join(str(round(r)) for r in raws)} steps/s")
+    print(f"our GAIL / raw gymnasium env: {gail / raw:.3f}; our GAIL / SB3 PPO: {gail / ppo:.3f}; "
+          f"our GAIL / bare mj_step: {gail / bare:.3f}")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from oodil.clustering import ClusterConfig
-from oodil.clustering.kmeans import train_kmeans
+from oodil.clustering import ClusterConfig, ClusterModel, fit_clusters
 from oodil.data.demos import Demonstrations
 
 # method -> how its transferability is measured
@@ -33,15 +32,19 @@ def check_methods(methods: list[str]) -> None:
 
 
 def clusterings_for(methods: list[str], cluster_labels: np.ndarray, demos: Demonstrations,
-                    cluster_cfg: ClusterConfig, seed: int) -> dict[str, np.ndarray]:
-    """Cluster label per trajectory for every method that measures transferability by GAIL."""
-    out = {}
+                    cluster_cfg: ClusterConfig, seed: int
+                    ) -> dict[str, tuple[np.ndarray, ClusterModel | None]]:
+    """For every method that measures transferability by GAIL: its cluster label per
+    trajectory and the clustering model that assigns new trajectories the same way (None for
+    ``ours``: the cluster stage's model)."""
+    out: dict[str, tuple[np.ndarray, ClusterModel | None]] = {}
     for m in methods:
         if m == "ours":
-            out[m] = np.asarray(cluster_labels, dtype=np.int32)
+            out[m] = (np.asarray(cluster_labels, dtype=np.int32), None)
         elif m == "kmeans":
-            km = train_kmeans(demos, replace(cluster_cfg, method="kmeans"), seed)
-            out[m] = km.assign(demos).cluster.astype(np.int32)
+            model, assignment = fit_clusters(demos, replace(cluster_cfg, method="kmeans"), seed)
+            out[m] = (assignment.cluster.astype(np.int32), model)
     if "ours_no_cluster" in methods or NEEDS_ALL_DEMO_GAIL & set(methods):
-        out["ours_no_cluster"] = np.zeros(demos.n_trajectories, dtype=np.int32)
+        model, assignment = fit_clusters(demos, replace(cluster_cfg, method="none"), seed)
+        out["ours_no_cluster"] = (assignment.cluster.astype(np.int32), model)
     return out

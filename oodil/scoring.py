@@ -1,9 +1,12 @@
 """Scoring new demonstrations without retraining (paper Appendix C.5).
 
-A trained pipeline keeps what it needs to weigh demonstrations it has never seen: the
-clustering model (encoder and centres, ``data/models/cluster``) and one discriminator per
-cluster (``data/models/transfer/ours/cluster_<k>``). A new trajectory goes to the nearest centre
-that has a discriminator, and each of its transitions gets w = D_k(s, s'): one inference pass.
+A trained pipeline keeps what it needs to weigh demonstrations it has never seen: for each
+clustered method, its clustering model and one discriminator per cluster
+(``data/models/transfer/<method>/cluster_<k>``), and ``scorer.json`` beside them naming that
+clustering model and the method's ``transfer.score``. A new trajectory goes to the nearest
+centre that has a discriminator, and each of its transitions gets w = D_k(s, s') — or, with
+``score: trajectory``, the geometric mean of D_k over its trajectory — as the transfer stage
+weighed the pool it trained on.
 
 Trajectories shorter than a sub-trajectory are padded with their last state for the assignment
 only, so any trajectory with at least one transition can be scored. A trajectory whose distance
@@ -15,6 +18,7 @@ comes from a discriminator that never saw anything like it.
 from __future__ import annotations
 
 import dataclasses
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,6 +31,10 @@ from oodil.clustering import ClusterModel
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
+from oodil.transfer import check_score, trajectory_score
+
+SPEC_FILE = "scorer.json"
+CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to the cluster stage's
 
 
 @dataclass
@@ -73,12 +81,14 @@ class Scorer:
     """The trained clustering model and the per-cluster discriminators of one method."""
 
     def __init__(self, cluster_model: ClusterModel,
-                 discriminators: dict[int, TransitionDiscriminator]) -> None:
+                 discriminators: dict[int, TransitionDiscriminator],
+                 score: str = "transition") -> None:
         if not discriminators:
             raise ValueError("no per-cluster discriminator found: run the transfer stage with "
                              "method 'ours' first")
         self.cluster_model = cluster_model
         self.discriminators = discriminators
+        self.score_kind = check_score(score)
         self.clusters = np.array(sorted(discriminators), dtype=np.int64)
         # for trajectories nearest an empty cluster's centre: the centres with a discriminator
         self._assigner = dataclasses.replace(cluster_model,
@@ -86,12 +96,21 @@ class Scorer:
 
     @classmethod
     def load(cls, models_dir: str | Path, method: str = "ours") -> Scorer:
+        """The clustering model, discriminators and score the transfer stage used for
+        ``method`` (read from ``transfer/<method>/scorer.json``)."""
         models_dir = Path(models_dir)
-        model = ClusterModel.load(models_dir / "cluster")
+        method_dir = models_dir / "transfer" / method
+        spec_path = method_dir / SPEC_FILE
+        if not spec_path.exists():
+            raise FileNotFoundError(
+                f"{spec_path} is missing: {models_dir} holds no scorer for method {method!r} "
+                f"(run the transfer stage with {method!r} in methods; models written before "
+                f"scorer.json existed need that stage re-run)")
+        spec = json.loads(spec_path.read_text())
+        model = ClusterModel.load(method_dir / spec["clustering"])
         discs = {int(p.parent.name.removeprefix("cluster_")): load_discriminator(str(p))
-                 for p in sorted((models_dir / "transfer" / method).glob(
-                     "cluster_*/discriminator.pt"))}
-        return cls(model, discs)
+                 for p in sorted(method_dir.glob("cluster_*/discriminator.pt"))}
+        return cls(model, discs, spec["score"])
 
     @property
     def obs_dim(self) -> int:
@@ -114,8 +133,18 @@ class Scorer:
             m = trans_cluster == k
             if m.any():
                 weight[m] = disc.probability_policy(*demos.transitions(rows[m]))
+        if self.score_kind == "trajectory":
+            weight = trajectory_score(weight, traj)
         far = distance > self.cluster_model.far_threshold
         return Scored(Weights.for_demos(demos, weight, traj_cluster), distance, far)
+
+
+def save_scorer_spec(method_dir: str | Path, clustering: str, score: str) -> None:
+    """Write ``scorer.json``: ``clustering`` is the clustering model's folder relative to
+    ``method_dir`` (``CLUSTER_STAGE_MODEL`` for the cluster stage's), ``score`` the method's
+    ``transfer.score``."""
+    Path(method_dir, SPEC_FILE).write_text(json.dumps(
+        {"clustering": clustering, "score": check_score(score)}, indent=2) + "\n")
 
 
 def pad_short(demos: Demonstrations, length: int) -> Demonstrations:

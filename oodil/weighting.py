@@ -25,6 +25,7 @@ from oodil.data.weights import Weights
 from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, clusterings_for
 from oodil.parallel import Executor, run_jobs
 from oodil.scenarios import TargetEnv
+from oodil.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
 from oodil.transfer import (
     TransferJob,
     TransferResult,
@@ -75,7 +76,16 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
     for m in FEASIBILITY:
         if m in methods:
             require_sim_state(demos, m)
-    clusterings = clusterings_for(methods, cluster_labels, demos, s.cluster, s.seed)
+    clusterings = {}
+    for method, (labels, model) in clusterings_for(methods, cluster_labels, demos, s.cluster,
+                                                   s.seed).items():
+        clusterings[method] = labels
+        (models_dir / method).mkdir(parents=True, exist_ok=True)
+        if model is not None:
+            model.save(models_dir / method / "clustering")
+        save_scorer_spec(models_dir / method,
+                         CLUSTER_STAGE_MODEL if model is None else "clustering",
+                         s.transfer_score)
     jobs: list = [job for method, labels in clusterings.items()
                   for job in transfer_jobs(demos, method, labels, target, s.gail,
                                            s.transfer_steps, s.seed, models_dir / method)]

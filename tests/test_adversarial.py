@@ -250,3 +250,32 @@ def test_learning_curve_gets_the_discriminator_and_training_seconds_without_eval
     assert seconds == sorted(seconds)
     # result.seconds holds every evaluation; the last row's clock was read before its own
     assert result.seconds - seconds[-1] >= 0.3 * len(result.curve) - 0.05
+
+
+def test_the_discriminator_sees_only_the_demonstrations_the_weights_keep(monkeypatch):
+    """Two modes, weight 1 on one and 0 on the other: every demonstration batch the
+    discriminator trains on comes from the kept mode (a uniform sampler, i.e. ``ours`` turned
+    into ``naive_gail``, would draw about half of them from the other)."""
+    import oodil.adversarial.gail as gail
+
+    rng = np.random.default_rng(0)
+    kept = rng.normal(size=(200, 6)).astype(np.float32)
+    dropped = kept + 100.0  # far from anything the kept mode holds
+    s = np.concatenate([kept, dropped])
+    weights = np.concatenate([np.ones(200), np.zeros(200)])
+    batches = []
+    real_loss = gail.discriminator_loss
+
+    def recording_loss(disc, demo, policy):
+        batches.append(demo[0].numpy().copy())
+        return real_loss(disc, demo, policy)
+
+    monkeypatch.setattr(gail, "discriminator_loss", recording_loss)
+    cfg = GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=2, disc_batch=64)
+    train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=50), s, s + 0.1, weights, cfg,
+               128, seed=0)
+    seen = np.concatenate(batches)
+    assert len(batches) == 4 and len(seen) == 4 * 64
+    assert (seen[:, 0] < 50).all()  # no row of the zero-weight mode
+    # and the kept mode is drawn across its rows, not from one
+    assert len(np.unique(seen, axis=0)) > 100

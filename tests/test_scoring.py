@@ -17,8 +17,8 @@ from oodil.scoring import Scorer
 PARAMS = tiny_params(**{
     "transfer.steps": 2048, "imitate.steps": 2048, "imitate.eval_every": 0,
     "imitate.seeds": [0], "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256,
-    "gail.n_epochs": 1, "evaluate.episodes": 4, "n_workers": 1, "methods": ["ours"],
-    "finetune.steps": 1024})
+    "gail.n_epochs": 1, "evaluate.episodes": 4, "n_workers": 1, "methods": ["ours", "kmeans"],
+    "finetune.steps": 1024, "transfer.score": "trajectory"})
 
 
 @pytest.fixture(scope="module")
@@ -30,10 +30,13 @@ def trained(tmp_path_factory):
     return work
 
 
-def test_the_training_demos_get_the_weights_the_transfer_stage_gave_them(trained):
+@pytest.mark.parametrize("method", ["ours", "kmeans"])
+def test_the_training_demos_get_the_weights_the_transfer_stage_gave_them(trained, method):
+    """The method's own clustering routes each trajectory, and its transfer.score (here
+    per trajectory) shapes the weights, as in the transfer stage."""
     demos = read_demos(trained / "data/demos/demos.parquet")
-    scored = Scorer.load(trained / "data/models").score(demos)
-    given = read_weights(trained / "data/weights/ours.parquet")
+    scored = Scorer.load(trained / "data/models", method).score(demos)
+    given = read_weights(trained / f"data/weights/{method}.parquet")
     np.testing.assert_array_equal(scored.weights.traj_id, given.traj_id)
     np.testing.assert_array_equal(scored.weights.cluster, given.cluster)
     np.testing.assert_allclose(scored.weights.weight, given.weight, atol=1e-6)
