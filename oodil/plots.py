@@ -221,30 +221,33 @@ def plot_source_weights(demos: Demonstrations, traj_weight: dict[str, np.ndarray
 
 
 def plot_report(rows: list[dict], path: str | os.PathLike) -> None:
-    """Grouped bars per scenario: compositions on x, one bar per method with its std over
-    seeds; the paper's mean as a black tick where it exists."""
-    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
-    fig, axes = plt.subplots(1, len(scenarios), figsize=(6 * len(scenarios), 4), squeeze=False)
-    for ax, scenario in zip(axes[0], scenarios, strict=True):
-        mine = [r for r in rows if r["scenario"] == scenario]
-        methods = list(dict.fromkeys(r["method"] for r in mine))
-        comps = list(dict.fromkeys(r["composition"] for r in mine))
-        width = 0.8 / len(methods)
-        for j, m in enumerate(methods):
-            for i, comp in enumerate(comps):
-                r = next((r for r in mine if r["composition"] == comp and r["method"] == m),
-                         None)
-                if r is None:
+    """Interval plot: one row of panels per (scenario, composition), return and success rate
+    side by side; each method's IQM over replicates with its 95 % bootstrap interval, and the
+    paper's mean as a black tick where it exists."""
+    cells = list(dict.fromkeys((r["scenario"], r["composition"]) for r in rows))
+    metrics = [m for m in ("return", "success") if any(r[f"{m}_iqm"] is not None for r in rows)]
+    fig, axes = plt.subplots(len(cells), len(metrics), squeeze=False,
+                             figsize=(5 * len(metrics), 0.4 + 0.45 * max(
+                                 sum(1 for r in rows if (r["scenario"], r["composition"]) == c)
+                                 for c in cells) * len(cells) + 0.8 * len(cells)))
+    for row_axes, (scenario, comp) in zip(axes, cells, strict=True):
+        mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]
+        for ax, metric in zip(row_axes, metrics, strict=True):
+            for y, r in enumerate(mine):
+                if r[f"{metric}_iqm"] is None:
                     continue
-                x = i - 0.4 + (j + 0.5) * width
-                ax.bar(x, r["return_mean"], width, yerr=r["return_std"], capsize=2,
-                       color=f"C{j}", label=m if i == 0 else None)
-                if r["paper_mean"] is not None:
-                    ax.plot([x - width / 2, x + width / 2], [r["paper_mean"]] * 2, "k-", lw=2,
-                            label="paper" if (i == 0 and j == 0) else None)
-        ax.set_xticks(range(len(comps)), comps)
-        ax.set_xlabel("composition (amount per source)")
-        ax.set_ylabel("return on the target")
-        ax.set_title(scenario)
-        ax.legend(fontsize=7)
+                low, high = r[f"{metric}_ci_low"], r[f"{metric}_ci_high"]
+                ax.plot([low, high], [y, y], color=f"C{y}", lw=6, alpha=0.5,
+                        solid_capstyle="butt")
+                ax.plot([r[f"{metric}_iqm"]], [y], "o", color=f"C{y}")
+                if metric == "return" and r["paper_mean"] is not None:
+                    ax.plot([r["paper_mean"]], [y], "k|", ms=14, mew=2)
+            ax.set_yticks(range(len(mine)), [f"{r['method']} (n={r['n']})" for r in mine])
+            ax.set_ylim(-0.7, len(mine) - 0.3)
+            ax.invert_yaxis()
+            ax.set_xlabel(f"{metric} on the target: IQM, 95 % CI"
+                          + (" (| paper)" if metric == "return" and any(
+                              r["paper_mean"] is not None for r in mine) else ""))
+            ax.set_title(f"{scenario} {comp}", fontsize=9)
+            ax.grid(axis="x", alpha=0.3)
     finish_figure(fig, path)

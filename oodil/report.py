@@ -1,10 +1,13 @@
 """`oodil report`: experiments' metrics in the paper's layout (methods x compositions).
 
-A run is one pipeline result: its ``evaluate.json`` (returns per method and seed, the scenario
-and the composition of the demonstration pool) and the ``transfer.json`` beside it (ROC-AUC of
-each method's weights). Runs come from folders (``data/metrics`` of a workspace, or any tree of
-copied metrics) or from ``dvc exp show --json``. Runs with the same scenario, composition and
-method are pooled: mean ± std over all their seeds.
+A run is one replicate: the whole pipeline under one seed, its ``evaluate.json`` (returns per
+method, the scenario and the composition of the demonstration pool) and the ``transfer.json``
+beside it (ROC-AUC of each method's weights). Runs come from folders (``data/metrics`` of a
+workspace, or any tree of copied metrics) or from ``dvc exp show --json``. Runs with the same
+scenario, composition and method are one cell; the run's score is its mean over its final
+seeds and evaluation episodes. Every cell gives n (runs), mean ± std over runs (ddof 1), the
+interquartile mean with a 95 % stratified-bootstrap interval, and the probability that
+``ours`` improves on the method (``oodil.statistics``), for return and success rate.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import csv
 import io
 import json
 import subprocess
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import reduce
 from math import gcd
@@ -21,10 +25,16 @@ from pathlib import Path
 import numpy as np
 
 from oodil.paper_results import paper_cell
+from oodil.statistics import improvement_with_ci, iqm_with_ci
 
 EVALUATE, TRANSFER = "evaluate.json", "transfer.json"
-FIELDS = ["scenario", "composition", "method", "return_mean", "return_std", "success_rate",
-          "success_std", "roc_auc", "seeds", "runs", "paper_mean", "paper_std"]
+REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
+SCORES = {"return": "return_mean", "success": "success_rate"}
+FIELDS = ["scenario", "composition", "method", "n",
+          *(f"{name}_{part}" for name in SCORES
+            for part in ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low",
+                         "poi_high")),
+          "roc_auc", "weight_env_steps", "final_seeds", "paper_mean", "paper_std"]
 
 
 @dataclass(frozen=True)
@@ -105,8 +115,8 @@ def runs_from_exp_show(entries: list) -> list[Run]:
     return runs
 
 
-def table_rows(runs: list[Run]) -> list[dict]:
-    """One row per (scenario, composition, method): pooled seeds, ROC-AUC, the paper's cell."""
+def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
+    """One row per (scenario, composition, method) over its runs (see the module's rule)."""
     groups: dict[tuple[str, str, str], list[tuple[Run, dict]]] = {}
     for run in runs:
         for method, result in run.evaluate["methods"].items():
@@ -114,36 +124,53 @@ def table_rows(runs: list[Run]) -> list[dict]:
     rows = []
     for (scenario, comp, method), members in groups.items():
         results = [r for _, r in members]
-        ret_mean, ret_std, seeds = pool_seeds(results, "return_mean", "return_std")
-        succ = pool_seeds(results, "success_rate", "success_std")
-        aucs = [run.transfer.get(method, {}).get("roc_auc") for run, _ in members]
-        aucs = [a for a in aucs if a is not None]
+        reference = groups.get((scenario, comp, REFERENCE))
+        row: dict = {"scenario": scenario, "composition": comp, "method": method,
+                     "n": len(members)}
+        for name, key in SCORES.items():
+            row.update(score_cells(name, run_scores(results, key), None if (
+                reference is None or method == REFERENCE) else
+                run_scores([r for _, r in reference], key), reps))
+        aucs = [a for a in (run.transfer.get(method, {}).get("roc_auc") for run, _ in members)
+                if a is not None]
+        steps = [r["env_steps_transfer"] for r in results if "env_steps_transfer" in r]
         paper = paper_cell(scenario, comp, method)
-        rows.append({
-            "scenario": scenario, "composition": comp, "method": method,
-            "return_mean": round(ret_mean, 1), "return_std": round(ret_std, 1),
-            "success_rate": None if succ[0] is None else round(succ[0], 3),
-            "success_std": None if succ[1] is None else round(succ[1], 3),
-            "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
-            "seeds": seeds, "runs": len(members),
-            "paper_mean": None if paper is None else paper[0],
-            "paper_std": None if paper is None else paper[1]})
+        rows.append({**row,
+                     "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
+                     "weight_env_steps": int(np.mean(steps)) if steps else None,
+                     "final_seeds": int(sum(int(r.get("seeds", 1)) for r in results)),
+                     "paper_mean": None if paper is None else paper[0],
+                     "paper_std": None if paper is None else paper[1]})
     return sorted(rows, key=lambda r: (r["scenario"], _comp_key(r["composition"]), r["method"]))
 
 
-def pool_seeds(results: list[dict], mean_key: str, std_key: str
-               ) -> tuple[float | None, float | None, int]:
-    """Mean and std over all seeds of several runs, from each run's summary (mean, std over
-    its ``seeds``): the same as pooling the seeds themselves. Summaries, not per-seed lists,
-    because ``dvc exp show`` drops lists from metrics."""
-    n = np.array([int(r.get("seeds", 1)) for r in results], dtype=float)
-    if any(r.get(mean_key) is None for r in results):
-        return None, None, int(n.sum())
-    mu = np.array([float(r[mean_key]) for r in results])
-    sd = np.array([float(r.get(std_key) or 0.0) for r in results])
-    mean = float((n * mu).sum() / n.sum())
-    var = float((n * (sd ** 2 + (mu - mean) ** 2)).sum() / n.sum())
-    return mean, float(np.sqrt(var)), int(n.sum())
+def run_scores(results: list[dict], key: str) -> np.ndarray | None:
+    """(runs, 1) scores of one cell, or None where a run lacks the score (no success flag)."""
+    values = [r.get(key) for r in results]
+    if any(v is None for v in values):
+        return None
+    return np.asarray(values, dtype=float)[:, None]
+
+
+def score_cells(name: str, scores: np.ndarray | None, reference: np.ndarray | None,
+                reps: int) -> dict:
+    """mean, std (ddof 1; None for one run), IQM and its interval, P(reference > this)."""
+    digits = 1 if name == "return" else 3
+    out: dict = dict.fromkeys(f"{name}_{part}" for part in (
+        "mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high"))
+    if scores is None:
+        return out
+    iqm, low, high = iqm_with_ci(scores, reps=reps)
+    out.update({f"{name}_mean": round(float(scores.mean()), digits),
+                f"{name}_std": (round(float(scores.std(ddof=1)), digits) if len(scores) > 1
+                                else None),
+                f"{name}_iqm": round(iqm, digits), f"{name}_ci_low": round(low, digits),
+                f"{name}_ci_high": round(high, digits)})
+    if reference is not None:
+        poi, low, high = improvement_with_ci(reference, scores, reps=reps)
+        out.update({f"{name}_poi": round(poi, 3), f"{name}_poi_low": round(low, 3),
+                    f"{name}_poi_high": round(high, 3)})
+    return out
 
 
 def _comp_key(label: str) -> tuple:
@@ -154,40 +181,68 @@ def _comp_key(label: str) -> tuple:
 
 
 def to_markdown(rows: list[dict]) -> str:
-    """Per scenario: compositions x methods (mean ± std over seeds, the paper's beside), then
-    ROC-AUC of each method's weights against ``transferable``."""
+    """Per scenario: compositions x methods for return and success (IQM [95 % CI], mean ± std,
+    n), the probability that ``ours`` improves on each method, and the weights' ROC-AUC
+    against ``transferable`` beside the env steps they cost."""
     out = io.StringIO()
     for scenario in dict.fromkeys(r["scenario"] for r in rows):
         mine = [r for r in rows if r["scenario"] == scenario]
         methods = list(dict.fromkeys(r["method"] for r in mine))
-        comps = list(dict.fromkeys(r["composition"] for r in mine))
-        cell = {(r["composition"], r["method"]): r for r in mine}
-        out.write(f"## {scenario}: return on the target (mean ± std over seeds)\n\n")
-        out.write("| composition | " + " | ".join(methods) + " |\n")
-        out.write("|---|" + "---|" * len(methods) + "\n")
-        for comp in comps:
-            cells = []
-            for m in methods:
-                r = cell.get((comp, m))
-                if r is None:
-                    cells.append("")
-                    continue
-                text = f"{r['return_mean']:.0f} ± {r['return_std']:.0f} (n={r['seeds']})"
-                if r["success_rate"] is not None:
-                    text += f", success {r['success_rate']:.2f}"
-                if r["paper_mean"] is not None:
-                    text += f" [paper {r['paper_mean']:.0f} ± {r['paper_std']:.0f}]"
-                cells.append(text)
-            out.write(f"| {comp} | " + " | ".join(cells) + " |\n")
-        out.write(f"\n### {scenario}: ROC-AUC of trajectory weights vs `transferable`\n\n")
-        out.write("| composition | " + " | ".join(methods) + " |\n")
-        out.write("|---|" + "---|" * len(methods) + "\n")
-        for comp in comps:
-            aucs = [cell.get((comp, m), {}).get("roc_auc") for m in methods]
-            out.write(f"| {comp} | " + " | ".join("" if a is None else f"{a:.3f}"
-                                                   for a in aucs) + " |\n")
-        out.write("\n")
+
+        others = [m for m in methods if m != REFERENCE]
+        for name, label in (("return", "return on the target"),
+                            ("success", "success rate on the target")):
+            out.write(markdown_table(f"{scenario}: {label}: IQM [95 % CI], mean ± std over "
+                                     "replicates (n)", mine, methods,
+                                     lambda r, name=name: score_text(r, name)))
+        for name in SCORES:
+            out.write(markdown_table(f"{scenario}: P({REFERENCE} > method), {name} [95 % CI]",
+                                     mine, others, lambda r, name=name: poi_text(r, name)))
+        out.write(markdown_table(f"{scenario}: ROC-AUC of the trajectory weights vs "
+                                 "`transferable` @ env steps spent on them", mine, methods,
+                                 weights_text))
     return out.getvalue()
+
+
+def markdown_table(title: str, rows: list[dict], methods: list[str],
+                   text: Callable[[dict], str]) -> str:
+    """Compositions x ``methods``, each cell ``text(row)``; empty if no cell has text."""
+    if not any(text(r) for r in rows):
+        return ""
+    cell = {(r["composition"], r["method"]): r for r in rows}
+    lines = [f"## {title}", "", "| composition | " + " | ".join(methods) + " |",
+             "|---|" + "---|" * len(methods)]
+    for comp in dict.fromkeys(r["composition"] for r in rows):
+        cells = [text(cell[(comp, m)]) if (comp, m) in cell else "" for m in methods]
+        lines.append(f"| {comp} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n\n"
+
+
+def poi_text(r: dict, name: str) -> str:
+    if r[f"{name}_poi"] is None:
+        return ""
+    return f"{r[f'{name}_poi']:.2f} [{r[f'{name}_poi_low']:.2f}, {r[f'{name}_poi_high']:.2f}]"
+
+
+def score_text(r: dict, name: str) -> str:
+    if r[f"{name}_iqm"] is None:
+        return ""
+    fmt = ".0f" if name == "return" else ".3f"
+    text = (f"{r[f'{name}_iqm']:{fmt}} [{r[f'{name}_ci_low']:{fmt}}, "
+            f"{r[f'{name}_ci_high']:{fmt}}]; {r[f'{name}_mean']:{fmt}}")
+    if r[f"{name}_std"] is not None:
+        text += f" ± {r[f'{name}_std']:{fmt}}"
+    text += f" (n={r['n']})"
+    if name == "return" and r["paper_mean"] is not None:
+        text += f" [paper {r['paper_mean']:.0f} ± {r['paper_std']:.0f}]"
+    return text
+
+
+def weights_text(r: dict) -> str:
+    if r["roc_auc"] is None:
+        return ""
+    steps = r["weight_env_steps"]
+    return f"{r['roc_auc']:.3f}" + ("" if not steps else f" @ {steps / 1e6:.2f}M")
 
 
 def write_csv(rows: list[dict], path: Path) -> None:

@@ -3,6 +3,9 @@
 import csv
 import json
 
+import numpy as np
+from scipy.stats import trim_mean
+
 from oodil.cli import main
 from oodil.report import composition_label, runs_from_exp_show, runs_from_paths, table_rows
 
@@ -33,26 +36,41 @@ def test_composition_labels_are_smallest_whole_ratios():
     assert composition_label(None) == "imported"
 
 
-def test_report_pools_seeds_and_places_the_paper_beside_ours(tmp_path):
+def test_a_cell_is_its_replicates_with_iqm_interval_and_improvement(tmp_path):
+    """A run (replicate) scores its mean over final seeds; the cell's spread is over runs."""
     runs = tmp_path / "runs"
-    _write_run(runs / "a", _evaluate([10, 10, 250, 250], {"ours": [3000, 3200],
-                                                          "naive_gail": [1000, 1200]}),
-               {"ours": 0.9, "naive_gail": 0.5})
-    _write_run(runs / "b", _evaluate([10, 10, 250, 250], {"ours": [3100]}), {"ours": 0.8})
+    ours = [3000, 3200, 2800, 3400, 100]  # one replicate failed
+    naive = [1000, 1200, 3100, 900, 1100]
+    for i, (o, g) in enumerate(zip(ours, naive, strict=True)):
+        _write_run(runs / f"r{i}", _evaluate([10, 10, 250, 250], {"ours": [o - 50, o + 50],
+                                                                  "naive_gail": [g]}),
+                   {"ours": 0.9, "naive_gail": 0.5})
     _write_run(runs / "c" / "deeper", _evaluate([10, 10, 10, 10], {"ours": [2500, 2700]}),
                {"ours": 0.7})
-    rows = table_rows(runs_from_paths([runs]))
+    rows = table_rows(runs_from_paths([runs]), reps=2000)
     by = {(r["composition"], r["method"]): r for r in rows}
-    ours = by[("1:1:25:25", "ours")]
-    assert ours["seeds"] == 3 and ours["runs"] == 2 and ours["return_mean"] == 3100.0
-    assert ours["roc_auc"] == 0.85 and ours["paper_mean"] == 3113
-    assert by[("1:1:1:1", "ours")]["paper_mean"] == 3259
+    cell = by[("1:1:25:25", "ours")]
+    assert cell["n"] == 5 and cell["final_seeds"] == 10
+    assert cell["return_mean"] == 2500.0 and cell["return_std"] == round(np.std(ours, ddof=1), 1)
+    # IQM of 100, 2800, 3000, 3200, 3400: scipy trims int(0.25 * 5) = 1 run from each end
+    assert cell["return_iqm"] == round(trim_mean(ours, 0.25), 1) == 3000.0
+    assert cell["return_ci_low"] <= 3000.0 <= cell["return_ci_high"]
+    assert cell["return_poi"] is None  # ours is the reference
+    naive_cell = by[("1:1:25:25", "naive_gail")]
+    # ours > naive_gail in 18 of 25 pairs (3000 and 2800 beat 4 each, 100 none)
+    assert naive_cell["return_poi"] == 0.72
+    assert naive_cell["return_poi_low"] <= 0.72 <= naive_cell["return_poi_high"]
+    assert cell["roc_auc"] == 0.9 and cell["paper_mean"] == 3113
+    single = by[("1:1:1:1", "ours")]
+    assert single["n"] == 1 and single["return_std"] is None
+    assert single["paper_mean"] == 3259
     assert [r["composition"] for r in rows if r["method"] == "ours"] == ["1:1:1:1", "1:1:25:25"]
 
     out = tmp_path / "report"
     assert main(["report", str(runs), "-o", str(out)]) == 0
     md = (out / "report.md").read_text()
-    assert "| 1:1:25:25 |" in md and "3100 ± 82 (n=3) [paper 3113 ± 413]" in md
+    assert "| 1:1:25:25 |" in md and "; 2500 ± 1360 (n=5) [paper 3113 ± 413]" in md
+    assert "P(ours > method), return" in md and "0.72 [" in md
     assert "ROC-AUC" in md
     with open(out / "report.csv") as f:
         assert len(list(csv.DictReader(f))) == len(rows)
