@@ -17,8 +17,13 @@ UNIFORM = {"naive_gail": "every transition weighted 1"}
 FEASIBILITY = {"id_random": "inverse dynamics fitted on random actions, closed-loop replay",
                "id_gail": "inverse dynamics fitted on a GAIL policy's rollouts, closed-loop "
                           "replay",
-               "fmdp": "a tracking policy per demonstrator group (f-MDP), exp(-distance)"}
-METHODS = {**CLUSTERED_GAIL, **UNIFORM, **FEASIBILITY}
+               "fmdp": "a tracking policy per group of the cluster stage's clusters (f-MDP), "
+                       "exp(-distance)",
+               "fmdp_oracle": "f-MDP with the true demonstrator groups (`source`): information "
+                              "no user has"}
+ORACLE = {"oracle": "weight = the `transferable` label: an upper bound no user has"}
+METHODS = {**CLUSTERED_GAIL, **UNIFORM, **FEASIBILITY, **ORACLE}
+FMDP = ("fmdp", "fmdp_oracle")
 # id_gail rolls out the K = 1 GAIL policy, so that run is made whenever id_gail is asked for
 NEEDS_ALL_DEMO_GAIL = {"id_gail"}
 

@@ -4,7 +4,8 @@ scenario's conf file; each cell is (mean, std) of the return on the target."""
 
 from __future__ import annotations
 
-_COLUMNS = ("naive_gail", "fmdp", "id_random", "id_gail", "ours")
+# the paper's f-MDP grouped demonstrations by their demonstrator: our fmdp_oracle
+_COLUMNS = ("naive_gail", "fmdp_oracle", "id_random", "id_gail", "ours")
 
 
 def _table(rows: dict[str, tuple[tuple[float, float], ...]]) -> dict[str, dict]:

@@ -22,7 +22,7 @@ from oodil.baselines.tracking import require_sim_state, state_scale
 from oodil.clustering import ClusterConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
-from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, clusterings_for
+from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, FMDP, clusterings_for
 from oodil.parallel import Executor, run_jobs
 from oodil.scenarios import TargetEnv
 from oodil.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
@@ -60,7 +60,7 @@ def cost_entry(res: TransferResult | FmdpResult | IdResult) -> dict:
     if isinstance(res, TransferResult):
         method, part = res.method, {"cluster": res.cluster}
     elif isinstance(res, FmdpResult):
-        method, part = "fmdp", {"group": res.group}
+        method, part = res.method, {"group": res.group}
     else:
         method, part = res.method, {}
     return {"method": method, **part, "env_steps": res.env_steps,
@@ -90,11 +90,12 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
                   for job in transfer_jobs(demos, method, labels, target, s.gail,
                                            s.transfer_steps, s.seed, models_dir / method)]
     scale = state_scale(demos) if demos.sim_state is not None else None
-    if "fmdp" in methods:
-        groups = (demos.source.astype(str) if s.baselines.fmdp_group_by == "source"
-                  else np.asarray(cluster_labels).astype(str))
-        jobs += fmdp_jobs(demos, groups, scale, target, s.gail, s.baselines, s.seed,
-                          models_dir / "fmdp")
+    for method in FMDP:
+        if method in methods:
+            groups = (demos.source.astype(str) if method == "fmdp_oracle"
+                      else np.asarray(cluster_labels).astype(str))
+            jobs += fmdp_jobs(method, demos, groups, scale, target, s.gail, s.baselines,
+                              s.seed, models_dir / method)
     if "id_random" in methods:
         jobs.append(IdJob("id_random", demos, target, s.baselines, s.seed,
                           str(models_dir / "id_random")))
@@ -136,11 +137,12 @@ def assemble_weights(demos: Demonstrations, methods: list[str],
             if score == "trajectory":
                 w = trajectory_score(w, traj)
             out[method] = Weights.for_demos(demos, w, clusterings[method])
-        elif method == "fmdp":
+        elif method in FMDP:
             per_traj = np.zeros(demos.n_trajectories, dtype=np.float32)
             groups = np.zeros(demos.n_trajectories, dtype=np.int32)
             # jobs finish in any order: number the groups by where they first appear
-            fmdp = sorted((r for r in results if isinstance(r, FmdpResult)),
+            fmdp = sorted((r for r in results
+                           if isinstance(r, FmdpResult) and r.method == method),
                           key=lambda r: int(r.trajectories[0]))
             for i, res in enumerate(fmdp):
                 per_traj[res.trajectories] = res.weights
@@ -149,6 +151,13 @@ def assemble_weights(demos: Demonstrations, methods: list[str],
         elif method in ("id_random", "id_gail"):
             res = next(r for r in results if isinstance(r, IdResult) and r.method == method)
             out[method] = Weights.for_demos(demos, res.weights[traj], one_cluster)
+        elif method == "oracle":
+            if demos.transferable is None:
+                raise ValueError("method 'oracle' needs the demonstrations' `transferable` "
+                                 "labels, and this pool has none")
+            out[method] = Weights.for_demos(
+                demos, demos.transferable[traj].astype(np.float32),
+                demos.transferable.astype(np.int32))
         else:  # naive_gail
             out[method] = Weights.for_demos(demos, np.ones(len(rows), dtype=np.float32),
                                             one_cluster)

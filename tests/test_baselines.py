@@ -15,6 +15,7 @@ from oodil.baselines.inverse_dynamics import (
 )
 from oodil.baselines.tracking import state_scale, tracking_distances
 from oodil.data import read_demos, read_weights
+from oodil.data.assignments import read_assignments
 from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
 from oodil.methods import METHODS
@@ -110,14 +111,21 @@ def test_every_method_writes_weights_in_the_same_schema(tmp_path):
         assert len(w.weight) == demos.n_transitions and (w.weight >= 0).all()
         assert w.weight.sum() > 0, method
     cost = json.loads((tmp_path / "data/models/transfer/cost.json").read_text())
-    assert {j["method"] for j in cost["jobs"]} == set(METHODS) - {"naive_gail"}
-    fmdp_groups = {j["group"] for j in cost["jobs"] if j["method"] == "fmdp"}
-    assert fmdp_groups == set(demos.source.tolist())
+    assert {j["method"] for j in cost["jobs"]} == set(METHODS) - {"naive_gail", "oracle"}
+    oracle_groups = {j["group"] for j in cost["jobs"] if j["method"] == "fmdp_oracle"}
+    assert oracle_groups == set(demos.source.tolist())  # the true demonstrators
+    clusters = read_assignments(tmp_path / "data/clusters/assignments.parquet")
+    labels = clusters.labels_for(demos.traj_id)
+    assert {j["group"] for j in cost["jobs"] if j["method"] == "fmdp"} == \
+        {str(k) for k in labels}  # the cluster stage's clusters, by default
     # f-MDP groups are numbered by first appearance, whichever job finished first
-    fmdp = read_weights(tmp_path / "data/weights/fmdp.parquet")
+    fmdp = read_weights(tmp_path / "data/weights/fmdp_oracle.parquet")
     group_of = dict(zip(fmdp.source.tolist(), fmdp.cluster.tolist(), strict=False))
     assert [group_of[s] for s in dict.fromkeys(demos.source.tolist())] == \
-        list(range(len(fmdp_groups)))
+        list(range(len(oracle_groups)))
+    oracle = read_weights(tmp_path / "data/weights/oracle.parquet")
+    _, traj = demos.transition_index()
+    np.testing.assert_array_equal(oracle.weight, demos.transferable[traj].astype(np.float32))
 
 
 def test_a_baseline_that_needs_sim_state_refuses_demos_without_it(tmp_path):

@@ -20,12 +20,8 @@ class BaselineConfig:
     id_batch_size: int = 256
     id_learning_rate: float = 1e-3
     fmdp_steps: int = 300_000  # PPO steps of the tracking policy, per demonstrator group
-    fmdp_group_by: str = "source"  # source (the demonstrator, as Cao et al.) | cluster
 
     def __post_init__(self) -> None:
-        if self.fmdp_group_by not in ("source", "cluster"):
-            raise ValueError("baselines.fmdp_group_by must be 'source' or 'cluster', "
-                             f"got '{self.fmdp_group_by}'")
         if not 0 < self.gamma <= 1:
             raise ValueError(f"baselines.gamma must be in (0, 1], got {self.gamma}")
 

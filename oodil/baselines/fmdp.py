@@ -39,6 +39,7 @@ from oodil.scenarios import TargetEnv
 
 @dataclass(frozen=True)
 class FmdpJob:
+    method: str  # fmdp (groups = clusters) or fmdp_oracle (groups = sources)
     group: str
     trajectories: np.ndarray  # indices into demos of this group's demonstrations
     demos: Demonstrations
@@ -52,6 +53,7 @@ class FmdpJob:
 
 @dataclass(frozen=True)
 class FmdpResult:
+    method: str
     group: str
     trajectories: np.ndarray
     weights: np.ndarray  # exp(-D) per trajectory of the group
@@ -99,7 +101,7 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     model = job.gail.make_ppo(venv, job.seed, {
         "features_extractor_class": StandardisedInput,
         "features_extractor_kwargs": {"mean": mean, "std": std}})
-    printer = step_printer(f"fmdp group {job.group}", job.cfg.fmdp_steps, every=0.25)
+    printer = step_printer(f"{job.method} group {job.group}", job.cfg.fmdp_steps, every=0.25)
     model.learn(total_timesteps=job.cfg.fmdp_steps, callback=_Progress(printer))
     distances = tracking_distances(
         job.target, job.demos.select(job.trajectories),
@@ -111,19 +113,20 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     model.save(out / "policy.zip")
     seconds = time.perf_counter() - start
     (out / "job.json").write_text(json.dumps({
-        "method": "fmdp", "group": job.group, "trajectories": len(job.trajectories),
+        "method": job.method, "group": job.group, "trajectories": len(job.trajectories),
         "env_steps": int(model.num_timesteps), "seconds": round(seconds, 2),
         "seed": job.seed, "mean_distance": float(distances.mean()),
         "mean_weight": float(weights.mean())}, indent=2) + "\n")
-    return FmdpResult(job.group, job.trajectories, weights, int(model.num_timesteps), seconds)
+    return FmdpResult(job.method, job.group, job.trajectories, weights,
+                      int(model.num_timesteps), seconds)
 
 
-def fmdp_jobs(demos: Demonstrations, groups: np.ndarray, scale: np.ndarray, target: TargetEnv,
-              gail: GAILConfig, cfg: BaselineConfig, seed: int, out_dir: Path
-              ) -> list[FmdpJob]:
+def fmdp_jobs(method: str, demos: Demonstrations, groups: np.ndarray, scale: np.ndarray,
+              target: TargetEnv, gail: GAILConfig, cfg: BaselineConfig, seed: int,
+              out_dir: Path) -> list[FmdpJob]:
     """One job per demonstrator group (``groups``: one label per trajectory)."""
     jobs = []
     for i, g in enumerate(dict.fromkeys(groups.tolist())):
-        jobs.append(FmdpJob(str(g), np.flatnonzero(groups == g), demos, scale, target, gail,
-                            cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{g}")))
+        jobs.append(FmdpJob(method, str(g), np.flatnonzero(groups == g), demos, scale, target,
+                            gail, cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{g}")))
     return jobs
