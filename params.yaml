@@ -95,13 +95,10 @@ baselines:
   id_batch_size: 256
   id_learning_rate: 0.001
   fmdp_steps: 300000
-  fmdp_group_by: source
 imitate:
   steps: 786432
   seeds:
   - 0
-  - 1
-  - 2
   eval_every: 131072
   eval_episodes: 30
   eval_seed: 5000

@@ -12,7 +12,8 @@ defaults:
 
 seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
 methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate; all:
-                         # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp
+                         # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp,
+                         # and the upper bounds no user has: fmdp_oracle, oracle
 n_workers: auto          # parallel training jobs (auto = one per core)
 executor:                # where the independent jobs (clusters, baseline groups, seeds) run
   kind: local            # local: a process pool of n_workers | ray: Ray tasks (pip install '.[ray]')
@@ -98,7 +99,7 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
                          # geometric mean of D_k over each trajectory, for every one of its
                          # transitions (ours, ours_no_cluster, kmeans; see oodil/transfer.py)
 
-baselines:               # the feasibility baselines (id_random, id_gail, fmdp): each replays
+baselines:               # the feasibility baselines (id_*, fmdp*): each replays
                          # every demonstration in the target env from its start sim_state
   gamma: 0.99            # discount of the tracking distance along a demonstration
   fail_distance: 3.0     # distance (demo std units) charged per step after an early end
@@ -111,19 +112,20 @@ baselines:               # the feasibility baselines (id_random, id_gail, fmdp):
   id_batch_size: 256
   id_learning_rate: 0.001
   fmdp_steps: 300000     # PPO steps of the f-MDP tracking policy per demonstrator group
-                         # (PPO settings: the gail block)
-  fmdp_group_by: source  # source (the demonstrator, as Cao et al.) | cluster
+                         # (PPO settings: the gail block); fmdp groups by the cluster stage's
+                         # clusters, fmdp_oracle by the true `source`
 
 imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
   steps: 1500000         # env steps per method and seed
-  seeds: [0, 1, 2]
+  seeds: ['${seed}']     # a replicate is the whole pipeline under one seed: spread comes from
+                         # replicates (oodil sweep, or dvc exp run -S seed=...), not from here
   eval_every: 150000     # learning-curve point every this many steps (true reward, plot only)
   eval_episodes: 30
   eval_seed: 5000
 
 evaluate:
   episodes: 100          # evaluation episodes per policy, deterministic actions
-  seed: 10000            # the fixed evaluation seeds are seed, seed + 1, ...
+  seed: 10000            # the fixed evaluation seeds are seed + 10000 * (replicate seed) + i
 
 finetune:                # extra demonstrations scored by the trained models, no retraining of
                          # cluster or transfer (Appendix C.5); then the final policies are

@@ -13,6 +13,13 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 
 Act = Callable[[np.ndarray], np.ndarray]
+REPLICATE_STRIDE = 10_000  # evaluation seeds between replicates
+
+
+def evaluation_seed(params: dict) -> int:
+    """The first evaluation episode's seed: ``evaluate.seed`` plus 10,000 per replicate
+    ``seed``, so every replicate is evaluated on episodes of its own."""
+    return int(params["evaluate"]["seed"]) + REPLICATE_STRIDE * int(params["seed"])
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,11 @@ def weight_quality(demos: Demonstrations, weights: Weights) -> dict:
     out: dict = {}
     if demos.transferable is not None:
         out["roc_auc"] = round(roc_auc(w, demos.transferable), 4)
+        # within a source that holds both kinds of path: the method's hard case
+        out["roc_auc_within_source"] = {
+            str(src): round(roc_auc(w[m], demos.transferable[m]), 4)
+            for src in dict.fromkeys(demos.source.tolist())
+            if 0 < demos.transferable[m := demos.source == src].mean() < 1}
         out["mean_weight_transferable"] = round(float(w[demos.transferable].mean()), 4) \
             if demos.transferable.any() else None
         out["mean_weight_not_transferable"] = round(float(w[~demos.transferable].mean()), 4) \

@@ -1,4 +1,4 @@
-"""`oodil sweep`: a grid of scenario x composition x method x seed, one pipeline run per cell.
+"""`oodil sweep`: a grid of scenario x composition x seed (x method), one pipeline run per cell.
 
 The multi-machine counterpart of ``dvc exp run --queue`` (which is single-host): each run is
 one job of the executor (a Ray task by default), so a Ray cluster spreads the grid over its
@@ -10,7 +10,9 @@ so a failed, killed or interrupted run is the only one done again.
 
 Each run is a whole replicate: ``seed`` seeds the demonstrations, clustering and transfer as
 well as the final policy (``imitate.seeds: [seed]``), so the spread over a sweep's seeds is the
-spread of the method, not only of its last stage.
+spread of the method, not only of its last stage. A run holds every method of the grid, which
+share its pool and clusters; ``split_methods: true`` makes one run per method instead (the
+same pool and clusters, computed once per run, spread over more machines).
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ class Grid:
     seeds: list[int]
     overrides: list[str]  # applied to every run (budgets, ...)
     experts: str | None = None  # a data/models/experts folder to reuse (MuJoCo)
+    split_methods: bool = False  # one run per method instead of one holding them all
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Grid:
@@ -70,7 +73,7 @@ class Grid:
         if not isinstance(spec, dict):
             raise ParamsError(f"{path} must hold a mapping (scenario, compositions, ...)")
         unknown = set(spec) - {"scenario", "compositions", "methods", "seeds", "overrides",
-                               "experts"}
+                               "experts", "split_methods"}
         if unknown:
             raise ParamsError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}")
         comps = spec.get("compositions") or {"default": []}
@@ -83,7 +86,8 @@ class Grid:
                    compositions={str(k): [str(o) for o in v or []] for k, v in comps.items()},
                    methods=methods, seeds=[int(s) for s in spec.get("seeds") or [0]],
                    overrides=[str(o) for o in spec.get("overrides") or []],
-                   experts=spec.get("experts"))
+                   experts=spec.get("experts"),
+                   split_methods=bool(spec.get("split_methods", False)))
 
     def runs(self, out_dir: str | os.PathLike, conf_dir: str | os.PathLike = CONF_DIR,
              workers_per_run: int = 1) -> list[SweepRun]:
@@ -92,13 +96,16 @@ class Grid:
             raise FileNotFoundError(f"experts: {self.experts} is not a folder (train them once "
                                     f"with dvc repro -s experts, or drop the line)")
         runs = []
+        groups = ([[m] for m in self.methods] if self.split_methods else [self.methods])
         for comp, comp_overrides in self.compositions.items():
-            for method in self.methods:
+            for methods in groups:
                 for seed in self.seeds:
-                    name = _slug(f"{self.scenario}_{comp}_{method}_seed{seed}")
+                    part = f"_{methods[0]}" if self.split_methods else ""
+                    name = _slug(f"{self.scenario}_{comp}{part}_seed{seed}")
                     params = compose([f"scenario={self.scenario}", *self.overrides,
-                                      *comp_overrides, f"methods=[{method}]", f"seed={seed}",
-                                      f"imitate.seeds=[{seed}]"], conf_dir=conf_dir)
+                                      *comp_overrides, f"methods=[{','.join(methods)}]",
+                                      f"seed={seed}", f"imitate.seeds=[{seed}]"],
+                                     conf_dir=conf_dir)
                     params["n_workers"] = workers_per_run  # the cores its job reserves
                     params["executor"] = {"kind": "local", "address": None, "cpus_per_job": 1}
                     runs.append(SweepRun(name, params, str(out / name),

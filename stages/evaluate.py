@@ -7,7 +7,7 @@ from pathlib import Path
 
 from oodil import scenarios
 from oodil.data import read_demos, read_weights, write_json
-from oodil.evaluation import evaluate_policy
+from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.methods import check_methods
 from oodil.params import load_params, run_stage
 from oodil.plots import plot_driving_weights, plot_learning_curves, plot_source_weights
@@ -33,7 +33,7 @@ def main() -> None:
         per_seed = []
         for seed in params["imitate"]["seeds"]:
             r = evaluate_policy(f"data/models/policy/{method}/seed_{seed}.zip", env.make,
-                                int(p["episodes"]), int(p["seed"]))
+                                int(p["episodes"]), evaluation_seed(params))
             per_seed.append({"seed": int(seed), **{k: round(v, 4) if isinstance(v, float) else v
                                                    for k, v in r.summary().items()}})
         transfer_steps = sum(j["env_steps"] for j in transfer_cost["jobs"]
@@ -55,7 +55,7 @@ def main() -> None:
                                               "composition": scenarios.composition(params),
                                               "methods": results, "wall_clock_s": wall,
                                               "episodes": int(p["episodes"]),
-                                              "eval_seed": int(p["seed"])})
+                                              "eval_seed": evaluation_seed(params)})
     write_json("data/metrics/transfer.json", quality)
     plot_learning_curves(curves, Path("data/plots/learning_curves.png"))
     if params["scenario"] == "driving":

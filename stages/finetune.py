@@ -9,7 +9,7 @@ import numpy as np
 
 from oodil.adversarial.gail import GAILConfig
 from oodil.data import atomic_path, read_demos, read_weights, write_json
-from oodil.evaluation import evaluate_policy
+from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
 from oodil.parallel import Executor, run_jobs
@@ -53,7 +53,8 @@ def main() -> None:
         return f"data/models/policy/{method}/seed_{seed}.zip"
 
     def returns(path: str) -> dict:
-        return evaluate_policy(path, env.make, int(ev["episodes"]), int(ev["seed"])).summary()
+        return evaluate_policy(path, env.make, int(ev["episodes"]),
+                               evaluation_seed(params)).summary()
 
     with atomic_path(OUT) as out:
         out.mkdir()

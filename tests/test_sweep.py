@@ -28,13 +28,17 @@ def test_grid_names_every_run_and_composes_its_params(tmp_path):
             "driving.sources.obstacles_0p1_0p5_speed_1.steps=2500000"]},
         "overrides": ["transfer.steps=1000"]}))
     runs = Grid.load(spec).runs(tmp_path / "out")
-    assert len(runs) == 8
+    assert len(runs) == 4  # a replicate per composition and seed, holding both methods
     by_name = {r.name: r for r in runs}
-    run = by_name["driving_more_left_naive_gail_seed3"]
-    assert run.params["methods"] == ["naive_gail"]
+    run = by_name["driving_more_left_seed3"]
+    assert run.params["methods"] == ["ours", "naive_gail"]
     assert run.params["seed"] == 3 and run.params["imitate"]["seeds"] == [3]
     assert run.params["transfer"]["steps"] == 1000
     assert run.params["driving"]["sources"]["obstacles_0p1_0p5_speed_1"]["steps"] == 2500000
+    spec.write_text(spec.read_text() + "split_methods: true\n")
+    split = {r.name: r for r in Grid.load(spec).runs(tmp_path / "out")}
+    assert len(split) == 8
+    assert split["driving_more_left_naive_gail_seed3"].params["methods"] == ["naive_gail"]
 
 
 def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, capsys):
@@ -46,12 +50,12 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     args = ["sweep", str(spec), "-o", str(out), "--executor", "local", "--workers", "2"]
     assert main(args) == 1
     err = capsys.readouterr().err
-    assert "driving_broken_ours_seed0" in err and "again" in err
+    assert "driving_broken_seed0" in err and "again" in err
     failed = json.loads((out / "failed.json").read_text())
-    assert list(failed) == ["driving_broken_ours_seed0"]
-    assert "cluster" in failed["driving_broken_ours_seed0"]
-    assert not (out / "driving_broken_ours_seed0").exists()
-    good = out / "driving_paper_ours_seed0"
+    assert list(failed) == ["driving_broken_seed0"]
+    assert "cluster" in failed["driving_broken_seed0"]
+    assert not (out / "driving_broken_seed0").exists()
+    good = out / "driving_paper_seed0"
     assert (good / "run.json").exists() and (good / "metrics/evaluate.json").exists()
     assert (good / "logs/transfer.log").exists()
     stamp = (good / "run.json").stat().st_mtime_ns
