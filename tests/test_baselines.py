@@ -141,3 +141,17 @@ def test_a_baseline_that_needs_sim_state_refuses_demos_without_it(tmp_path):
     run = run_stage(tmp_path, "transfer", params)
     assert run.returncode == 2 and "sim_state" in run.stderr
     assert not (tmp_path / "data/weights").exists()
+
+
+def test_fmdp_distance_is_the_discounted_mean_of_the_per_step_distances(three_demos):
+    """The target replays the own path exactly; a demonstration shifted by 0.3 std in every
+    dimension after its start is missed by 0.3 at every step, so D = 0.3 (weight exp(-0.3))."""
+    demos, steering = three_demos
+    scale = state_scale(demos)
+    shifted = demos.select(np.array([0]))
+    shifted.obs = shifted.obs.copy()
+    shifted.obs[1:] += 0.3 * scale
+    actions = iter(steering)
+    d = tracking_distances(TARGET, shifted, lambda o: np.array([[next(actions)]]), scale,
+                           0.9, 3.0)
+    assert d[0] == pytest.approx(0.3, rel=1e-4)

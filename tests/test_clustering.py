@@ -138,3 +138,15 @@ def test_bad_settings_are_refused():
         ClusterConfig(method="dbscan")
     with pytest.raises(ValueError, match="unknown cluster settings"):
         ClusterConfig.from_params({"n_cluster": 3})
+
+
+def test_contrastive_loss_has_the_value_of_eq1_on_a_hand_computed_batch():
+    """Two pairs of identical unit vectors e1, e2: each anchor's positive has cosine 1, its
+    two negatives cosine 0, so every row's -log softmax is log(1 + 2 exp(-1/τ))."""
+    za = torch.tensor([[1.0, 0.0], [0.0, 1.0]])
+    for tau in (1.0, 0.5):
+        expected = np.log(1 + 2 * np.exp(-1 / tau))
+        assert contrastive_loss(za, za.clone(), tau).item() == pytest.approx(expected, rel=1e-6)
+    # opposite positives: cosine -1 against two negatives at 0
+    loss = contrastive_loss(za, -za, 1.0).item()
+    assert loss == pytest.approx(-np.log(np.exp(-1) / (np.exp(-1) + 2)), rel=1e-6)

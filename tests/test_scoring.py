@@ -12,13 +12,17 @@ from conftest import make_table, run_stage, tiny_params
 
 from oodil.cli import main
 from oodil.data import read_demos, read_weights, write_demos
+from oodil.reporting import weight_quality
 from oodil.scoring import Scorer
 
 PARAMS = tiny_params(**{
-    "transfer.steps": 2048, "imitate.steps": 2048, "imitate.eval_every": 0,
+    "transfer.steps": 32768, "imitate.steps": 2048, "imitate.eval_every": 0,
     "imitate.seeds": [0], "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256,
     "gail.n_epochs": 1, "evaluate.episodes": 4, "n_workers": 1, "methods": ["ours", "kmeans"],
-    "finetune.steps": 1024, "transfer.score": "trajectory"})
+    "finetune.steps": 1024, "transfer.score": "trajectory", "cluster.n_clusters": 3,
+    # the per-cluster GAILs at Driving's recipe, which ranks a pool within ~30k steps
+    "transfer.gail": {"n_envs": 256, "n_steps": 16, "batch_size": 4096, "n_epochs": 2,
+                      "learning_rate": 0.001, "disc_lr": 0.003}})
 
 
 @pytest.fixture(scope="module")
@@ -28,6 +32,15 @@ def trained(tmp_path_factory):
         run = run_stage(work, stage, PARAMS)
         assert run.returncode == 0, f"{stage}: {run.stderr}"
     return work
+
+
+def test_ours_weights_rank_a_tiny_pool_end_to_end(trained):
+    """demos -> cluster -> transfer on ~70 trajectories: the weights must separate what the
+    target can drive from what it cannot (a broken clustering, discriminator or score fails)."""
+    demos = read_demos(trained / "data/demos/demos.parquet")
+    quality = weight_quality(demos, read_weights(trained / "data/weights/ours.parquet"))
+    assert 0 < demos.transferable.mean() < 1
+    assert quality["roc_auc"] >= 0.8
 
 
 @pytest.mark.parametrize("method", ["ours", "kmeans"])
