@@ -142,10 +142,13 @@ def _die_with_parent() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def _run_stage(script: Path, args: list[str], cwd: Path, log: Path) -> float:
+def _run_stage(script: Path, args: list[str], cwd: Path, log: Path, threads: int) -> float:
+    """One stage script; its torch/OpenMP threads capped at the cores the run reserves (runs
+    side by side would otherwise each start one thread per core of the machine)."""
     env = dict(os.environ)
     root = str(script.parents[1])
     env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    env["OMP_NUM_THREADS"] = str(threads)
     start = time.perf_counter()
     with open(log, "w") as f:
         rc = subprocess.run([sys.executable, str(script), *args], cwd=cwd, env=env,
@@ -169,15 +172,17 @@ def run_sweep_job(run: SweepRun) -> dict:
         logs = work / "data" / "logs"
         logs.mkdir(parents=True)
         seconds: dict[str, float] = {}
+        threads = int(run.params["n_workers"])
         if run.experts_dir:
             shutil.copytree(run.experts_dir, work / "data/models/experts")
         else:
             for source in run.params["source_names"]:
                 seconds[f"experts@{source}"] = round(_run_stage(
-                    stages / "experts.py", [source], work, logs / f"experts@{source}.log"), 2)
+                    stages / "experts.py", [source], work, logs / f"experts@{source}.log",
+                    threads), 2)
         for stage in PIPELINE:
             seconds[stage] = round(_run_stage(stages / f"{stage}.py", [], work,
-                                              logs / f"{stage}.log"), 2)
+                                              logs / f"{stage}.log", threads), 2)
         with atomic_path(run.out_dir) as out:
             out.mkdir()
             shutil.copy(work / "params.yaml", out / "params.yaml")
