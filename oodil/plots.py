@@ -231,7 +231,8 @@ def plot_report(rows: list[dict], path: str | os.PathLike) -> None:
                                  sum(1 for r in rows if (r["scenario"], r["composition"]) == c)
                                  for c in cells) * len(cells) + 0.8 * len(cells)))
     for row_axes, (scenario, comp) in zip(axes, cells, strict=True):
-        mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]
+        mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
+                      key=lambda r: r["method"] != "ours")
         for ax, metric in zip(row_axes, metrics, strict=True):
             for y, r in enumerate(mine):
                 if r[f"{metric}_iqm"] is None:

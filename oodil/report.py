@@ -16,7 +16,6 @@ import csv
 import io
 import json
 import subprocess
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import reduce
 from math import gcd
@@ -181,61 +180,58 @@ def _comp_key(label: str) -> tuple:
 
 
 def to_markdown(rows: list[dict]) -> str:
-    """Per scenario: compositions x methods for return and success (IQM [95 % CI], mean ± std,
-    n), the probability that ``ours`` improves on each method, and the weights' ROC-AUC
-    against ``transferable`` beside the env steps they cost."""
+    """One table per (scenario, composition), a row per method (``ours`` first): n, return and
+    success (IQM [95 % CI] and mean ± std over replicates), the probability that ``ours``
+    improves on the method, the weights' ROC-AUC against ``transferable`` at the env steps
+    they cost, and the paper's return."""
     out = io.StringIO()
-    for scenario in dict.fromkeys(r["scenario"] for r in rows):
-        mine = [r for r in rows if r["scenario"] == scenario]
-        methods = list(dict.fromkeys(r["method"] for r in mine))
-
-        others = [m for m in methods if m != REFERENCE]
-        for name, label in (("return", "return on the target"),
-                            ("success", "success rate on the target")):
-            out.write(markdown_table(f"{scenario}: {label}: IQM [95 % CI], mean ± std over "
-                                     "replicates (n)", mine, methods,
-                                     lambda r, name=name: score_text(r, name)))
-        for name in SCORES:
-            out.write(markdown_table(f"{scenario}: P({REFERENCE} > method), {name} [95 % CI]",
-                                     mine, others, lambda r, name=name: poi_text(r, name)))
-        out.write(markdown_table(f"{scenario}: ROC-AUC of the trajectory weights vs "
-                                 "`transferable` @ env steps spent on them", mine, methods,
-                                 weights_text))
+    for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
+        mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
+                      key=lambda r: r["method"] != REFERENCE)
+        success = any(r["success_iqm"] is not None for r in mine)
+        paper = any(r["paper_mean"] is not None for r in mine)
+        head = ["method", "n", "return: IQM [95 % CI]", "return: mean ± std"]
+        if success:
+            head += ["success: IQM [95 % CI]", "success: mean ± std"]
+        head += [f"P({REFERENCE} > method): return"]
+        if success:
+            head += [f"P({REFERENCE} > method): success"]
+        head += ["ROC-AUC @ env steps of the weights"] + (["paper"] if paper else [])
+        out.write(f"## {scenario}, composition {comp}\n\n| " + " | ".join(head) + " |\n|"
+                  + "---|" * len(head) + "\n")
+        for r in mine:
+            cells = [f"`{r['method']}`", str(r["n"]), *score_texts(r, "return")]
+            if success:
+                cells += score_texts(r, "success")
+            cells.append(poi_text(r, "return"))
+            if success:
+                cells.append(poi_text(r, "success"))
+            cells.append(weights_text(r))
+            if paper:
+                cells.append("" if r["paper_mean"] is None
+                             else f"{r['paper_mean']:.0f} ± {r['paper_std']:.0f}")
+            out.write("| " + " | ".join(cells) + " |\n")
+        out.write("\n")
     return out.getvalue()
 
 
-def markdown_table(title: str, rows: list[dict], methods: list[str],
-                   text: Callable[[dict], str]) -> str:
-    """Compositions x ``methods``, each cell ``text(row)``; empty if no cell has text."""
-    if not any(text(r) for r in rows):
-        return ""
-    cell = {(r["composition"], r["method"]): r for r in rows}
-    lines = [f"## {title}", "", "| composition | " + " | ".join(methods) + " |",
-             "|---|" + "---|" * len(methods)]
-    for comp in dict.fromkeys(r["composition"] for r in rows):
-        cells = [text(cell[(comp, m)]) if (comp, m) in cell else "" for m in methods]
-        lines.append(f"| {comp} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n\n"
+def score_texts(r: dict, name: str) -> list[str]:
+    """[IQM [low, high], mean ± std] of one score, or two empty cells."""
+    if r[f"{name}_iqm"] is None:
+        return ["", ""]
+    fmt = ".0f" if name == "return" else ".3f"
+    iqm = (f"{r[f'{name}_iqm']:{fmt}} [{r[f'{name}_ci_low']:{fmt}}, "
+           f"{r[f'{name}_ci_high']:{fmt}}]")
+    spread = f"{r[f'{name}_mean']:{fmt}}"
+    if r[f"{name}_std"] is not None:
+        spread += f" ± {r[f'{name}_std']:{fmt}}"
+    return [iqm, spread]
 
 
 def poi_text(r: dict, name: str) -> str:
     if r[f"{name}_poi"] is None:
         return ""
     return f"{r[f'{name}_poi']:.2f} [{r[f'{name}_poi_low']:.2f}, {r[f'{name}_poi_high']:.2f}]"
-
-
-def score_text(r: dict, name: str) -> str:
-    if r[f"{name}_iqm"] is None:
-        return ""
-    fmt = ".0f" if name == "return" else ".3f"
-    text = (f"{r[f'{name}_iqm']:{fmt}} [{r[f'{name}_ci_low']:{fmt}}, "
-            f"{r[f'{name}_ci_high']:{fmt}}]; {r[f'{name}_mean']:{fmt}}")
-    if r[f"{name}_std"] is not None:
-        text += f" ± {r[f'{name}_std']:{fmt}}"
-    text += f" (n={r['n']})"
-    if name == "return" and r["paper_mean"] is not None:
-        text += f" [paper {r['paper_mean']:.0f} ± {r['paper_std']:.0f}]"
-    return text
 
 
 def weights_text(r: dict) -> str:

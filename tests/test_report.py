@@ -69,9 +69,10 @@ def test_a_cell_is_its_replicates_with_iqm_interval_and_improvement(tmp_path):
     out = tmp_path / "report"
     assert main(["report", str(runs), "-o", str(out)]) == 0
     md = (out / "report.md").read_text()
-    assert "| 1:1:25:25 |" in md and "; 2500 ± 1360 (n=5) [paper 3113 ± 413]" in md
-    assert "P(ours > method), return" in md and "0.72 [" in md
-    assert "ROC-AUC" in md
+    assert "## hopper, composition 1:1:25:25" in md
+    assert "| `ours` | 5 | 3000 [" in md and "| 2500 ± 1360 |" in md and "3113 ± 413" in md
+    assert "P(ours > method): return" in md and "| 0.72 [" in md
+    assert "ROC-AUC" in md and "| 0.900 |" in md
     with open(out / "report.csv") as f:
         assert len(list(csv.DictReader(f))) == len(rows)
     assert (out / "report.png").stat().st_size > 5_000
