@@ -29,10 +29,9 @@ from oodil.statistics import improvement_with_ci, iqm_with_ci
 EVALUATE, TRANSFER = "evaluate.json", "transfer.json"
 REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
 SCORES = {"return": "return_mean", "success": "success_rate"}
+SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high")
 FIELDS = ["scenario", "composition", "method", "n",
-          *(f"{name}_{part}" for name in SCORES
-            for part in ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low",
-                         "poi_high")),
+          *(f"{name}_{part}" for name in SCORES for part in SCORE_PARTS),
           "roc_auc", "weight_env_steps", "final_seeds", "paper_mean", "paper_std"]
 
 
@@ -155,8 +154,7 @@ def score_cells(name: str, scores: np.ndarray | None, reference: np.ndarray | No
                 reps: int) -> dict:
     """mean, std (ddof 1; None for one run), IQM and its interval, P(reference > this)."""
     digits = 1 if name == "return" else 3
-    out: dict = dict.fromkeys(f"{name}_{part}" for part in (
-        "mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high"))
+    out: dict = dict.fromkeys(f"{name}_{part}" for part in SCORE_PARTS)
     if scores is None:
         return out
     iqm, low, high = iqm_with_ci(scores, reps=reps)

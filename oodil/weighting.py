@@ -67,6 +67,12 @@ def cost_entry(res: TransferResult | FmdpResult | IdResult) -> dict:
             "seconds": round(res.seconds, 2)}
 
 
+def require_labels(demos: Demonstrations) -> None:
+    if demos.transferable is None:
+        raise ValueError("method 'oracle' needs the demonstrations' `transferable` labels, "
+                         "and this pool has none")
+
+
 def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np.ndarray,
                    target: TargetEnv, s: WeightSettings, models_dir: Path,
                    executor: Executor | int,
@@ -76,6 +82,8 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
     for m in FEASIBILITY:
         if m in methods:
             require_sim_state(demos, m)
+    if "oracle" in methods:
+        require_labels(demos)
     clusterings = {}
     for method, (labels, model) in clusterings_for(methods, cluster_labels, demos, s.cluster,
                                                    s.seed).items():
@@ -152,9 +160,7 @@ def assemble_weights(demos: Demonstrations, methods: list[str],
             res = next(r for r in results if isinstance(r, IdResult) and r.method == method)
             out[method] = Weights.for_demos(demos, res.weights[traj], one_cluster)
         elif method == "oracle":
-            if demos.transferable is None:
-                raise ValueError("method 'oracle' needs the demonstrations' `transferable` "
-                                 "labels, and this pool has none")
+            require_labels(demos)
             out[method] = Weights.for_demos(
                 demos, demos.transferable[traj].astype(np.float32),
                 demos.transferable.astype(np.int32))
