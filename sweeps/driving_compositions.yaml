@@ -1,4 +1,4 @@
-# oodil sweep sweeps/driving_compositions.yaml -o data/sweep/driving   (README: Running on a cluster)
+# oodil sweep sweeps/driving_compositions.yaml -o data/sweep/driving   (README: Scaling out)
 # Driving with the default budgets: the paper's pool, and one with five times the demonstrations
 # of the (transferable) left-band source. 2 compositions x 2 methods x 2 seeds = 8 runs.
 scenario: driving

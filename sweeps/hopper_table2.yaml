@@ -1,4 +1,4 @@
-# oodil sweep sweeps/hopper_table2.yaml -o data/sweep/hopper   (README: Running on a cluster)
+# oodil sweep sweeps/hopper_table2.yaml -o data/sweep/hopper   (README: Scaling out)
 # Two compositions of the paper's Table 2 (trajectories per source: gravity 15, 9.8, 2, 1) for
 # ours, naive_gail and fmdp, 2 seeds each: 12 runs of about 1 h of one core each. The experts
 # are trained once (dvc repro -s experts, with params scenario=hopper) and reused by every run.

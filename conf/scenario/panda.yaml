@@ -14,7 +14,7 @@ panda:
     joint_4: {disabled: [4], rule: straight, steps: 100000, held: {"4": -1.6}}
                          # the elbow held at -1.6 rad, not at home (-2.69): held at home this
                          # arm's hand cannot follow the push line (it stops 0.52 m short;
-                         # `python benchmarks/panda_reach.py`); at -1.6 it pushes with the hand
+                         # `python experiments/panda_reach.py`); at -1.6 it pushes with the hand
                          # turned back, the box ~10 cm ahead of the fingertips
     joint_6: {disabled: [6], rule: right, steps: 1000000}
   max_episode_steps: 200 # 30 Hz control: 6.7 s
@@ -31,7 +31,7 @@ gail: {n_envs: 16, n_steps: 256, terminal: bootstrap, disc_updates: 2, disc_lr: 
                          # mean D on its own demos 0.033); with 2 it ends at 0.6 (D 0.127).
                          # disc_lr 1e-4 (not 1e-3): at 1e-3 every policy that reached the goal
                          # lost it again; at 1e-4 the same cluster ends at 0.9 and a cluster of
-                         # swings at 0.95 (600k steps, 20 episodes; README, Panda)
+                         # swings at 0.95 (600k steps, 20 episodes; docs/experiments/panda.md)
 transfer: {steps: 300000}
 imitate: {steps: 1000000, seeds: [0, 1], eval_every: 100000, eval_episodes: 10}
 evaluate: {episodes: 50}

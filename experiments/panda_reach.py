@@ -1,6 +1,6 @@
 """Which Panda arms can push the box at all: the reason the joint-4 arm is not a source.
 
-    python benchmarks/panda_reach.py
+    python experiments/panda_reach.py
 
 For each arm (its disabled joints held at home): (1) the `straight` rule's success rate over 10
 episodes in the simulator; (2) a kinematic check without contacts: from the home pose, damped

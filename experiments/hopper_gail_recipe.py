@@ -1,6 +1,6 @@
 """Which GAIL settings learn Hopper from state-only demonstrations within the paper's budget?
 
-    python benchmarks/hopper_gail_recipe.py --demos data/demos/demos.parquet [--steps 1000000]
+    python experiments/hopper_gail_recipe.py --demos data/demos/demos.parquet [--steps 1000000]
 
 GAIL on the transferable demonstrations only (an upper bound for `ours`), in the target
 (gravity 12), one arm per recipe, run side by side one core each:

@@ -1,6 +1,6 @@
 """Can the full-force HalfCheetah target reproduce its leg-force-discounted sources?
 
-    python benchmarks/halfcheetah_scaled_commands.py [--steps 200] [--episodes 5]
+    python experiments/halfcheetah_scaled_commands.py [--steps 200] [--episodes 5]
 
 A HalfCheetah source with factors (γf, γb) applies torque gear·γ·u for a command u in [−1, 1].
 The target (γ = 1) applies gear·u', so the command u' = γ·u (inside [−1, 1] whenever γ <= 1)

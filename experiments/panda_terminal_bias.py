@@ -1,7 +1,7 @@
 """Why Panda uses ``gail.terminal: bootstrap``: GAIL with the two terminal modes on the same
 straight pushes, in the target arm, at the same budget.
 
-    python benchmarks/panda_terminal_bias.py [--demo-steps 20000] [--steps 300000]
+    python experiments/panda_terminal_bias.py [--demo-steps 20000] [--steps 300000]
 
 The push ends when the box reaches the goal. With ``end``, that end forfeits every later
 (positive) GAIL reward, so the policy learns to stop the box short of the goal; ``bootstrap``

@@ -1,6 +1,6 @@
 """Does the x-position belong in Hopper's observation? GAIL with and without it, same budget.
 
-    python benchmarks/hopper_include_x.py --experts data/models/experts [--steps 500000]
+    python experiments/hopper_include_x.py --experts data/models/experts [--steps 500000]
 
 Demonstrations: the two transferable sources' experts (gravity 15 and 9.8, the paper's 10
 trajectories each), rolled out once with x stored; the "without x" arm drops that column, so
