@@ -120,6 +120,7 @@ driving:
     - 0.4
     - 0.25
     speed: 1.0
+  max_episode_steps: 700
   sources:
     obstacles_0p1_0p5_speed_1:
       obstacles:
@@ -139,4 +140,3 @@ driving:
       - 0.25
       speed: 5.0
       steps: 2500000
-  max_episode_steps: 700

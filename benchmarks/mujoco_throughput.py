@@ -7,8 +7,8 @@ KEY=VALUE pairs override the composed settings, e.g. ``gail.n_epochs=5`` to time
 recipe.
 
 * raw gymnasium env: ``gym.make("Hopper-v5")`` stepped with uniform random actions (resets
-  included), the simulator as users meet it; measured before, between and after the learners,
-  and the median taken, since the machine's speed drifts during a run;
+  included), the simulator as users meet it; measured right before each of our GAIL's
+  ``--repeats`` runs, since the machine's speed drifts during a run;
 * bare ``mujoco.mj_step``: the same model stepped frame-skip times per action, no Python env
   around it (no resets, obs or reward): the physics alone;
 * raw target vector env: our ``MujocoVectorEnv`` with the scenario's n_envs, same actions;
@@ -17,7 +17,9 @@ recipe.
 * our GAIL: ``train_gail`` in the target env at those settings, demonstrations = random-action
   transitions of the target (only their count matters for speed).
 
-Prints steps/s and the ratio of each to the raw gymnasium env measured in this run.
+Prints steps/s (medians over the repeats) and the ratio of each to the raw gymnasium env; the
+headline GAIL / raw is the median of the ratios of each GAIL run to the raw env measured just
+before it.
 """
 
 from __future__ import annotations
@@ -116,6 +118,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--scenario", default="hopper", choices=list(ENV_IDS))
     parser.add_argument("--steps", type=int, default=65_536, help="training steps per learner")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="(raw env, our GAIL) pairs, interleaved; medians are reported")
     parser.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
                         help="settings over the scenario's, e.g. gail.n_epochs=5")
     args = parser.parse_args()
@@ -125,19 +129,20 @@ def main() -> None:
     params = compose([f"scenario={args.scenario}", *args.overrides])
     cfg = GAILConfig.from_params(params["gail"])
     dynamics = dict(params[args.scenario]["target"])
-    raws = [raw_single(args.scenario, dynamics, 20_000)]
     bare = bare_mj_step(args.scenario, dynamics, 20_000)
     vector = raw_vector(args.scenario, dynamics, cfg.n_envs, 20_000)
     ppo = sb3_ppo(args.scenario, dynamics, cfg, args.steps)
-    raws.append(raw_single(args.scenario, dynamics, 20_000))
-    gail = our_gail(params, cfg, args.steps)
-    raws.append(raw_single(args.scenario, dynamics, 20_000))
-    raw = float(np.median(raws))
+    raws, gails = [], []
+    for _ in range(args.repeats):
+        raws.append(raw_single(args.scenario, dynamics, 20_000))
+        gails.append(our_gail(params, cfg, args.steps))
+    raw, gail = float(np.median(raws)), float(np.median(gails))
+    ratio = float(np.median(np.array(gails) / np.array(raws)))
     rows = [(f"raw gymnasium env (single, random actions; median of {len(raws)})", raw),
             ("bare mujoco.mj_step on the same model (physics only)", bare),
             (f"raw target vector env (N={cfg.n_envs}, random actions)", vector),
             ("SB3 PPO, true reward, DummyVecEnv", ppo),
-            ("our GAIL (PPO + discriminator)", gail)]
+            (f"our GAIL (PPO + discriminator; median of {len(gails)})", gail)]
     print(f"{ENV_IDS[args.scenario]}, target {dynamics}, one core, PPO: n_envs {cfg.n_envs}, "
           f"n_steps {cfg.n_steps}, batch {cfg.batch_size}, epochs {cfg.n_epochs}, net "
           f"{list(cfg.policy_hidden)}; discriminator {list(cfg.disc_hidden)}, "
@@ -145,10 +150,10 @@ def main() -> None:
     print(format_table([{"what": name, "steps/s": round(rate), "ratio to raw": round(rate / raw,
                                                                                      3)}
                         for name, rate in rows]))
-    print(f"raw gymnasium env, the {len(raws)} measurements: "
-          f"{', '.join(str(round(r)) for r in raws)} steps/s")
-    print(f"our GAIL / raw gymnasium env: {gail / raw:.3f}; our GAIL / SB3 PPO: {gail / ppo:.3f}; "
-          f"our GAIL / bare mj_step: {gail / bare:.3f}")
+    print(f"(raw env, our GAIL) runs: "
+          f"{', '.join(f'({r:.0f}, {g:.0f})' for r, g in zip(raws, gails, strict=True))} steps/s")
+    print(f"our GAIL / raw gymnasium env: {ratio:.3f} (median over the {len(raws)} pairs); "
+          f"our GAIL / SB3 PPO: {gail / ppo:.3f}; our GAIL / bare mj_step: {gail / bare:.3f}")
 
 
 if __name__ == "__main__":

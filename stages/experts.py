@@ -40,8 +40,8 @@ def main() -> None:
         out.mkdir(parents=True)
         if isinstance(scenario, DrivingScenario):
             info = {"source": name, "kind": "rule", **source.dynamics.to_dict(),
-                    "evaluation": evaluate_rule(source.dynamics, cfg.eval_episodes,
-                                                EVAL_SEED + seed)}
+                    **source.demonstrator.to_dict(),
+                    "evaluation": evaluate_rule(source, cfg.eval_episodes, EVAL_SEED + seed)}
         elif isinstance(scenario, panda.PandaScenario):
             info = {"source": name, "kind": "rule", **source.dynamics,
                     "evaluation": panda.evaluate_rule(source, cfg.eval_episodes,

@@ -21,13 +21,12 @@ hopper:
 
 demos: {fraction: 1.0}
 cluster: {n_clusters: 5, sub_length: 20}
-gail: {n_envs: 16, n_steps: 256, batch_size: 1024, n_epochs: 5, normalise_obs: true,
+gail: {n_envs: 32, n_steps: 128, batch_size: 1024, n_epochs: 4, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
-       disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout (with 16, GAIL on the
-                         # transferable demos wandered: experiments/hopper_gail_recipe.py);
-                         # 5 epochs of minibatch 1024 (was 10 of 512): 4x fewer PPO gradient
-                         # steps, GAIL at ~0.7 of the raw env's speed, and the main setting
-                         # still gave 3398 (docs/results.md#mujoco-throughput-hopper)
+       disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout
+                         # (experiments/hopper_gail_recipe.py); 32 x 128 steps and 4 epochs of
+                         # minibatch 1024 for GAIL at >= 0.6 of the raw env's speed
+                         # (docs/results.md#mujoco-throughput-hopper)
 transfer: {steps: 1000000, score: trajectory}  # at 10/10/250/250 the paper's per-transition
                          # score gave the 20 transferable trajectories 38 % of the sampling mass
                          # (the start steps and landings of the other 500 look reproducible);

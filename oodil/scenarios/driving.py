@@ -2,8 +2,10 @@
 
 A demonstrator is a handmade rule, as in the paper: pick the gap of *its own* obstacles nearest
 to the start, choose a crossing point inside it at random, and steer through three waypoints
-(below the gap, above the gap, the goal line) with a proportional heading controller. Only
-episodes that succeed in the demonstrator's own dynamics are kept, as for any expert.
+(below the gap, above the gap, the goal line). The paper's rule steers with a proportional
+heading controller; a source may instead use pure pursuit, and its own steering noise
+(``controller``, ``gain``, ``noise`` in its params). Only episodes that succeed in the
+demonstrator's own dynamics are kept, as for any expert.
 
 Each kept trajectory is flagged ``transferable`` by ``path_is_transferable`` against the target's
 dynamics: computed from the states, never guessed from the source's name.
@@ -26,16 +28,61 @@ APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
 EXIT_ABOVE = 1.0  # second waypoint this far above them
 HEADING_GAIN = 1.5  # steering command per radian of heading error
 STEER_NOISE = 0.1  # std of the Gaussian noise added to every steering command
+PURSUIT_LOOKAHEAD = (2.0, 10.0)  # pure pursuit: the look-ahead distance, clipped to this range
+CONTROLLERS = ("heading", "pursuit")
+SOURCE_KEYS = {"name", "obstacles", "speed", "steps", "controller", "gain", "noise"}
 BATCH_CARS = 512
 
 
 @dataclass(frozen=True)
+class Demonstrator:
+    """How a rule steers towards its waypoints.
+
+    ``heading``: steering = gain x heading error (the paper's rule). ``pursuit``: the pure-
+    pursuit angle atan(2 L sin(error) / d) of a bicycle of wheelbase L at look-ahead d (the
+    distance to the waypoint, clipped to ``PURSUIT_LOOKAHEAD``), times gain. Gaussian noise of
+    std ``noise`` is added to every command."""
+
+    controller: str = "heading"
+    gain: float = HEADING_GAIN
+    noise: float = STEER_NOISE
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"driving demonstrator controller must be one of "
+                             f"{', '.join(CONTROLLERS)}, got {self.controller!r}")
+        if self.gain <= 0 or self.noise < 0:
+            raise ValueError(f"driving demonstrator needs gain > 0 and noise >= 0, got gain "
+                             f"{self.gain}, noise {self.noise}")
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Demonstrator:
+        return cls(controller=str(d.get("controller", "heading")),
+                   gain=float(d.get("gain", HEADING_GAIN)),
+                   noise=float(d.get("noise", STEER_NOISE)))
+
+    def to_dict(self) -> dict:
+        return {"controller": self.controller, "gain": self.gain, "noise": self.noise}
+
+    def steering(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """The command in [-1, 1] before noise, for cars ``state`` heading to ``target``."""
+        dx, dy = target[:, 0] - state[:, 0], target[:, 1] - state[:, 1]
+        error = world.wrap_angle(np.arctan2(dy, dx) - state[:, 2])
+        if self.controller == "heading":
+            return self.gain * error
+        lookahead = np.clip(np.hypot(dx, dy), *PURSUIT_LOOKAHEAD)
+        angle = np.arctan(2 * (world.LR + world.LF) * np.sin(error) / lookahead)
+        return self.gain * angle / world.MAX_STEER
+
+
+@dataclass(frozen=True)
 class DrivingSource:
-    """One demonstrator: its dynamics and how many interaction steps it contributes."""
+    """One demonstrator: its dynamics, its rule and how many interaction steps it contributes."""
 
     name: str
     dynamics: DrivingDynamics
     steps: int
+    demonstrator: Demonstrator = Demonstrator()
 
 
 def source_name(dynamics: DrivingDynamics) -> str:
@@ -58,8 +105,8 @@ def _crossing_points(dynamics: DrivingDynamics, start_x: np.ndarray,
 
 
 def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generator,
-                 max_steps: int = world.MAX_EPISODE_STEPS, gain: float = HEADING_GAIN,
-                 noise: float = STEER_NOISE
+                 max_steps: int = world.MAX_EPISODE_STEPS,
+                 demonstrator: Demonstrator = Demonstrator()
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Drive ``n_cars`` rule-based episodes at once.
 
@@ -89,9 +136,8 @@ def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generato
         passed = state[:, 1] >= target[:, 1] - 0.5
         stage = np.minimum(stage + passed, 2)
         target = waypoints[stage, cars]
-        desired = np.arctan2(target[:, 1] - state[:, 1], target[:, 0] - state[:, 0])
-        action = gain * world.wrap_angle(desired - state[:, 2])
-        action = np.clip(action + noise * rng.standard_normal(n_cars), -1.0, 1.0)
+        action = demonstrator.steering(state, target)
+        action = np.clip(action + demonstrator.noise * rng.standard_normal(n_cars), -1.0, 1.0)
         state, kin = world.bicycle_step(state, action, dynamics.speed)
         reward, done = world.outcome(state, obstacles)
         states.append(state)
@@ -116,7 +162,7 @@ def generate_source(source: DrivingSource, target: DrivingDynamics, rng: np.rand
     total = 0
     while total < source.steps:
         states, obs, actions, rewards, lengths, success = rollout_rule(
-            source.dynamics, BATCH_CARS, rng)
+            source.dynamics, BATCH_CARS, rng, demonstrator=source.demonstrator)
         for car in np.flatnonzero(success):
             if total >= source.steps:
                 break
@@ -165,9 +211,14 @@ class DrivingScenario:
         named = (p["sources"].items() if isinstance(p["sources"], dict)
                  else ((s.get("name"), s) for s in p["sources"]))
         for name, s in named:
+            unknown = sorted(set(s) - SOURCE_KEYS)
+            if unknown:
+                raise ValueError(f"driving.sources.{name}: unknown setting(s) "
+                                 f"{', '.join(unknown)}; allowed: {', '.join(sorted(SOURCE_KEYS))}")
             dyn = DrivingDynamics.from_dict(s)
             sources.append(DrivingSource(name=name or source_name(dyn), dynamics=dyn,
-                                         steps=max(1, round(float(s["steps"]) * fraction))))
+                                         steps=max(1, round(float(s["steps"]) * fraction)),
+                                         demonstrator=Demonstrator.from_dict(s)))
         return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources))
 
     def source(self, name: str) -> DrivingSource:
@@ -182,17 +233,19 @@ class DrivingScenario:
 
     def describe(self) -> dict:
         return {"target": self.target.to_dict(),
-                "sources": {s.name: {**s.dynamics.to_dict(), "requested_steps": s.steps}
+                "sources": {s.name: {**s.dynamics.to_dict(), **s.demonstrator.to_dict(),
+                                     "requested_steps": s.steps}
                             for s in self.sources}}
 
 
-def evaluate_rule(dynamics: DrivingDynamics, episodes: int, seed: int) -> dict:
+def evaluate_rule(source: DrivingSource, episodes: int, seed: int) -> dict:
     """The rule demonstrator on its own dynamics: return and success over ``episodes`` (all
     episodes, the failed ones too, before the demos stage keeps only the successful)."""
     from oodil.experts import return_summary
 
-    _, _, _, rewards, lengths, success = rollout_rule(dynamics, episodes,
-                                                      np.random.default_rng(seed))
+    _, _, _, rewards, lengths, success = rollout_rule(
+        source.dynamics, episodes, np.random.default_rng(seed),
+        demonstrator=source.demonstrator)
     steps = np.arange(rewards.shape[0])[:, None] < lengths[None, :]
     returns = (rewards * steps).sum(axis=0)
     return {**return_summary(returns, lengths), "success_rate": round(float(success.mean()), 4)}

@@ -1,0 +1,114 @@
+"""Within-source ROC-AUC of `ours`' weights on a validation pool, for clustering settings and
+both transfer scores (issue 2/6, item 7).
+
+    python experiments/within_source_probe.py --pool mixed --seed 101 \\
+        --setting base= --setting stride5=cluster.stride=5 [--final-seeds 0,1]
+        [--workers 2] [--out FILE.json]
+
+For every ``--setting NAME=OVERRIDE[,OVERRIDE...]`` (Hydra overrides on top of
+``driving_pool=<pool> seed=<seed>``): generate the pool, cluster it, train the per-cluster
+GAILs of ``ours`` (the transfer stage's jobs), and read the same discriminators' weights with
+``transfer.score`` transition and trajectory. Prints, per setting and score, the ROC-AUC against
+``transferable`` overall and within each source that holds both kinds of path, and the
+clusters' purity. With ``--final-seeds``, the final GAIL (the imitate stage's job) is trained
+on each score's weights per seed and its success on the evaluate stage's episodes is printed
+too. Labels and true success are read here for the report only; a setting chosen from this output
+must be chosen on a validation pool (a seed the reported replicates do not use).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from oodil.adversarial.gail import GAILConfig  # noqa: E402
+from oodil.clustering import ClusterConfig, fit_clusters  # noqa: E402
+from oodil.clustering.report import cluster_metrics  # noqa: E402
+from oodil.config import compose  # noqa: E402
+from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
+from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
+from oodil.parallel import Executor, run_jobs  # noqa: E402
+from oodil.reporting import weight_quality  # noqa: E402
+from oodil.scenarios import generate_demos, target_env  # noqa: E402
+from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
+from oodil.weighting import assemble_weights  # noqa: E402
+
+
+def final_success(job: ImitateJob) -> tuple[str, int, float]:
+    """The final GAIL on one score's weights, then 100 of the evaluate stage's episodes
+    (``eval_seed`` holds their seed: the job has no learning curve)."""
+    run_imitate_job(job)
+    summary = evaluate_policy(job.out_path, job.env.make, 100, job.eval_seed)
+    return job.method, job.seed, float(summary.summary()["success_rate"])
+
+
+def probe(overrides: list[str], executor: Executor, scratch: Path,
+          final_seeds: list[int]) -> dict:
+    params = compose(["scenario=driving", *overrides])
+    demos, _ = generate_demos(params)
+    cfg = ClusterConfig.from_params(params["cluster"])
+    seed = int(params["seed"])
+    model, assignment = fit_clusters(demos, cfg, seed=seed)
+    purity = cluster_metrics(demos, assignment, model, seconds=1.0)
+    env = target_env(params)
+    jobs: list[TransferJob] = transfer_jobs(
+        demos, "ours", assignment.cluster, env, GAILConfig.for_transfer(params),
+        int(params["transfer"]["steps"]), seed, scratch)
+    results = list(run_jobs(run_transfer_job, jobs, executor))
+    out = {"purity_source": purity["purity_source"],
+           "purity_transferable": purity.get("purity_transferable")}
+    finals = []
+    for score in ("transition", "trajectory"):
+        weights = assemble_weights(demos, ["ours"], {"ours": assignment.cluster}, results,
+                                   score)["ours"]
+        q = weight_quality(demos, weights)
+        out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"]}
+        s, s_next, w = aligned_transitions(demos, weights)
+        finals += [ImitateJob(score, seed, s, s_next, w, env,
+                              GAILConfig.from_params(params["gail"]),
+                              int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
+                              str(scratch / f"{score}_{seed}.zip"),
+                              terminal=demos.terminal_transitions(env.max_episode_steps))
+                   for seed in final_seeds]
+    for score, seed, success in run_jobs(final_success, finals, executor):
+        out[score].setdefault("final_success", {})[seed] = success
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--pool", default="paper", help="conf/driving_pool/<name>.yaml")
+    parser.add_argument("--seed", type=int, required=True, help="the validation pool's seed")
+    parser.add_argument("--setting", action="append", required=True,
+                        help="NAME=OVERRIDE[,OVERRIDE...] (NAME= alone: the defaults)")
+    parser.add_argument("--final-seeds", default="",
+                        help="comma-separated seeds of the final GAIL per score (none: skip)")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, help="write the figures as JSON")
+    args = parser.parse_args()
+    executor = Executor(n_workers=args.workers)
+    figures = {}
+    for spec in args.setting:
+        name, _, overrides = spec.partition("=")
+        extra = [o for o in overrides.split(",") if o]
+        with tempfile.TemporaryDirectory(prefix="oodil-probe-") as scratch:
+            figures[name] = probe([f"driving_pool={args.pool}", f"seed={args.seed}", *extra],
+                                  executor, Path(scratch),
+                                  [int(x) for x in args.final_seeds.split(",") if x])
+        print(f"{name} ({' '.join(extra) or 'defaults'}): {json.dumps(figures[name])}",
+              flush=True)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"pool": args.pool, "seed": args.seed,
+                                        "settings": figures}, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
