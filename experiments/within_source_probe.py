@@ -1,19 +1,22 @@
 """Within-source ROC-AUC of `ours`' weights on a validation pool, for clustering settings and
 both transfer scores (issue 2/6, item 7).
 
-    python experiments/within_source_probe.py --pool mixed --seed 101 \\
+    python experiments/within_source_probe.py [--scenario driving] --pool mixed --seed 101 \\
         --setting base= --setting stride5=cluster.stride=5 [--final-seeds 0,1]
         [--workers 2] [--out FILE.json]
 
 For every ``--setting NAME=OVERRIDE[,OVERRIDE...]`` (Hydra overrides on top of
-``driving_pool=<pool> seed=<seed>``): generate the pool, cluster it, train the per-cluster
-GAILs of ``ours`` (the transfer stage's jobs), and read the same discriminators' weights with
-``transfer.score`` transition and trajectory. Prints, per setting and score, the ROC-AUC against
-``transferable`` overall and within each source that holds both kinds of path, and the
-clusters' purity. With ``--final-seeds``, the final GAIL (the imitate stage's job) is trained
-on each score's weights per seed and its success on the evaluate stage's episodes is printed
-too. Labels and true success are read here for the report only; a setting chosen from this output
-must be chosen on a validation pool (a seed the reported replicates do not use).
+``scenario=<scenario> seed=<seed>``, and ``driving_pool=<pool>`` on Driving): generate the
+pool, cluster it, train the per-cluster GAILs of ``ours`` (the transfer stage's jobs), and read
+the same discriminators' weights with ``transfer.score`` transition and trajectory. Prints, per
+setting and score, the ROC-AUC against ``transferable`` overall and within each source that
+holds both kinds of path, the share of the sampling mass on transferable transitions, and the
+clusters' purity. MuJoCo pools need their experts: run it from a folder whose
+``data/models/experts`` holds them. With ``--final-seeds``, the final GAIL (the imitate stage's
+job) is trained on each score's weights per seed and its success on the evaluate stage's
+episodes is printed too. Labels and true success are read here for the report only; a setting
+chosen from this output must be chosen on a validation pool (a seed the reported replicates do
+not use).
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ def final_success(job: ImitateJob) -> tuple[str, int, float]:
 
 def probe(overrides: list[str], executor: Executor, scratch: Path,
           final_seeds: list[int]) -> dict:
-    params = compose(["scenario=driving", *overrides])
+    params = compose(overrides)
     demos, _ = generate_demos(params)
     cfg = ClusterConfig.from_params(params["cluster"])
     seed = int(params["seed"])
@@ -68,7 +71,10 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
         weights = assemble_weights(demos, ["ours"], {"ours": assignment.cluster}, results,
                                    score)["ours"]
         q = weight_quality(demos, weights)
-        out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"]}
+        _, traj = demos.transition_index()
+        mass = float(weights.weight[demos.transferable[traj]].sum() / weights.weight.sum())
+        out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"],
+                      "mass_transferable": round(mass, 4)}
         s, s_next, w = aligned_transitions(demos, weights)
         finals += [ImitateJob(score, seed, s, s_next, w, env,
                               GAILConfig.from_params(params["gail"]),
@@ -84,7 +90,9 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--pool", default="paper", help="conf/driving_pool/<name>.yaml")
+    parser.add_argument("--scenario", default="driving")
+    parser.add_argument("--pool", default="paper",
+                        help="Driving: conf/driving_pool/<name>.yaml")
     parser.add_argument("--seed", type=int, required=True, help="the validation pool's seed")
     parser.add_argument("--setting", action="append", required=True,
                         help="NAME=OVERRIDE[,OVERRIDE...] (NAME= alone: the defaults)")
@@ -99,14 +107,17 @@ def main() -> None:
         name, _, overrides = spec.partition("=")
         extra = [o for o in overrides.split(",") if o]
         with tempfile.TemporaryDirectory(prefix="oodil-probe-") as scratch:
-            figures[name] = probe([f"driving_pool={args.pool}", f"seed={args.seed}", *extra],
+            pool = [f"driving_pool={args.pool}"] if args.scenario == "driving" else []
+            figures[name] = probe([f"scenario={args.scenario}", *pool, f"seed={args.seed}",
+                                   *extra],
                                   executor, Path(scratch),
                                   [int(x) for x in args.final_seeds.split(",") if x])
         print(f"{name} ({' '.join(extra) or 'defaults'}): {json.dumps(figures[name])}",
               flush=True)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"pool": args.pool, "seed": args.seed,
+        args.out.write_text(json.dumps({"scenario": args.scenario, "pool": args.pool,
+                                        "seed": args.seed,
                                         "settings": figures}, indent=2) + "\n")
 
 
