@@ -1,5 +1,6 @@
 # Stages read params.yaml, which Hydra composes from conf/ on `dvc exp run` (see conf/config.yaml);
-# `${scenario}` is the active scenario's block and `source_names` its sources.
+# `${scenario}` is the active scenario's block and `source_names` its sources. Each stage's code
+# deps are its script and the oodil modules it imports, transitively (tests/test_dvc_deps.py).
 stages:
   experts:
     foreach: ${source_names}
@@ -7,11 +8,15 @@ stages:
       cmd: python stages/experts.py ${item}
       deps:
         - stages/experts.py
+        - oodil/__init__.py
+        - oodil/data
+        - oodil/envs
         - oodil/experts.py
-        - oodil/envs/mujoco_dynamics.py
-        - oodil/scenarios/driving.py
-        - oodil/scenarios/panda.py
-        - oodil/envs/panda.py
+        - oodil/inspect.py
+        - oodil/parallel.py
+        - oodil/params.py
+        - oodil/progress.py
+        - oodil/scenarios
       params:
         - scenario
         - seed
@@ -24,9 +29,16 @@ stages:
     cmd: python stages/demos.py
     deps:
       - stages/demos.py
-      - oodil/scenarios
-      - oodil/envs
+      - oodil/__init__.py
       - oodil/data
+      - oodil/envs
+      - oodil/experts.py
+      - oodil/inspect.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/plots.py
+      - oodil/progress.py
+      - oodil/scenarios
       - data/models/experts
     params:
       - scenario
@@ -46,7 +58,15 @@ stages:
     cmd: python stages/cluster.py
     deps:
       - stages/cluster.py
+      - oodil/__init__.py
       - oodil/clustering
+      - oodil/data
+      - oodil/envs
+      - oodil/metrics.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/plots.py
+      - oodil/standardise.py
       - data/demos/demos.parquet
     params:
       - seed
@@ -64,12 +84,23 @@ stages:
     cmd: python stages/transfer.py
     deps:
       - stages/transfer.py
+      - oodil/__init__.py
       - oodil/adversarial
       - oodil/baselines
-      - oodil/clustering/kmeans.py
+      - oodil/clustering
+      - oodil/data
+      - oodil/envs
+      - oodil/experts.py
+      - oodil/inspect.py
+      - oodil/methods.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/progress.py
+      - oodil/scenarios
+      - oodil/scoring.py
+      - oodil/standardise.py
       - oodil/transfer.py
       - oodil/weighting.py
-      - oodil/methods.py
       - data/demos/demos.parquet
       - data/clusters/assignments.parquet
     params:
@@ -89,8 +120,23 @@ stages:
     cmd: python stages/imitate.py
     deps:
       - stages/imitate.py
+      - oodil/__init__.py
       - oodil/adversarial
+      - oodil/clustering
+      - oodil/data
+      - oodil/envs
+      - oodil/evaluation.py
+      - oodil/experts.py
       - oodil/imitation.py
+      - oodil/inspect.py
+      - oodil/methods.py
+      - oodil/metrics.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/progress.py
+      - oodil/reporting.py
+      - oodil/scenarios
+      - oodil/standardise.py
       - data/demos/demos.parquet
       - data/weights
     params:
@@ -111,8 +157,22 @@ stages:
     cmd: python stages/evaluate.py
     deps:
       - stages/evaluate.py
+      - oodil/__init__.py
+      - oodil/clustering
+      - oodil/data
+      - oodil/envs
       - oodil/evaluation.py
+      - oodil/experts.py
+      - oodil/inspect.py
+      - oodil/methods.py
+      - oodil/metrics.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/plots.py
+      - oodil/progress.py
       - oodil/reporting.py
+      - oodil/scenarios
+      - oodil/standardise.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/policy
@@ -139,8 +199,23 @@ stages:
     cmd: python stages/finetune.py
     deps:
       - stages/finetune.py
-      - oodil/scoring.py
+      - oodil/__init__.py
+      - oodil/adversarial
+      - oodil/clustering
+      - oodil/data
+      - oodil/envs
+      - oodil/evaluation.py
+      - oodil/experts.py
       - oodil/imitation.py
+      - oodil/inspect.py
+      - oodil/metrics.py
+      - oodil/parallel.py
+      - oodil/params.py
+      - oodil/progress.py
+      - oodil/scenarios
+      - oodil/scoring.py
+      - oodil/standardise.py
+      - oodil/transfer.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/cluster

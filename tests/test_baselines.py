@@ -96,6 +96,7 @@ def test_calibrated_weights_are_conformal_p_values():
     np.testing.assert_allclose(w, [1.0, 0.75, 0.25])
 
 
+@pytest.mark.slow
 def test_every_method_writes_weights_in_the_same_schema(tmp_path):
     params = tiny_params(**{
         "methods": list(METHODS), "transfer.steps": 2048, "n_workers": 2,
@@ -128,6 +129,7 @@ def test_every_method_writes_weights_in_the_same_schema(tmp_path):
     np.testing.assert_array_equal(oracle.weight, demos.transferable[traj].astype(np.float32))
 
 
+@pytest.mark.slow
 def test_a_baseline_that_needs_sim_state_refuses_demos_without_it(tmp_path):
     import pyarrow.parquet as pq
     from conftest import make_table

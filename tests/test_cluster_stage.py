@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pyarrow.parquet as pq
+import pytest
 from conftest import run_stage, tiny_params
 
 from oodil.clustering import ClusterModel
@@ -11,6 +12,7 @@ from oodil.data import read_demos
 from oodil.data.assignments import read_assignments
 
 
+@pytest.mark.slow
 def test_cluster_stage_writes_reusable_model_and_metrics(tmp_path):
     params = tiny_params()
     assert run_stage(tmp_path, "demos", params).returncode == 0
@@ -31,6 +33,7 @@ def test_cluster_stage_writes_reusable_model_and_metrics(tmp_path):
     assert "it/s" in run.stderr  # progress with iterations per second
 
 
+@pytest.mark.slow
 def test_cluster_stage_refuses_a_bad_method(tmp_path):
     params = tiny_params()
     assert run_stage(tmp_path, "demos", params).returncode == 0

@@ -50,6 +50,7 @@ def test_command_line_overrides_win_over_the_scenario_file():
     assert scenarios.obs_dim(p) == 12
 
 
+@pytest.mark.slow
 def test_oodil_params_writes_a_composition_and_refuses_bad_overrides(tmp_path):
     out = tmp_path / "params.yaml"
     run = subprocess.run([OODIL, "params", "--conf", str(REPO / "conf"), "-o", str(out),

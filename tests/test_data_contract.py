@@ -160,6 +160,7 @@ def test_several_problems_are_all_reported():
     assert columns == {"t", "source"}
 
 
+@pytest.mark.slow
 def test_cli_validate_prints_one_line_per_problem(tmp_path):
     t = np.array([0, 1, 2, 3, 4, 0, 1, 3, 4, 0, 1, 2, 3, 4, 5], dtype=np.int32)
     table = make_table(t=pa.array(t), source=pa.array([1] * 15))

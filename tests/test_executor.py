@@ -84,6 +84,7 @@ def local_ray():
     ray.shutdown()
 
 
+@pytest.mark.slow
 def test_ray_jobs_return_their_files_and_failures(local_ray, tmp_path):
     jobs = [FileJob(v, str(tmp_path / str(v))) for v in (2, -1, 3)]
     outcomes = {job.value: out for job, out in
@@ -94,6 +95,7 @@ def test_ray_jobs_return_their_files_and_failures(local_ray, tmp_path):
     assert not (tmp_path / "-1").exists()
 
 
+@pytest.mark.slow
 def test_transfer_with_ray_gives_the_weights_of_local(local_ray, tmp_path):
     params = tiny_params(**{"transfer.steps": 2048, "n_workers": 2,
                             "methods": ["ours", "naive_gail", "fmdp"],
@@ -162,6 +164,7 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
 def test_a_stopped_stage_leaves_no_worker_training(sig):

@@ -11,6 +11,8 @@ from oodil.config import compose
 from oodil.data import read_demos
 from oodil.data.weights import read_weights
 
+pytestmark = pytest.mark.slow  # stage scripts in subprocesses: `pytest -m "not slow"` skips them
+
 TINY_EXPERT = ["experts.steps=512", "experts.n_envs=2", "experts.n_steps=128",
                "experts.batch_size=128", "experts.n_critic_updates=1", "experts.eval_episodes=2",
                "experts.policy_hidden=[16,16]", "demos.fraction=0.01"]

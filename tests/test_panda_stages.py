@@ -5,11 +5,14 @@ success rate of the target arm in the metrics."""
 import json
 
 import numpy as np
+import pytest
 from conftest import run_stage
 from test_mujoco_stages import TINY_REST
 
 from oodil.config import compose
 from oodil.data import read_demos
+
+pytestmark = pytest.mark.slow  # stage scripts in subprocesses: `pytest -m "not slow"` skips them
 
 
 def test_panda_runs_end_to_end(tmp_path):

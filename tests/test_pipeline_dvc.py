@@ -12,6 +12,8 @@ import pytest
 import yaml
 from conftest import REPO, tiny_params
 
+pytestmark = pytest.mark.slow  # stage scripts in subprocesses: `pytest -m "not slow"` skips them
+
 DVC = str(Path(sys.executable).with_name("dvc"))
 
 

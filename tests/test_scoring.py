@@ -34,6 +34,7 @@ def trained(tmp_path_factory):
     return work
 
 
+@pytest.mark.slow
 def test_ours_weights_rank_a_tiny_pool_end_to_end(trained):
     """demos -> cluster -> transfer on ~70 trajectories: the weights must separate what the
     target can drive from what it cannot (a broken clustering, discriminator or score fails)."""
@@ -43,6 +44,7 @@ def test_ours_weights_rank_a_tiny_pool_end_to_end(trained):
     assert quality["roc_auc"] >= 0.8
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["ours", "kmeans"])
 def test_the_training_demos_get_the_weights_the_transfer_stage_gave_them(trained, method):
     """The method's own clustering routes each trajectory, and its transfer.score (here
@@ -56,6 +58,7 @@ def test_the_training_demos_get_the_weights_the_transfer_stage_gave_them(trained
     assert scored.far.mean() <= 0.05  # the threshold is the training set's 99% quantile
 
 
+@pytest.mark.slow
 def test_short_and_unlike_trajectories_are_scored_and_far_ones_flagged(trained):
     demos = read_demos(trained / "data/demos/demos.parquet")
     pick = demos.select(np.arange(3))
@@ -75,6 +78,7 @@ def test_short_and_unlike_trajectories_are_scored_and_far_ones_flagged(trained):
     assert scorer.score(odd).far.all()
 
 
+@pytest.mark.slow
 def test_oodil_score_writes_both_views(trained, tmp_path, capsys):
     out = tmp_path / "w.parquet"
     code = main(["score", str(trained / "data/demos/demos.parquet"),
@@ -86,6 +90,7 @@ def test_oodil_score_writes_both_views(trained, tmp_path, capsys):
     assert "ROC-AUC" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("problem", ["missing_obs", "nan", "wrong_dim"])
 def test_bad_input_gets_the_demos_stage_refusals(trained, tmp_path, capsys, problem):
     if problem == "missing_obs":
@@ -106,6 +111,7 @@ def test_bad_input_gets_the_demos_stage_refusals(trained, tmp_path, capsys, prob
     assert not (tmp_path / "w.parquet").exists()
 
 
+@pytest.mark.slow
 def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(trained, tmp_path):
     work = tmp_path / "w"
     shutil.copytree(trained, work)

@@ -2,6 +2,7 @@
 
 import json
 
+import pytest
 import yaml
 from conftest import REPO
 
@@ -41,6 +42,7 @@ def test_grid_names_every_run_and_composes_its_params(tmp_path):
     assert split["driving_more_left_naive_gail_seed3"].params["methods"] == ["naive_gail"]
 
 
+@pytest.mark.slow
 def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, capsys):
     spec = tmp_path / "grid.yaml"
     spec.write_text(yaml.safe_dump({

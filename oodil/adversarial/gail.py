@@ -29,6 +29,7 @@ from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.params import ParamsError, dataclass_from_section
 from oodil.progress import silence_sb3
+from oodil.standardise import safe_std
 
 EnvFactory = Callable[[int], VectorEnv]
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
@@ -214,13 +215,6 @@ def with_absorbing_ends(s: torch.Tensor, s_next: torch.Tensor, ends: torch.Tenso
     next_absorbed[n:] = 1
     return (torch.cat([s, ends, ends]), torch.cat([s_next, ends, ends]), absorbed,
             next_absorbed)
-
-
-def safe_std(x: np.ndarray) -> np.ndarray:
-    """Per-dimension std, 1 where a dimension is (nearly) constant."""
-    std = x.std(axis=0)
-    std[std < 1e-6] = 1.0
-    return std
 
 
 def _linear(start: float) -> Callable[[float], float]:

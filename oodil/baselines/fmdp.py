@@ -23,7 +23,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from oodil.adversarial.gail import GAILConfig, StandardisedInput, safe_std
+from oodil.adversarial.gail import GAILConfig, StandardisedInput
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.baselines.config import BaselineConfig
 from oodil.baselines.tracking import (
@@ -35,6 +35,7 @@ from oodil.baselines.tracking import (
 from oodil.data.demos import Demonstrations
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
+from oodil.standardise import safe_std
 
 
 @dataclass(frozen=True)

@@ -26,11 +26,11 @@ import torch
 from stable_baselines3 import PPO
 from torch import nn
 
-from oodil.adversarial.gail import safe_std
 from oodil.baselines.config import BaselineConfig
 from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
+from oodil.standardise import safe_std
 
 Policy = Callable[[np.ndarray], np.ndarray]  # obs batch -> action batch
 

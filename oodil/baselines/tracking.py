@@ -21,9 +21,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from oodil.adversarial.gail import safe_std
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
+from oodil.standardise import safe_std
 
 Act = Callable[[np.ndarray], np.ndarray]
 NO_TIME_LIMIT = 10**9  # the inner env never truncates: a slot ends with its demonstration

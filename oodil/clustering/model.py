@@ -21,6 +21,7 @@ from oodil.clustering.config import ClusterConfig
 from oodil.clustering.windows import all_windows, trajectory_strides
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
+from oodil.standardise import mean_and_std
 
 MODEL_VERSION = "1"
 
@@ -146,7 +147,6 @@ def sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def normalisation(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    mean = obs.mean(axis=0).astype(np.float32)
-    std = obs.std(axis=0).astype(np.float32)
-    std[std < 1e-6] = 1.0
-    return mean, std
+    """The clustering networks' input statistics: ``mean_and_std`` in float32."""
+    mean, std = mean_and_std(obs)
+    return mean.astype(np.float32), std.astype(np.float32)

@@ -1,0 +1,86 @@
+"""Every stage's DVC deps cover the code it runs, so a code change never leaves a stage
+"up to date" (its script's imports inside ``oodil``, followed transitively)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def module_file(name: str) -> Path | None:
+    """The file of an ``oodil`` module or package, or None if there is none."""
+    path = REPO / Path(*name.split("."))
+    if (path / "__init__.py").exists():
+        return path / "__init__.py"
+    if path.with_suffix(".py").exists():
+        return path.with_suffix(".py")
+    return None
+
+
+def imported_modules(file: Path) -> set[str]:
+    """Names of the ``oodil`` modules a file imports anywhere (lazy imports included)."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(file.read_text(), str(file))):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names if a.name.split(".")[0] == "oodil"}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0 \
+                and node.module.split(".")[0] == "oodil":
+            names.add(node.module)
+            # `from oodil.pkg import mod` imports the submodule when there is one
+            names |= {f"{node.module}.{a.name}" for a in node.names
+                      if module_file(f"{node.module}.{a.name}") is not None}
+    return names
+
+
+def code_files(script: Path) -> set[Path]:
+    """The script and every ``oodil`` file it runs: imports, transitively, with the
+    ``__init__.py`` of every package on the way."""
+    seen: set[Path] = set()
+    todo = [script]
+    while todo:
+        file = todo.pop()
+        if file in seen:
+            continue
+        seen.add(file)
+        for name in imported_modules(file):
+            parts = name.split(".")
+            for i in range(1, len(parts) + 1):
+                found = module_file(".".join(parts[:i]))
+                if found is not None and found not in seen:
+                    todo.append(found)
+    return seen
+
+
+def covered(file: Path, deps: list[str]) -> bool:
+    rel = file.relative_to(REPO)
+    return any(rel == Path(d) or Path(d) in rel.parents for d in deps)
+
+
+def stages() -> dict[str, dict]:
+    return yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"]
+
+
+def test_every_stage_depends_on_the_code_it_imports():
+    missing = {}
+    for name, stage in stages().items():
+        stage = stage.get("do", stage)  # foreach stages keep theirs under `do`
+        script = REPO / stage["cmd"].split()[1]
+        deps = [d for d in stage["deps"] if isinstance(d, str)]
+        gaps = sorted(str(f.relative_to(REPO)) for f in code_files(script)
+                      if not covered(f, deps))
+        if gaps:
+            missing[name] = gaps
+    assert not missing, f"dvc.yaml deps miss code the stage imports: {missing}"
+
+
+def test_the_import_walk_follows_lazy_and_submodule_imports(tmp_path):
+    script = REPO / "stages" / "cluster.py"
+    files = {str(f.relative_to(REPO)) for f in code_files(script)}
+    assert "oodil/clustering/model.py" in files  # via oodil.clustering's __init__
+    assert "oodil/__init__.py" in files
+    assert not covered(REPO / "oodil" / "plots.py", ["oodil/clustering", "stages/cluster.py"])
+    assert covered(REPO / "oodil" / "clustering" / "model.py", ["oodil/clustering"])
