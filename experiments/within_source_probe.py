@@ -13,10 +13,10 @@ setting and score, the ROC-AUC against ``transferable`` overall and within each 
 holds both kinds of path, the share of the sampling mass on transferable transitions, and the
 clusters' purity. MuJoCo pools need their experts: run it from a folder whose
 ``data/models/experts`` holds them. With ``--final-seeds``, the final GAIL (the imitate stage's
-job) is trained on each score's weights per seed and its success on the evaluate stage's
-episodes is printed too. Labels and true success are read here for the report only; a setting
-chosen from this output must be chosen on a validation pool (a seed the reported replicates do
-not use).
+job) is trained on each score's weights per seed and its success rate (None on MuJoCo) and
+return on 100 of the evaluate stage's episodes are printed too. Labels and true returns are
+read here for the report only; a setting chosen from this output must be chosen on a
+validation pool (a seed the reported replicates do not use).
 """
 
 from __future__ import annotations
@@ -43,12 +43,13 @@ from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa:
 from oodil.weighting import assemble_weights  # noqa: E402
 
 
-def final_success(job: ImitateJob) -> tuple[str, int, float]:
+def final_success(job: ImitateJob) -> tuple[str, int, dict]:
     """The final GAIL on one score's weights, then 100 of the evaluate stage's episodes
     (``eval_seed`` holds their seed: the job has no learning curve)."""
     run_imitate_job(job)
-    summary = evaluate_policy(job.out_path, job.env.make, 100, job.eval_seed)
-    return job.method, job.seed, float(summary.summary()["success_rate"])
+    summary = evaluate_policy(job.out_path, job.env.make, 100, job.eval_seed).summary()
+    return job.method, job.seed, {"success_rate": summary["success_rate"],
+                                  "return_mean": round(float(summary["return_mean"]), 1)}
 
 
 def probe(overrides: list[str], executor: Executor, scratch: Path,
@@ -82,8 +83,8 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
                               str(scratch / f"{score}_{seed}.zip"),
                               terminal=demos.terminal_transitions(env.max_episode_steps))
                    for seed in final_seeds]
-    for score, seed, success in run_jobs(final_success, finals, executor):
-        out[score].setdefault("final_success", {})[seed] = success
+    for score, seed, final in run_jobs(final_success, finals, executor):
+        out[score].setdefault("final", {})[seed] = final
     return out
 
 

@@ -65,7 +65,8 @@ class Demonstrator:
         return {"controller": self.controller, "gain": self.gain, "noise": self.noise}
 
     def steering(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """The command in [-1, 1] before noise, for cars ``state`` heading to ``target``."""
+        """The steering command (before noise and the clip to [-1, 1]) of cars ``state`` heading
+        to ``target``."""
         dx, dy = target[:, 0] - state[:, 0], target[:, 1] - state[:, 1]
         error = world.wrap_angle(np.arctan2(dy, dx) - state[:, 2])
         if self.controller == "heading":
