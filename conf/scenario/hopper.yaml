@@ -27,9 +27,8 @@ gail: {n_envs: 32, n_steps: 128, batch_size: 1024, n_epochs: 4, normalise_obs: t
                          # (experiments/hopper_gail_recipe.py); 32 x 128 steps and 4 epochs of
                          # minibatch 1024 for GAIL at >= 0.6 of the raw env's speed
                          # (docs/results.md#mujoco-throughput-hopper)
-transfer: {steps: 1000000, score: trajectory}  # at 10/10/250/250 the paper's per-transition
-                         # score gave the 20 transferable trajectories 38 % of the sampling mass
-                         # (the start steps and landings of the other 500 look reproducible);
-                         # per trajectory, 91 %, at the same ROC-AUC 1.0 (measured: docs/results.md, Hopper)
+transfer: {steps: 1000000, score: trajectory}  # per trajectory: on a validation pool
+                         # (seed 1) the transferable transitions get 72 % of the sampling mass,
+                         # not 22 %, and the final return is 3383, not 1989 (docs/protocol.md)
 imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
 evaluate: {episodes: 20}
