@@ -29,7 +29,7 @@ from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.params import ParamsError, dataclass_from_section
 from oodil.progress import silence_sb3
-from oodil.standardise import safe_std
+from oodil.standardise import mean_and_std
 
 EnvFactory = Callable[[int], VectorEnv]
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
@@ -254,9 +254,9 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         weights = np.concatenate([weights, weights[ends], weights[ends]])
     sampler = WeightedTransitionSampler(weights, rng)
     if init_discriminator is None:
-        both = np.concatenate([demo_s, demo_next])
-        disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, both.mean(axis=0),
-                                       safe_std(both), absorbing=absorbing)
+        mean, std = mean_and_std(np.concatenate([demo_s, demo_next]))
+        disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, mean, std,
+                                       absorbing=absorbing)
     else:
         disc = init_discriminator
         if disc.absorbing != absorbing:
@@ -286,9 +286,10 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                    if cfg.normalise_reward else venv)
     policy_kwargs: dict = {}
     if cfg.normalise_obs:
+        mean, std = mean_and_std(demo_s)
         policy_kwargs.update(features_extractor_class=StandardisedInput,
-                             features_extractor_kwargs={"mean": demo_s.mean(axis=0).tolist(),
-                                                        "std": safe_std(demo_s).tolist()})
+                             features_extractor_kwargs={"mean": mean.tolist(),
+                                                        "std": std.tolist()})
     if init_policy is None:
         model = cfg.make_ppo(learner_env, seed, policy_kwargs)
     else:

@@ -35,7 +35,7 @@ from oodil.baselines.tracking import (
 from oodil.data.demos import Demonstrations
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
-from oodil.standardise import safe_std
+from oodil.standardise import mean_and_std
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,8 @@ def _input_statistics(demos: Demonstrations, trajectories: np.ndarray
     """Mean and std of (s, s' - s) over the group's transitions: the policy's input layer."""
     part = demos.select(trajectories)
     x = tracking_input(*part.transitions())
-    return x.mean(axis=0).tolist(), safe_std(x).tolist()
+    mean, std = mean_and_std(x)
+    return mean.tolist(), std.tolist()
 
 
 def run_fmdp_job(job: FmdpJob) -> FmdpResult:

@@ -30,7 +30,7 @@ from oodil.baselines.config import BaselineConfig
 from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
-from oodil.standardise import safe_std
+from oodil.standardise import mean_and_std
 
 Policy = Callable[[np.ndarray], np.ndarray]  # obs batch -> action batch
 
@@ -66,7 +66,7 @@ def fit_inverse_dynamics(s: np.ndarray, a: np.ndarray, s_next: np.ndarray, low: 
     """Least squares on (s, s' - s) -> a with Adam, a fixed number of epochs."""
     torch.manual_seed(seed)
     x = tracking_input(s, s_next).astype(np.float32)
-    model = InverseDynamics(x.mean(axis=0), safe_std(x), np.asarray(low), np.asarray(high),
+    model = InverseDynamics(*mean_and_std(x), np.asarray(low), np.asarray(high),
                             tuple(cfg.id_hidden))
     xt = torch.as_tensor(x)
     at = torch.as_tensor(np.asarray(a, dtype=np.float32).reshape(len(x), -1))
