@@ -68,20 +68,20 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
     out = {"purity_source": purity["purity_source"],
            "purity_transferable": purity.get("purity_transferable")}
     finals = []
+    _, traj = demos.transition_index()
+    terminal = demos.terminal_transitions(env.max_episode_steps)
+    final_gail = GAILConfig.from_params(params["gail"])
     for score in ("transition", "trajectory"):
         weights = assemble_weights(demos, ["ours"], {"ours": assignment.cluster}, results,
                                    score)["ours"]
         q = weight_quality(demos, weights)
-        _, traj = demos.transition_index()
         mass = float(weights.weight[demos.transferable[traj]].sum() / weights.weight.sum())
         out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"],
                       "mass_transferable": round(mass, 4)}
         s, s_next, w = aligned_transitions(demos, weights)
-        finals += [ImitateJob(score, seed, s, s_next, w, env,
-                              GAILConfig.from_params(params["gail"]),
+        finals += [ImitateJob(score, seed, s, s_next, w, env, final_gail,
                               int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
-                              str(scratch / f"{score}_{seed}.zip"),
-                              terminal=demos.terminal_transitions(env.max_episode_steps))
+                              str(scratch / f"{score}_{seed}.zip"), terminal=terminal)
                    for seed in final_seeds]
     for score, seed, final in run_jobs(final_success, finals, executor):
         out[score].setdefault("final", {})[seed] = final
