@@ -1,6 +1,7 @@
 """Which GAIL settings learn Hopper from state-only demonstrations within the paper's budget?
 
     python experiments/hopper_gail_recipe.py --demos data/demos/demos.parquet [--steps 1000000]
+        [--seeds 0 1]
 
 GAIL on the transferable demonstrations only (an upper bound for `ours`), in the target
 (gravity 12), one arm per recipe, run side by side one core each:
@@ -62,7 +63,8 @@ def main() -> None:
     parser.add_argument("--demos", default="data/demos/demos.parquet",
                         help="the Hopper pipeline's demonstrations (needs `transferable`)")
     parser.add_argument("--steps", type=int, default=1_000_000)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0],
+                        help="GAIL seeds; every arm runs under each")
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--arms", nargs="*", default=list(ARMS), choices=list(ARMS))
     args = parser.parse_args()
@@ -71,10 +73,13 @@ def main() -> None:
         raise SystemExit("error: the demonstrations have no 'transferable' column")
     rows, traj = demos.transition_index()
     s, s_next = demos.transitions(rows[demos.transferable[traj]])
-    jobs = [(name, s, s_next, args.steps, args.seed, args.episodes) for name in args.arms]
-    results = sorted(run_jobs(arm, jobs, 2), key=lambda r: args.arms.index(r["recipe"]))
-    print(f"Hopper, target gravity 12, GAIL on the transferable sources' {len(s)} transitions, "
-          f"{args.steps} steps, seed {args.seed}; return ({args.episodes} episodes) at each step")
+    jobs = [(name, s, s_next, args.steps, seed, args.episodes)
+            for seed in args.seeds for name in args.arms]
+    results = sorted(run_jobs(arm, jobs, 2),
+                     key=lambda r: (args.arms.index(r["recipe"]), r["seed"]))
+    print(f"Hopper, target gravity 12, GAIL on the transferable sources' {len(s)} transitions "
+          f"of {args.demos}, {args.steps} steps, seeds {args.seeds}; return "
+          f"({args.episodes} episodes) at each step")
     print(format_table(results))
 
 
