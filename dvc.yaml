@@ -15,6 +15,7 @@ stages:
         - oodil/inspect.py
         - oodil/parallel.py
         - oodil/params.py
+        - oodil/stage.py
         - oodil/progress.py
         - oodil/scenarios
       params:
@@ -36,7 +37,7 @@ stages:
       - oodil/inspect.py
       - oodil/parallel.py
       - oodil/params.py
-      - oodil/plots.py
+      - oodil/stage.py
       - oodil/progress.py
       - oodil/scenarios
       - data/models/experts
@@ -61,10 +62,10 @@ stages:
       - oodil/__init__.py
       - oodil/clustering
       - oodil/data
-      - oodil/envs
       - oodil/metrics.py
       - oodil/parallel.py
       - oodil/params.py
+      - oodil/stage.py
       - oodil/plots.py
       - oodil/standardise.py
       - data/demos/demos.parquet
@@ -95,6 +96,7 @@ stages:
       - oodil/methods.py
       - oodil/parallel.py
       - oodil/params.py
+      - oodil/stage.py
       - oodil/progress.py
       - oodil/scenarios
       - oodil/scoring.py
@@ -133,6 +135,7 @@ stages:
       - oodil/metrics.py
       - oodil/parallel.py
       - oodil/params.py
+      - oodil/stage.py
       - oodil/progress.py
       - oodil/reporting.py
       - oodil/scenarios
@@ -168,6 +171,7 @@ stages:
       - oodil/metrics.py
       - oodil/parallel.py
       - oodil/params.py
+      - oodil/stage.py
       - oodil/plots.py
       - oodil/progress.py
       - oodil/reporting.py
@@ -211,6 +215,7 @@ stages:
       - oodil/metrics.py
       - oodil/parallel.py
       - oodil/params.py
+      - oodil/stage.py
       - oodil/progress.py
       - oodil/scenarios
       - oodil/scoring.py

@@ -33,7 +33,7 @@ def final_success(args: tuple[list[str], str, int]) -> tuple[str, int, float]:
     overrides, weights, seed = args
     torch.set_num_threads(1)
     params = compose(overrides)
-    demos = build(params).generate(int(params["seed"]))
+    demos, _ = build(params).generate(int(params["seed"]))
     rows, traj = demos.transition_index()
     s, s_next = demos.transitions(rows)
     w = None if weights == "naive_gail" else demos.transferable[traj].astype(np.float64)

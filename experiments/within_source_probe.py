@@ -38,7 +38,7 @@ from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.parallel import Executor, run_jobs  # noqa: E402
 from oodil.reporting import weight_quality  # noqa: E402
-from oodil.scenarios import generate_demos, target_env  # noqa: E402
+from oodil.scenarios import EXPERTS_DIR, build, target_env  # noqa: E402
 from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
 from oodil.weighting import assemble_weights  # noqa: E402
 
@@ -55,7 +55,7 @@ def final_success(job: ImitateJob) -> tuple[str, int, dict]:
 def probe(overrides: list[str], executor: Executor, scratch: Path,
           final_seeds: list[int]) -> dict:
     params = compose(overrides)
-    demos, _ = generate_demos(params)
+    demos, _ = build(params).generate(int(params["seed"]), EXPERTS_DIR)
     cfg = ClusterConfig.from_params(params["cluster"])
     seed = int(params["seed"])
     model, assignment = fit_clusters(demos, cfg, seed=seed)

@@ -1,15 +1,11 @@
-"""Reading params.yaml and running a stage with clear failures (no DVC knowledge here)."""
+"""Reading params.yaml and its blocks into settings objects, refusing what it does not know."""
 
 from __future__ import annotations
 
 import os
-import sys
-from collections.abc import Callable
 from pathlib import Path
 
 import yaml
-
-from oodil.data.demos import DataError
 
 
 class ParamsError(ValueError):
@@ -27,30 +23,6 @@ def load_params(path: str | os.PathLike = "params.yaml") -> dict:
     if not isinstance(params, dict):
         raise ParamsError(f"{path} must hold a mapping of settings")
     return params
-
-
-def _terminate(signum: int, frame: object) -> None:
-    raise SystemExit(128 + signum)
-
-
-def run_stage(main: Callable[[], None]) -> None:
-    """Run a stage; user-caused failures print one clear message and exit with status 2.
-
-    SIGTERM becomes SystemExit, so a stage stopped with ``kill`` removes its temporary
-    outputs as an interrupted one does."""
-    import signal
-
-    from oodil.parallel import ExecutorError
-
-    signal.signal(signal.SIGTERM, _terminate)
-    try:
-        main()
-    except (DataError, ParamsError, ValueError, FileNotFoundError, ExecutorError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    except KeyError as exc:
-        print(f"error: params.yaml lacks the setting {exc}", file=sys.stderr)
-        sys.exit(2)
 
 
 def dataclass_from_section(cls: type, section: str, values: dict) -> object:

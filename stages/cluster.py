@@ -10,8 +10,9 @@ from oodil.clustering import ClusterConfig, fit_clusters
 from oodil.clustering.report import cluster_metrics
 from oodil.data import read_demos, write_json
 from oodil.data.assignments import Assignments, write_assignments
-from oodil.params import load_params, run_stage
+from oodil.params import load_params
 from oodil.plots import plot_clusters
+from oodil.stage import run_stage
 
 
 def main() -> None:

@@ -7,8 +7,8 @@ from tqdm import tqdm
 
 from oodil import scenarios
 from oodil.data import write_demos, write_json
-from oodil.params import load_params, run_stage
-from oodil.plots import plot_driving_demos
+from oodil.params import load_params
+from oodil.stage import run_stage
 
 OUT = Path("data/demos")
 
@@ -40,21 +40,7 @@ def main() -> None:
     write_demos(OUT / "demos.parquet", demos)
     write_json(OUT / "sources.json", info)
     write_json("data/metrics/experts.json", experts)
-    if params["scenario"] == "driving":
-        target = scenarios.build(params).target
-        plot_driving_demos(demos, target, Path("data/plots/demos.png"))
-    elif params["scenario"] == "panda":
-        from oodil.envs.panda import GOAL_X, PandaPushEnv
-        from oodil.plots import plot_panda_demos
-
-        env = PandaPushEnv(scenarios.build(params).target)
-        env.reset(seed=0)
-        plot_panda_demos(demos, env.render(), GOAL_X, Path("data/plots/demos.png"))
-        env.close()
-    else:
-        from oodil.plots import plot_source_returns
-
-        plot_source_returns(demos, Path("data/plots/demos.png"))
+    scenarios.build(params).plot_demos(demos, Path("data/plots/demos.png"))
     print(f"demos: {info['trajectories']} trajectories, {info['steps']} steps "
           f"-> {OUT / 'demos.parquet'}")
     for name, e in experts["experts"].items():

@@ -9,9 +9,10 @@ from oodil import scenarios
 from oodil.data import read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.methods import check_methods
-from oodil.params import load_params, run_stage
-from oodil.plots import plot_driving_weights, plot_learning_curves, plot_source_weights
+from oodil.params import load_params
+from oodil.plots import plot_learning_curves
 from oodil.reporting import summarise_seeds, trajectory_weights, weight_quality
+from oodil.stage import run_stage
 
 
 def read_json(path: str) -> dict:
@@ -58,12 +59,7 @@ def main() -> None:
                                               "eval_seed": evaluation_seed(params)})
     write_json("data/metrics/transfer.json", quality)
     plot_learning_curves(curves, Path("data/plots/learning_curves.png"))
-    if params["scenario"] == "driving":
-        shown = {m: w for m, w in traj_w.items() if m != "naive_gail"} or traj_w
-        plot_driving_weights(demos, shown, scenarios.build(params).target,
-                             Path("data/plots/weights.png"))
-    else:
-        plot_source_weights(demos, traj_w, Path("data/plots/weights.png"))
+    scenarios.build(params).plot_weights(demos, traj_w, Path("data/plots/weights.png"))
     for method, r in results.items():
         auc = quality[method].get("roc_auc")
         success = ("" if r["success_rate"] is None

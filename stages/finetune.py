@@ -13,9 +13,10 @@ from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
 from oodil.parallel import Executor, run_jobs
-from oodil.params import load_params, run_stage
+from oodil.params import load_params
 from oodil.scenarios import target_env
 from oodil.scoring import Scorer
+from oodil.stage import run_stage
 
 OUT = Path("data/finetune")
 

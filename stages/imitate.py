@@ -12,9 +12,10 @@ from oodil.data import atomic_path, read_demos, read_weights
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
 from oodil.methods import check_methods
 from oodil.parallel import Executor, run_jobs
-from oodil.params import load_params, run_stage
+from oodil.params import load_params
 from oodil.reporting import mean_std
 from oodil.scenarios import target_env
+from oodil.stage import run_stage
 
 CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
 

@@ -12,8 +12,9 @@ from oodil.data import atomic_path, read_demos, write_weights
 from oodil.data.assignments import read_assignments
 from oodil.methods import check_methods
 from oodil.parallel import Executor
-from oodil.params import load_params, run_stage
+from oodil.params import load_params
 from oodil.scenarios import target_env
+from oodil.stage import run_stage
 from oodil.weighting import WeightSettings, cost_entry, method_weights
 
 

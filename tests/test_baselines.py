@@ -18,10 +18,11 @@ from oodil.data import read_demos, read_weights
 from oodil.data.assignments import read_assignments
 from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
+from oodil.envs.driving_world import DrivingDynamics
 from oodil.methods import METHODS
-from oodil.scenarios import TargetEnv
+from oodil.scenarios.driving import DrivingTarget
 
-TARGET = TargetEnv("driving", {"obstacles": [0.4, 0.25], "speed": 1.0}, 700)
+TARGET = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), 700)
 
 
 def test_inverse_dynamics_recovers_the_actions_of_a_linear_system():

@@ -25,8 +25,13 @@ def test_every_scenario_composes_with_its_sources_named(name):
     assert p["scenario"] == name
     assert p["source_names"] == scenarios.source_names(p) == list(p[name]["sources"])
     assert not any("." in n for n in p["source_names"])  # DVC params keys: '.' is a level
+    built = scenarios.build(p)
+    assert built.name == name
+    assert list(scenarios.composition(p)) == p["source_names"]
+    assert built.total_steps() > 0
     env = scenarios.target_env(p)
-    assert env.scenario == name
+    assert env.max_episode_steps == p[name]["max_episode_steps"]
+    assert scenarios.target_env(p, max_episode_steps=7).max_episode_steps == 7
     assert scenarios.obs_dim(p) == env.make(1).single_observation_space.shape[0]
 
 

@@ -82,7 +82,7 @@ def test_the_mixed_pool_has_a_source_that_splits_its_own_paths():
     scenario = build(params)
     pursuit = [s for s in scenario.sources if s.demonstrator.controller == "pursuit"]
     assert [s.name for s in pursuit] == ["obstacles_0p1_0p5_speed_1"]
-    demos = scenario.generate(seed=3)
+    demos, _ = scenario.generate(seed=3)
     own = demos.source == pursuit[0].name
     assert 0.05 < demos.transferable[own].mean() < 0.5
     assert compose([])["driving"]["sources"] != params["driving"]["sources"]

@@ -29,11 +29,12 @@ def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_
 
     from oodil.adversarial.gail import GAILConfig
     from oodil.data import validate_table
-    from oodil.scenarios import TargetEnv
+    from oodil.envs.driving_world import DrivingDynamics
+    from oodil.scenarios.driving import DrivingTarget
     from oodil.transfer import transfer_jobs
 
     _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
-    env = TargetEnv("driving", {"obstacles": [0.4, 0.25], "speed": 1.0}, max_episode_steps=5)
+    env = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), max_episode_steps=5)
     jobs = transfer_jobs(demos, "ours", np.array([1, 0, 1]), env, GAILConfig(), 10, 0, tmp_path)
     by_cluster = {job.cluster: job for job in jobs}
     assert by_cluster[0].terminal.tolist() == [False, False, True]  # 3 < 5 steps: terminated

@@ -81,8 +81,13 @@ def write_json(path: str | os.PathLike, obj: Any) -> None:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
-def save_figure(fig: Any, path: str | os.PathLike, **kwargs: Any) -> None:
-    """Save a matplotlib figure atomically (format taken from the final name)."""
+def save_figure(fig: Any, path: str | os.PathLike, dpi: int = 110) -> None:
+    """Lay a matplotlib figure out, save it atomically (format taken from the final name) and
+    release it: every figure ends this way."""
+    import matplotlib.pyplot as plt
+
     path = Path(path)
+    fig.tight_layout()
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi)
+    plt.close(fig)

@@ -15,13 +15,20 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.scenarios.sources import find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+
+if TYPE_CHECKING:
+    from gymnasium.vector import VectorEnv
+
+    from oodil.experts import ExpertConfig
 
 GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
 APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
@@ -197,17 +204,33 @@ def generate_pool(sources: list[DrivingSource], target: DrivingDynamics, seed: i
 
 
 @dataclass(frozen=True)
+class DrivingTarget:
+    """The target car's environment (obstacle gap and speed), as a picklable recipe."""
+
+    dynamics: DrivingDynamics
+    max_episode_steps: int
+
+    def make(self, n: int) -> VectorEnv:
+        from oodil.envs import DrivingVectorEnv
+
+        return DrivingVectorEnv(n, obstacles=self.dynamics.obstacle_widths,
+                                speed=self.dynamics.speed,
+                                max_episode_steps=self.max_episode_steps)
+
+
+@dataclass(frozen=True)
 class DrivingScenario:
     """The paper's Driving setting: one target car and the demonstrators of the pool."""
 
     target: DrivingDynamics
     sources: tuple[DrivingSource, ...]
+    max_episode_steps: int = 700
+    name: str = "driving"
 
     @classmethod
     def from_params(cls, p: dict, fraction: float = 1.0) -> DrivingScenario:
         """From the ``driving`` block of params.yaml; ``fraction`` scales every source's steps."""
-        if not 0 < fraction <= 1:
-            raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+        check_fraction(fraction)
         sources = []
         named = (p["sources"].items() if isinstance(p["sources"], dict)
                  else ((s.get("name"), s) for s in p["sources"]))
@@ -220,23 +243,61 @@ class DrivingScenario:
             sources.append(DrivingSource(name=name or source_name(dyn), dynamics=dyn,
                                          steps=max(1, round(float(s["steps"]) * fraction)),
                                          demonstrator=Demonstrator.from_dict(s)))
-        return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources))
+        return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources),
+                   max_episode_steps=int(p.get("max_episode_steps", 700)))
+
+    @property
+    def obs_dim(self) -> int:
+        return world.OBS_DIM
 
     def source(self, name: str) -> DrivingSource:
         return find_source(self.sources, name, "driving")
 
-    def generate(self, seed: int, on_steps: Callable[[int], None] | None = None
-                 ) -> Demonstrations:
+    def target_env(self, max_episode_steps: int | None = None) -> DrivingTarget:
+        return DrivingTarget(self.target, self.max_episode_steps if max_episode_steps is None
+                             else max_episode_steps)
+
+    def composition(self) -> dict[str, float]:
+        """Interaction steps per source (before ``demos.fraction``)."""
+        return {s.name: float(s.steps) for s in self.sources}
+
+    def total_steps(self) -> int:
+        return sum(s.steps for s in self.sources)
+
+    def generate(self, seed: int, experts_dir: Path | None = None,
+                 on_steps: Callable[[int], None] | None = None
+                 ) -> tuple[Demonstrations, dict]:
+        """The rule demonstrations of every source (no experts to read)."""
         demos = generate_pool(list(self.sources), self.target, seed, on_steps=on_steps)
         demos.metadata.update({"oodil.scenario": "driving", "oodil.env_id": "oodil/Driving-v0",
                                "oodil.obs_names": ",".join(world.OBS_NAMES)})
-        return demos
+        return demos, self.describe()
 
     def describe(self) -> dict:
         return {"target": self.target.to_dict(),
                 "sources": {s.name: {**s.dynamics.to_dict(), **s.demonstrator.to_dict(),
                                      "requested_steps": s.steps}
                             for s in self.sources}}
+
+    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
+        """Nothing to train: the rule, evaluated on its own dynamics."""
+        source = self.source(name)
+        return {"source": name, "kind": "rule", **source.dynamics.to_dict(),
+                **source.demonstrator.to_dict(),
+                "evaluation": evaluate_rule(source, cfg.eval_episodes, EVAL_SEED + seed)}
+
+    def plot_demos(self, demos: Demonstrations, path: Path) -> None:
+        from oodil.scenarios.figures import plot_driving_demos
+
+        plot_driving_demos(demos, self.target, path)
+
+    def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                     path: Path) -> None:
+        """The paths coloured by weight, one panel per method (uniform ones left out)."""
+        from oodil.scenarios.figures import plot_driving_weights
+
+        shown = {m: w for m, w in traj_weight.items() if m != "naive_gail"} or traj_weight
+        plot_driving_weights(demos, shown, self.target, path)
 
 
 def evaluate_rule(source: DrivingSource, episodes: int, seed: int) -> dict:

@@ -7,17 +7,26 @@ friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
-from oodil.scenarios.sources import find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+
+if TYPE_CHECKING:
+    from gymnasium.vector import VectorEnv
+
+    from oodil.experts import ExpertConfig
 
 N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
+# Observation sizes of the v5 envs without the x-position (one more with it).
+OBS_DIM = {"hopper": 11, "walker2d": 17, "halfcheetah": 17}
 
 
 @dataclass(frozen=True)
@@ -43,20 +52,38 @@ def _dynamics_only(d: dict) -> dict:
 
 
 @dataclass(frozen=True)
+class MujocoTarget:
+    """The target's MuJoCo environment (its dynamics), as a picklable recipe."""
+
+    scenario: str
+    dynamics: dict
+    include_x: bool
+    max_episode_steps: int
+
+    def make(self, n: int) -> VectorEnv:
+        from oodil.envs.mujoco_vector import MujocoVectorEnv
+
+        return MujocoVectorEnv(n, self.scenario, self.dynamics, self.include_x,
+                               self.max_episode_steps)
+
+
+@dataclass(frozen=True)
 class MujocoScenario:
+    """Hopper, Walker2d or HalfCheetah: a target's dynamics and one RL expert per source."""
+
     scenario: str
     target: dict
     sources: tuple[MujocoSource, ...]
     demo_steps: int
     include_x: bool
+    max_episode_steps: int = 1000
 
     @classmethod
     def from_params(cls, scenario: str, p: dict, fraction: float = 1.0) -> MujocoScenario:
         """From the scenario's block of params.yaml; ``fraction`` scales the demo counts."""
         if scenario not in ENV_IDS:
             raise ValueError(f"'{scenario}' is not a MuJoCo scenario")
-        if not 0 < fraction <= 1:
-            raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+        check_fraction(fraction)
         target = _dynamics_only(dict(p["target"]))
         t_vec = dynamics_vector(scenario, target)
         items = list(p["sources"].items())
@@ -71,19 +98,37 @@ class MujocoScenario:
                                      None if s.get("expert_seed") is None
                                      else int(s["expert_seed"]))
                         for i, (name, s) in enumerate(items))
-        return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]))
+        return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]),
+                   int(p["max_episode_steps"]))
+
+    @property
+    def name(self) -> str:
+        return self.scenario
+
+    @property
+    def obs_dim(self) -> int:
+        return OBS_DIM[self.scenario] + int(self.include_x)
 
     def source(self, name: str) -> MujocoSource:
         return find_source(self.sources, name, self.scenario)
 
-    @property
+    def target_env(self, max_episode_steps: int | None = None) -> MujocoTarget:
+        return MujocoTarget(self.scenario, dict(self.target), self.include_x,
+                            self.max_episode_steps if max_episode_steps is None
+                            else max_episode_steps)
+
+    def composition(self) -> dict[str, float]:
+        """Trajectories per source (before ``demos.fraction``)."""
+        return {s.name: float(s.demos) for s in self.sources}
+
     def total_steps(self) -> int:
         return sum(s.demos * self.demo_steps for s in self.sources)
 
-    def generate(self, seed: int, experts_dir: str | Path,
+    def generate(self, seed: int, experts_dir: Path,
                  on_steps: Callable[[int], None] | None = None
-                 ) -> tuple[Demonstrations, dict[str, dict]]:
-        """Roll every source's expert out; returns the pool and each source's demo returns."""
+                 ) -> tuple[Demonstrations, dict]:
+        """Roll every source's expert out; the description holds each source's demo
+        returns."""
         from oodil.experts import Expert, return_summary, rollout_demos
 
         parts, returns = [], {}
@@ -102,9 +147,45 @@ class MujocoScenario:
         demos.metadata.update({"oodil.scenario": self.scenario,
                                "oodil.env_id": ENV_IDS[self.scenario],
                                "oodil.include_x": str(self.include_x)})
-        return demos, returns
+        description = self.describe()
+        for name, summary in returns.items():
+            description["sources"][name]["demo_return"] = summary
+        return demos, description
 
     def describe(self) -> dict:
         return {"target": self.target,
                 "sources": {s.name: {**s.dynamics, "requested_trajectories": s.demos,
                                      "transferable": s.transferable} for s in self.sources}}
+
+    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
+        """TRPO on the source's own true reward, saved with its normaliser and evaluated on
+        its own dynamics (under the source's ``expert_seed`` where it has one)."""
+        from oodil.experts import Expert, return_summary, rollout_demos, save_expert, train_expert
+        from oodil.progress import step_printer
+
+        source = self.source(name)
+        if source.expert_seed is not None:
+            seed = source.expert_seed
+        start = time.perf_counter()
+        report = step_printer(f"experts {name}", cfg.steps, every=0.1)
+        model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
+                                   progress=lambda n: report(n, {}))
+        save_expert(out, model, norm)
+        demos, returns = rollout_demos(Expert(out), self.scenario, source.dynamics,
+                                       cfg.eval_episodes, EVAL_SEED + seed, name,
+                                       steps=self.max_episode_steps)
+        return {"source": name, "kind": "trpo", **source.dynamics, "seed": seed,
+                "env_steps": cfg.steps, "seconds": round(time.perf_counter() - start, 1),
+                "evaluation": return_summary(returns, demos.lengths - 1)}
+
+    def plot_demos(self, demos: Demonstrations, path: Path) -> None:
+        """Each source's demonstration returns."""
+        from oodil.scenarios.figures import plot_source_returns
+
+        plot_source_returns(demos, path)
+
+    def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                     path: Path) -> None:
+        from oodil.scenarios.figures import plot_source_weights
+
+        plot_source_weights(demos, traj_weight, path)

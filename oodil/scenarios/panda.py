@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -37,7 +39,14 @@ from oodil.envs.panda import (
     PandaPushEnv,
     damped_least_squares,
 )
-from oodil.scenarios.sources import find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+
+if TYPE_CHECKING:
+    from gymnasium.vector import VectorEnv
+
+    from oodil.experts import ExpertConfig
+
+OBS_DIM = 6  # end-effector xyz, box xyz
 
 APPROACH_BEHIND = 0.07  # metres behind the box's centre before pushing
 PUSH_HEIGHT = 0.03  # the end effector's height while pushing
@@ -201,18 +210,31 @@ def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
 
 
 @dataclass(frozen=True)
+class PandaTarget:
+    """The target arm's push environment (its disabled joints), as a picklable recipe."""
+
+    disabled: tuple[int, ...]
+    max_episode_steps: int
+
+    def make(self, n: int) -> VectorEnv:
+        from oodil.envs.panda import PandaVectorEnv
+
+        return PandaVectorEnv(n, self.disabled, self.max_episode_steps)
+
+
+@dataclass(frozen=True)
 class PandaScenario:
     """The target arm (its disabled joints) and the demonstrator arms of the pool."""
 
     target: tuple[int, ...]
     sources: tuple[PandaSource, ...]
     max_episode_steps: int = MAX_EPISODE_STEPS
+    name: str = "panda"
 
     @classmethod
     def from_params(cls, p: dict, fraction: float = 1.0) -> PandaScenario:
         """From the ``panda`` block of params.yaml; ``fraction`` scales every source's steps."""
-        if not 0 < fraction <= 1:
-            raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+        check_fraction(fraction)
         sources = tuple(
             PandaSource(name, tuple(sorted(int(j) for j in s["disabled"])), str(s["rule"]),
                         max(1, round(float(s["steps"]) * fraction)),
@@ -226,11 +248,29 @@ class PandaScenario:
         return cls(tuple(sorted(int(j) for j in p["target"]["disabled"])), sources,
                    int(p["max_episode_steps"]))
 
+    @property
+    def obs_dim(self) -> int:
+        return OBS_DIM
+
     def source(self, name: str) -> PandaSource:
         return find_source(self.sources, name, "panda")
 
-    def generate(self, seed: int, on_steps: Callable[[int], None] | None = None
-                 ) -> Demonstrations:
+    def target_env(self, max_episode_steps: int | None = None) -> PandaTarget:
+        return PandaTarget(self.target, self.max_episode_steps if max_episode_steps is None
+                           else max_episode_steps)
+
+    def composition(self) -> dict[str, float]:
+        """Interaction steps per source (before ``demos.fraction``)."""
+        return {s.name: float(s.steps) for s in self.sources}
+
+    def total_steps(self) -> int:
+        return sum(s.steps for s in self.sources)
+
+    def generate(self, seed: int, experts_dir: Path | None = None,
+                 on_steps: Callable[[int], None] | None = None
+                 ) -> tuple[Demonstrations, dict]:
+        """The scripted pushes of every source arm (no experts to read); source ``i`` of pool
+        ``seed`` draws its episodes from seed ``100 seed + i``."""
         parts, next_id = [], 0
         for i, src in enumerate(self.sources):
             part = generate_source(src, self.target, seed * 100 + i, next_id, on_steps,
@@ -240,12 +280,36 @@ class PandaScenario:
         demos = Demonstrations.concatenate(parts)
         demos.metadata.update({"oodil.scenario": "panda", "oodil.env_id": "oodil/PandaPush-v0",
                                "oodil.obs_names": "ee_x,ee_y,ee_z,box_x,box_y,box_z"})
-        return demos
+        return demos, self.describe()
 
     def describe(self) -> dict:
         return {"target": {"disabled": list(self.target)},
                 "sources": {s.name: {**s.dynamics, "requested_steps": s.steps}
                             for s in self.sources}}
+
+    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
+        """Nothing to train: the scripted push, evaluated on its own arm."""
+        source = self.source(name)
+        return {"source": name, "kind": "rule", **source.dynamics,
+                "evaluation": evaluate_rule(source, cfg.eval_episodes, EVAL_SEED + seed,
+                                            self.max_episode_steps)}
+
+    def plot_demos(self, demos: Demonstrations, path: Path) -> None:
+        """The hand's paths over a frame of the target arm at its start."""
+        from oodil.scenarios.figures import plot_panda_demos
+
+        env = PandaPushEnv(self.target)
+        try:
+            env.reset(seed=0)
+            plot_panda_demos(demos, env.render(), GOAL_X, path)
+        finally:
+            env.close()
+
+    def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                     path: Path) -> None:
+        from oodil.scenarios.figures import plot_source_weights
+
+        plot_source_weights(demos, traj_weight, path)
 
 
 def evaluate_rule(source: PandaSource, episodes: int, seed: int,

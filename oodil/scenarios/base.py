@@ -1,0 +1,95 @@
+"""What every scenario provides: the `Scenario` protocol the stages call, the picklable
+`TargetEnv` recipe, and looking a source up by name.
+
+A scenario is one module under ``oodil/scenarios`` and one entry of ``REGISTRY``
+(``oodil/scenarios/__init__.py``); the stages never ask which scenario they run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol, TypeVar
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from gymnasium.vector import VectorEnv
+
+    from oodil.data.demos import Demonstrations
+    from oodil.experts import ExpertConfig
+
+EVAL_SEED = 900_000  # demonstrators' evaluation episodes use seeds apart from the demos'
+
+
+class Named(Protocol):
+    name: str
+
+
+class TargetEnv(Protocol):
+    """The imitator's environment as a picklable recipe: worker processes build their own."""
+
+    max_episode_steps: int
+
+    def make(self, n: int) -> VectorEnv: ...
+
+
+class Scenario(Protocol):
+    """A target robot and the demonstrator sources of its pool (one block of params.yaml)."""
+
+    name: str
+    sources: tuple[Named, ...]
+
+    @property
+    def obs_dim(self) -> int:
+        """The target's observation size (every demonstration's too)."""
+        ...
+
+    def source(self, name: str) -> Named: ...
+
+    def target_env(self, max_episode_steps: int | None = None) -> TargetEnv:
+        """The target; its own time limit unless ``max_episode_steps`` is given."""
+        ...
+
+    def composition(self) -> dict[str, float]:
+        """How much each source contributes, as configured (the paper's tables vary this)."""
+        ...
+
+    def total_steps(self) -> int:
+        """Interaction steps the pool will hold (the demos stage's progress bar)."""
+        ...
+
+    def generate(self, seed: int, experts_dir: Path,
+                 on_steps: Callable[[int], None] | None = None
+                 ) -> tuple[Demonstrations, dict]:
+        """The pool, with ``transferable``; and its description (target, dynamics per
+        source) for ``sources.json``."""
+        ...
+
+    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
+        """Make source ``name``'s demonstrator in ``out`` (train and save it, or nothing for a
+        rule) and return its description with an ``evaluation`` on its own dynamics."""
+        ...
+
+    def plot_demos(self, demos: Demonstrations, path: Path) -> None: ...
+
+    def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
+                     path: Path) -> None: ...
+
+
+S = TypeVar("S", bound=Named)
+
+
+def find_source(sources: Iterable[S], name: str, scenario: str) -> S:
+    """The source called ``name``; a clear error listing the known ones otherwise."""
+    sources = list(sources)
+    for s in sources:
+        if s.name == name:
+            return s
+    raise ValueError(f"no source '{name}' in {scenario}; sources: "
+                     f"{', '.join(s.name for s in sources)}")
+
+
+def check_fraction(fraction: float) -> None:
+    if not 0 < fraction <= 1:
+        raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")

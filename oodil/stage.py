@@ -1,0 +1,32 @@
+"""Running a DVC stage script: user-caused failures end in one clear message and exit 2."""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Callable
+
+from oodil.data.demos import DataError
+from oodil.params import ParamsError
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
+def run_stage(main: Callable[[], None]) -> None:
+    """Run a stage; user-caused failures print one clear message and exit with status 2.
+
+    SIGTERM becomes SystemExit, so a stage stopped with ``kill`` removes its temporary
+    outputs as an interrupted one does."""
+    from oodil.parallel import ExecutorError
+
+    signal.signal(signal.SIGTERM, _terminate)
+    try:
+        main()
+    except (DataError, ParamsError, ValueError, FileNotFoundError, ExecutorError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except KeyError as exc:
+        print(f"error: params.yaml lacks the setting {exc}", file=sys.stderr)
+        sys.exit(2)
