@@ -13,11 +13,12 @@ stages:
         - oodil/envs
         - oodil/experts.py
         - oodil/inspect.py
-        - oodil/parallel.py
-        - oodil/params.py
-        - oodil/stage.py
+        - oodil/methods.py
+        - oodil/paths.py
         - oodil/progress.py
         - oodil/scenarios
+        - oodil/settings.py
+        - oodil/stage.py
       params:
         - scenario
         - seed
@@ -35,11 +36,12 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/inspect.py
-      - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/methods.py
+      - oodil/paths.py
       - oodil/progress.py
       - oodil/scenarios
+      - oodil/settings.py
+      - oodil/stage.py
       - data/models/experts
     params:
       - scenario
@@ -62,11 +64,12 @@ stages:
       - oodil/__init__.py
       - oodil/clustering
       - oodil/data
+      - oodil/methods.py
       - oodil/metrics.py
-      - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/paths.py
       - oodil/plots.py
+      - oodil/settings.py
+      - oodil/stage.py
       - oodil/standardise.py
       - data/demos/demos.parquet
     params:
@@ -95,11 +98,12 @@ stages:
       - oodil/inspect.py
       - oodil/methods.py
       - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/paths.py
       - oodil/progress.py
       - oodil/scenarios
       - oodil/scoring.py
+      - oodil/settings.py
+      - oodil/stage.py
       - oodil/standardise.py
       - oodil/transfer.py
       - oodil/weighting.py
@@ -124,7 +128,6 @@ stages:
       - stages/imitate.py
       - oodil/__init__.py
       - oodil/adversarial
-      - oodil/clustering
       - oodil/data
       - oodil/envs
       - oodil/evaluation.py
@@ -134,11 +137,12 @@ stages:
       - oodil/methods.py
       - oodil/metrics.py
       - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/paths.py
       - oodil/progress.py
       - oodil/reporting.py
       - oodil/scenarios
+      - oodil/settings.py
+      - oodil/stage.py
       - oodil/standardise.py
       - data/demos/demos.parquet
       - data/weights
@@ -161,7 +165,6 @@ stages:
     deps:
       - stages/evaluate.py
       - oodil/__init__.py
-      - oodil/clustering
       - oodil/data
       - oodil/envs
       - oodil/evaluation.py
@@ -169,14 +172,13 @@ stages:
       - oodil/inspect.py
       - oodil/methods.py
       - oodil/metrics.py
-      - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
       - oodil/reporting.py
       - oodil/scenarios
-      - oodil/standardise.py
+      - oodil/settings.py
+      - oodil/stage.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/policy
@@ -212,13 +214,15 @@ stages:
       - oodil/experts.py
       - oodil/imitation.py
       - oodil/inspect.py
+      - oodil/methods.py
       - oodil/metrics.py
       - oodil/parallel.py
-      - oodil/params.py
-      - oodil/stage.py
+      - oodil/paths.py
       - oodil/progress.py
       - oodil/scenarios
       - oodil/scoring.py
+      - oodil/settings.py
+      - oodil/stage.py
       - oodil/standardise.py
       - oodil/transfer.py
       - data/demos/demos.parquet

@@ -35,12 +35,13 @@ import torch
 from gymnasium.vector import VectorEnv
 from stable_baselines3.common.env_util import make_vec_env
 
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import make_ppo, train_gail
 from oodil.config import compose
 from oodil.envs.mujoco_dynamics import ENV_IDS, make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.inspect import format_table
 from oodil.scenarios import target_env
+from oodil.settings import GAILConfig
 
 
 def raw_single(scenario: str, dynamics: dict, steps: int) -> float:
@@ -90,7 +91,7 @@ def vector_random_action_rate(env: VectorEnv, steps: int) -> float:
 def sb3_ppo(scenario: str, dynamics: dict, cfg: GAILConfig, steps: int) -> float:
     venv = make_vec_env(lambda: gym.wrappers.TimeLimit(make_mujoco_env(scenario, dynamics),
                                                        1000), n_envs=cfg.n_envs, seed=0)
-    model = cfg.make_ppo(venv, seed=0)  # the same PPO settings our GAIL uses
+    model = make_ppo(cfg, venv, seed=0)  # the same PPO settings our GAIL uses
     start = time.perf_counter()
     model.learn(total_timesteps=steps)
     return model.num_timesteps / (time.perf_counter() - start)

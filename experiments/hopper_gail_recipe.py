@@ -21,13 +21,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.data import read_demos
 from oodil.evaluation import evaluate
 from oodil.inspect import format_table
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
+from oodil.settings import GAILConfig
 
 ARMS = {
     "before": {"disc_updates": 16, "policy_hidden": (64, 64), "gamma": 0.99,

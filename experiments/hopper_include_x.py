@@ -16,13 +16,14 @@ import argparse
 
 import numpy as np
 
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.evaluation import evaluate
 from oodil.experts import Expert, rollout_demos
 from oodil.inspect import format_table
 from oodil.parallel import run_jobs
 from oodil.scenarios import build, target_env
+from oodil.settings import GAILConfig
 
 
 def arm(args: tuple) -> dict:

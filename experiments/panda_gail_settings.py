@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.envs.panda import BOX_START, GOAL_X, PROGRESS_SCALE
 from oodil.evaluation import evaluate
@@ -35,6 +35,7 @@ from oodil.inspect import format_table
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.scenarios.panda import PandaScenario, generate_source
+from oodil.settings import GAILConfig
 
 ARMS: dict[str, dict] = {
     "panda": {},

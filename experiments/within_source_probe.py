@@ -30,15 +30,16 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from oodil.adversarial.gail import GAILConfig  # noqa: E402
-from oodil.clustering import ClusterConfig, fit_clusters  # noqa: E402
+from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.clustering.report import cluster_metrics  # noqa: E402
 from oodil.config import compose  # noqa: E402
 from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
-from oodil.parallel import Executor, run_jobs  # noqa: E402
+from oodil.parallel import run_jobs  # noqa: E402
+from oodil.paths import EXPERTS  # noqa: E402
 from oodil.reporting import weight_quality  # noqa: E402
-from oodil.scenarios import EXPERTS_DIR, build, target_env  # noqa: E402
+from oodil.scenarios import build, target_env  # noqa: E402
+from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
 from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
 from oodil.weighting import assemble_weights  # noqa: E402
 
@@ -55,7 +56,7 @@ def final_success(job: ImitateJob) -> tuple[str, int, dict]:
 def probe(overrides: list[str], executor: Executor, scratch: Path,
           final_seeds: list[int]) -> dict:
     params = compose(overrides)
-    demos, _ = build(params).generate(int(params["seed"]), EXPERTS_DIR)
+    demos, _ = build(params).generate(int(params["seed"]), EXPERTS)
     cfg = ClusterConfig.from_params(params["cluster"])
     seed = int(params["seed"])
     model, assignment = fit_clusters(demos, cfg, seed=seed)

@@ -130,7 +130,7 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from oodil.parallel import Executor, resolve_workers
+    from oodil.settings import Executor, resolve_workers
     from oodil.sweep import Grid, sweep
 
     grid = Grid.load(args.grid)
@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from oodil.parallel import ExecutorError
+    from oodil.settings import ExecutorError
 
     try:
         return int(args.func(args))

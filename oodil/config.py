@@ -21,7 +21,7 @@ def compose(overrides: list[str] | None = None, conf_dir: str | os.PathLike = CO
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
-    from oodil.params import ParamsError
+    from oodil.settings import ParamsError
 
     conf_dir = Path(conf_dir).resolve()
     if not (conf_dir / "config.yaml").exists():

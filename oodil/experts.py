@@ -14,7 +14,6 @@ from __future__ import annotations
 import os
 import pickle
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,31 +24,8 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.params import dataclass_from_section
 from oodil.progress import silence_sb3
-
-
-@dataclass(frozen=True)
-class ExpertConfig:
-    """TRPO settings, rl-zoo's for Hopper (``experts`` in params.yaml)."""
-
-    steps: int = 1_000_000
-    n_envs: int = 2
-    n_steps: int = 1024  # per env and rollout
-    batch_size: int = 128  # critic minibatch
-    learning_rate: float = 1e-3  # critic
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    cg_max_steps: int = 25
-    cg_damping: float = 0.1
-    n_critic_updates: int = 20
-    target_kl: float = 0.01
-    policy_hidden: tuple[int, ...] = (64, 64)
-    eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
-
-    @classmethod
-    def from_params(cls, p: dict) -> ExpertConfig:
-        return dataclass_from_section(cls, "experts", p)
+from oodil.settings import ExpertConfig
 
 
 class _Progress(BaseCallback):

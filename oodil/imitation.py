@@ -15,12 +15,13 @@ import numpy as np
 from stable_baselines3 import PPO
 
 from oodil.adversarial.discriminator import load_discriminator, save_discriminator
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.evaluation import evaluate
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
+from oodil.settings import GAILConfig
 
 
 @dataclass(frozen=True)

@@ -2,13 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
-import numpy as np
-
-from oodil.clustering import ClusterConfig, ClusterModel, fit_clusters
-from oodil.data.demos import Demonstrations
-
 # method -> how its transferability is measured
 CLUSTERED_GAIL = {"ours": "the cluster stage's assignments, one GAIL per cluster",
                   "ours_no_cluster": "one GAIL over all demonstrations (K = 1)",
@@ -34,22 +27,3 @@ def check_methods(methods: list[str]) -> None:
         raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
     if not methods:
         raise ValueError("params 'methods' lists no method")
-
-
-def clusterings_for(methods: list[str], cluster_labels: np.ndarray, demos: Demonstrations,
-                    cluster_cfg: ClusterConfig, seed: int
-                    ) -> dict[str, tuple[np.ndarray, ClusterModel | None]]:
-    """For every method that measures transferability by GAIL: its cluster label per
-    trajectory and the clustering model that assigns new trajectories the same way (None for
-    ``ours``: the cluster stage's model)."""
-    out: dict[str, tuple[np.ndarray, ClusterModel | None]] = {}
-    for m in methods:
-        if m == "ours":
-            out[m] = (np.asarray(cluster_labels, dtype=np.int32), None)
-        elif m == "kmeans":
-            model, assignment = fit_clusters(demos, replace(cluster_cfg, method="kmeans"), seed)
-            out[m] = (assignment.cluster.astype(np.int32), model)
-    if "ours_no_cluster" in methods or NEEDS_ALL_DEMO_GAIL & set(methods):
-        model, assignment = fit_clusters(demos, replace(cluster_cfg, method="none"), seed)
-        out["ours_no_cluster"] = (assignment.cluster.astype(np.int32), model)
-    return out

@@ -26,58 +26,18 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
 import torch
 
+from oodil.settings import Executor, ExecutorError
+
 T = TypeVar("T")
 R = TypeVar("R")
 
-KINDS = ("local", "ray")
 OUTPUT_FIELDS = ("out_dir", "out_path")  # where a job writes (a folder, or one file)
 INPUT_FIELDS = ("policy_path", "init_policy", "init_discriminator", "experts_dir")  # what it reads
-
-
-class ExecutorError(RuntimeError):
-    """The executor cannot run (Ray missing, a bad setting)."""
-
-
-@dataclass(frozen=True)
-class Executor:
-    """Where jobs run (``executor`` and ``n_workers`` in params.yaml)."""
-
-    kind: str = "local"
-    n_workers: int = 1  # local: processes; ray without an address: CPUs of the local Ray
-    address: str | None = None  # ray: an existing cluster ("auto", "ray://head:10001")
-    cpus_per_job: float = 1.0  # ray: CPUs each task reserves (and torch threads it uses)
-
-    def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"executor.kind must be one of {', '.join(KINDS)}, got "
-                             f"{self.kind!r}")
-        if self.n_workers < 1 or self.cpus_per_job <= 0:
-            raise ValueError("n_workers must be >= 1 and executor.cpus_per_job > 0")
-
-    @classmethod
-    def from_params(cls, params: dict) -> Executor:
-        ex = params.get("executor") or {}
-        if not isinstance(ex, dict):
-            raise ValueError("params 'executor' must be a mapping (kind, address, cpus_per_job)")
-        unknown = set(ex) - {"kind", "address", "cpus_per_job"}
-        if unknown:
-            raise ValueError(f"unknown executor setting(s): {', '.join(sorted(unknown))}")
-        return cls(kind=str(ex.get("kind", "local")),
-                   n_workers=resolve_workers(params.get("n_workers", "auto")),
-                   address=ex.get("address") or None,
-                   cpus_per_job=float(ex.get("cpus_per_job", 1.0)))
-
-    def describe(self) -> str:
-        if self.kind == "local":
-            return f"{self.n_workers} local worker{'s' * (self.n_workers > 1)}"
-        where = self.address or f"a local Ray with {self.n_workers} CPUs"
-        return f"Ray ({where}, {self.cpus_per_job:g} CPU per job)"
 
 
 def _init_worker(parent: int) -> None:
@@ -102,21 +62,6 @@ def _stop_workers(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.terminate()
-
-
-def default_workers() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-               else os.cpu_count() or 1)
-
-
-def resolve_workers(value: Any) -> int:
-    """``n_workers`` from params: an int, or "auto" for every core this process may use."""
-    if value in (None, "auto"):
-        return default_workers()
-    n = int(value)
-    if n < 1:
-        raise ValueError(f"n_workers must be >= 1 or 'auto', got {value}")
-    return n
 
 
 def as_executor(executor: Executor | int) -> Executor:

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable
 
 from oodil.data.demos import DataError
-from oodil.params import ParamsError
+from oodil.settings import ExecutorError, ParamsError
 
 
 def _terminate(signum: int, frame: object) -> None:
@@ -19,8 +19,6 @@ def run_stage(main: Callable[[], None]) -> None:
 
     SIGTERM becomes SystemExit, so a stage stopped with ``kill`` removes its temporary
     outputs as an interrupted one does."""
-    from oodil.parallel import ExecutorError
-
     signal.signal(signal.SIGTERM, _terminate)
     try:
         main()

@@ -33,8 +33,8 @@ import yaml
 from oodil.config import CONF_DIR, compose, dump
 from oodil.data.atomic import atomic_path
 from oodil.methods import check_methods
-from oodil.parallel import Executor, run_jobs_settled
-from oodil.params import ParamsError
+from oodil.parallel import run_jobs_settled
+from oodil.settings import Executor, ParamsError
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
 DONE = "run.json"

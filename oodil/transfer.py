@@ -21,11 +21,12 @@ from pathlib import Path
 import numpy as np
 
 from oodil.adversarial.discriminator import save_discriminator
-from oodil.adversarial.gail import GAILConfig, train_gail
+from oodil.adversarial.gail import train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import runs
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
+from oodil.settings import GAILConfig
 
 SCORES = ("transition", "trajectory")
 _FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor

@@ -8,24 +8,23 @@ method's weights come out in the same schema, so `imitate` and `evaluate` treat 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from oodil.adversarial.gail import GAILConfig
-from oodil.baselines.config import BaselineConfig
 from oodil.baselines.fmdp import FmdpJob, FmdpResult, fmdp_jobs, run_fmdp_job
 from oodil.baselines.inverse_dynamics import IdJob, IdResult, run_id_job
 from oodil.baselines.tracking import require_sim_state, state_scale
-from oodil.clustering import ClusterConfig
+from oodil.clustering import ClusterModel, fit_clusters
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
-from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, FMDP, clusterings_for
-from oodil.parallel import Executor, run_jobs
+from oodil.methods import CLUSTERED_GAIL, FEASIBILITY, FMDP, NEEDS_ALL_DEMO_GAIL
+from oodil.parallel import run_jobs
 from oodil.scenarios import TargetEnv
 from oodil.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
+from oodil.settings import BaselineConfig, ClusterConfig, Executor, GAILConfig
 from oodil.transfer import (
     TransferJob,
     TransferResult,
@@ -167,4 +166,23 @@ def assemble_weights(demos: Demonstrations, methods: list[str],
         else:  # naive_gail
             out[method] = Weights.for_demos(demos, np.ones(len(rows), dtype=np.float32),
                                             one_cluster)
+    return out
+
+
+def clusterings_for(methods: list[str], cluster_labels: np.ndarray, demos: Demonstrations,
+                    cluster_cfg: ClusterConfig, seed: int
+                    ) -> dict[str, tuple[np.ndarray, ClusterModel | None]]:
+    """For every method that measures transferability by GAIL: its cluster label per
+    trajectory and the clustering model that assigns new trajectories the same way (None for
+    ``ours``: the cluster stage's model)."""
+    out: dict[str, tuple[np.ndarray, ClusterModel | None]] = {}
+    for m in methods:
+        if m == "ours":
+            out[m] = (np.asarray(cluster_labels, dtype=np.int32), None)
+        elif m == "kmeans":
+            model, assignment = fit_clusters(demos, replace(cluster_cfg, method="kmeans"), seed)
+            out[m] = (assignment.cluster.astype(np.int32), model)
+    if "ours_no_cluster" in methods or NEEDS_ALL_DEMO_GAIL & set(methods):
+        model, assignment = fit_clusters(demos, replace(cluster_cfg, method="none"), seed)
+        out["ours_no_cluster"] = (assignment.cluster.astype(np.int32), model)
     return out

@@ -1,24 +1,24 @@
 """DVC stage `cluster`: group the demonstrations by mode (contrastive LSTM, k-means or none)."""
 
 import time
-from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-from oodil.clustering import ClusterConfig, fit_clusters
+from oodil import paths
+from oodil.clustering import fit_clusters
 from oodil.clustering.report import cluster_metrics
 from oodil.data import read_demos, write_json
 from oodil.data.assignments import Assignments, write_assignments
-from oodil.params import load_params
 from oodil.plots import plot_clusters
+from oodil.settings import load_settings
 from oodil.stage import run_stage
 
 
 def main() -> None:
-    params = load_params()
-    cfg = ClusterConfig.from_params(params["cluster"])
-    demos = read_demos("data/demos/demos.parquet", min_length=cfg.sub_length)
+    settings = load_settings()
+    cfg = settings.cluster
+    demos = read_demos(paths.DEMOS, min_length=cfg.sub_length)
     iterations = cfg.pretrain_iters + cfg.joint_iters if cfg.method == "contrastive" else 0
     start = time.perf_counter()
     with tqdm(total=iterations, desc=f"cluster ({cfg.method})", unit="it", mininterval=1.0,
@@ -28,17 +28,17 @@ def main() -> None:
             if it % 50 == 0:
                 bar.set_postfix({k: f"{v:.3f}" for k, v in losses.items()}, refresh=False)
 
-        model, assignment = fit_clusters(demos, cfg, seed=int(params["seed"]), progress=progress)
+        model, assignment = fit_clusters(demos, cfg, seed=settings.seed, progress=progress)
     seconds = time.perf_counter() - start
     far = assignment.distance > model.far_threshold
-    write_assignments("data/clusters/assignments.parquet", Assignments(
+    write_assignments(paths.ASSIGNMENTS, Assignments(
         traj_id=demos.traj_id, cluster=assignment.cluster, distance=assignment.distance,
         far=far, source=demos.source))
-    model.save("data/models/cluster")
+    model.save(paths.CLUSTER_MODEL)
     metrics = cluster_metrics(demos, assignment, model, seconds)
-    write_json("data/metrics/cluster.json", metrics)
+    write_json(paths.METRICS / "cluster.json", metrics)
     plot_clusters(assignment.embedding, demos.source, assignment.cluster,
-                  Path("data/plots/clusters.png"))
+                  paths.PLOTS / "clusters.png")
     print(f"cluster: {metrics['non_empty_clusters']} non-empty clusters, source purity "
           f"{metrics['purity_source']}, NMI {metrics['nmi_source']}, "
           f"transferable purity {metrics.get('purity_transferable', np.nan)} "

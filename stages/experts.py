@@ -8,10 +8,9 @@ source's true reward and saves it with its normaliser; Driving and Panda have a 
 import sys
 import time
 
-from oodil import scenarios
+from oodil import paths, scenarios
 from oodil.data import atomic_path, write_json
-from oodil.experts import ExpertConfig
-from oodil.params import load_params
+from oodil.settings import load_settings
 from oodil.stage import run_stage
 
 
@@ -19,14 +18,13 @@ def main() -> None:
     if len(sys.argv) != 2:
         raise ValueError("usage: python stages/experts.py <source name>")
     name = sys.argv[1]
-    params = load_params()
-    scenario = scenarios.build(params)
+    settings = load_settings()
+    scenario = scenarios.build(settings.params)
     scenario.source(name)  # an unknown name fails before anything is written
-    cfg = ExpertConfig.from_params(params["experts"])
     start = time.perf_counter()
-    with atomic_path(scenarios.EXPERTS_DIR / name) as out:
+    with atomic_path(paths.EXPERTS / name) as out:
         out.mkdir(parents=True)
-        info = scenario.train_demonstrator(name, cfg, int(params["seed"]), out)
+        info = scenario.train_demonstrator(name, settings.experts, settings.seed, out)
         write_json(out / "expert.json", info)
     ev = info["evaluation"]
     print(f"experts {name}: return {ev['return_mean']:.1f} ± {ev['return_std']:.1f} over "

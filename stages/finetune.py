@@ -7,74 +7,72 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.adversarial.gail import GAILConfig
+from oodil import paths
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
 from oodil.metrics import roc_auc
-from oodil.parallel import Executor, run_jobs
-from oodil.params import load_params
+from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.scoring import Scorer
+from oodil.settings import load_settings
 from oodil.stage import run_stage
-
-OUT = Path("data/finetune")
 
 
 def main() -> None:
-    params = load_params()
-    p = params["finetune"]
-    if not p.get("path"):
-        with atomic_path(OUT) as out:
+    settings = load_settings()
+    p = settings.finetune
+    if not p.path:
+        with atomic_path(paths.FINETUNE) as out:
             out.mkdir()
             (out / "NOTHING_TO_DO").write_text("finetune.path is null: no extra demonstrations\n")
-        write_json("data/metrics/finetune.json", {"path": None})
+        write_json(paths.METRICS / "finetune.json", {"path": None})
         print("finetune: finetune.path is null, nothing to score")
         return
-    method = str(p["method"])
-    scorer = Scorer.load("data/models", method)
-    new = read_demos(p["path"], obs_dim=scorer.obs_dim)
+    method = p.method
+    scorer = Scorer.load(paths.MODELS, method)
+    new = read_demos(p.path, obs_dim=scorer.obs_dim)
     start = time.perf_counter()
     scored = scorer.score(new)
     score_s = time.perf_counter() - start
-    old = read_demos("data/demos/demos.parquet")
-    s_old, n_old, w_old = aligned_transitions(old, read_weights(f"data/weights/{method}.parquet"))
+    old = read_demos(paths.DEMOS)
+    s_old, n_old, w_old = aligned_transitions(old, read_weights(paths.weights_file(method)))
     s_new, n_new = new.transitions()
     s = np.concatenate([s_old, s_new])
     s_next = np.concatenate([n_old, n_new])
     w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
-    env = target_env(params)
+    env = target_env(settings.params)
     terminal = np.concatenate([old.terminal_transitions(env.max_episode_steps),
                                new.terminal_transitions(env.max_episode_steps)])
-    gail = GAILConfig.from_params(params["gail"])
-    imitate, ev = params["imitate"], params["evaluate"]
-    seeds = [int(x) for x in imitate["seeds"]]
+    seeds = settings.imitate.seeds
 
     def trained(seed: int) -> str:
-        return f"data/models/policy/{method}/seed_{seed}.zip"
+        return str(paths.policy_file(method, seed))
 
     def returns(path: str) -> dict:
-        return evaluate_policy(path, env.make, int(ev["episodes"]),
-                               evaluation_seed(params)).summary()
+        return evaluate_policy(path, env.make, settings.evaluate.episodes,
+                               evaluation_seed(settings.params)).summary()
 
-    with atomic_path(OUT) as out:
+    with atomic_path(paths.FINETUNE) as out:
         out.mkdir()
         scored.write(out / "weights_new.parquet")
-        jobs = [ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]), 0, 0, 0,
-                           str(out / "policy" / method / f"seed_{seed}.zip"),
+        jobs = [ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w, env=env,
+                           gail=settings.gail, steps=p.steps, eval_every=0, eval_episodes=0,
+                           eval_seed=0,
+                           out_path=str(paths.policy_file(method, seed, out / "policy")),
                            init_policy=trained(seed),
                            init_discriminator=str(discriminator_path(trained(seed))),
                            terminal=terminal)
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
-              f"fine-tuning {len(jobs)} policies x {p['steps']} steps", flush=True)
-        results = list(run_jobs(run_imitate_job, jobs, Executor.from_params(params)))
+              f"fine-tuning {len(jobs)} policies x {p.steps} steps", flush=True)
+        results = list(run_jobs(run_imitate_job, jobs, settings.executor))
         per_seed = [{"seed": seed, "before": returns(trained(seed)),
-                     "after": returns(str(out / "policy" / method / f"seed_{seed}.zip"))}
+                     "after": returns(str(paths.policy_file(method, seed, out / "policy")))}
                     for seed in seeds]
     traj_w = scored.trajectory_weights
     metrics = {
-        "path": str(p["path"]), "sha256": hashlib.sha256(Path(p["path"]).read_bytes()).hexdigest(),
+        "path": p.path, "sha256": hashlib.sha256(Path(p.path).read_bytes()).hexdigest(),
         "method": method, "new_trajectories": new.n_trajectories,
         "new_transitions": new.n_transitions, "far_from_every_centre": int(scored.far.sum()),
         "score_seconds": round(score_s, 3),
@@ -82,12 +80,12 @@ def main() -> None:
         "roc_auc_new": (round(roc_auc(traj_w, new.transferable), 4)
                         if new.transferable is not None and 0 < new.transferable.mean() < 1
                         else None),
-        "steps_per_seed": int(p["steps"]),
+        "steps_per_seed": p.steps,
         "seconds": round(sum(r.seconds for r in results), 2),
         "return_before": round(float(np.mean([r["before"]["return_mean"] for r in per_seed])), 2),
         "return_after": round(float(np.mean([r["after"]["return_mean"] for r in per_seed])), 2),
         "per_seed": per_seed}
-    write_json("data/metrics/finetune.json", metrics)
+    write_json(paths.METRICS / "finetune.json", metrics)
     print(f"finetune: return {metrics['return_before']:.1f} before, "
           f"{metrics['return_after']:.1f} after; new demos' ROC-AUC {metrics['roc_auc_new']}, "
           f"{metrics['far_from_every_centre']} far from every centre")

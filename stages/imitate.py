@@ -7,44 +7,40 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.adversarial.gail import GAILConfig
+from oodil import paths
 from oodil.data import atomic_path, read_demos, read_weights
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
-from oodil.methods import check_methods
-from oodil.parallel import Executor, run_jobs
-from oodil.params import load_params
+from oodil.parallel import run_jobs
 from oodil.reporting import mean_std
 from oodil.scenarios import target_env
+from oodil.settings import load_settings
 from oodil.stage import run_stage
 
 CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
 
 
 def main() -> None:
-    params = load_params()
-    methods = list(params["methods"])
-    check_methods(methods)
-    p = params["imitate"]
-    seeds = [int(s) for s in p["seeds"]]
-    demos = read_demos("data/demos/demos.parquet")
-    gail = GAILConfig.from_params(params["gail"])
-    env = target_env(params)
+    settings = load_settings()
+    methods = list(settings.methods)
+    p = settings.imitate
+    demos = read_demos(paths.DEMOS)
+    env = target_env(settings.params)
     terminal = demos.terminal_transitions(env.max_episode_steps)
     jobs = []
-    with atomic_path("data/models/policy") as models:
+    with atomic_path(paths.POLICY_MODELS) as models:
         models.mkdir()
         for method in methods:
-            weights = read_weights(f"data/weights/{method}.parquet")
-            s, s_next, w = aligned_transitions(demos, weights)
-            for seed in seeds:
-                jobs.append(ImitateJob(method, seed, s, s_next, w, env, gail, int(p["steps"]),
-                                       int(p["eval_every"]), int(p["eval_episodes"]),
-                                       int(p["eval_seed"]),
-                                       str(models / method / f"seed_{seed}.zip"),
+            s, s_next, w = aligned_transitions(demos, read_weights(paths.weights_file(method)))
+            for seed in p.seeds:
+                jobs.append(ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w,
+                                       env=env, gail=settings.gail, steps=p.steps,
+                                       eval_every=p.eval_every, eval_episodes=p.eval_episodes,
+                                       eval_seed=p.eval_seed,
+                                       out_path=str(paths.policy_file(method, seed, models)),
                                        terminal=terminal))
-        executor = Executor.from_params(params)
-        print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(seeds)} seeds) x "
-              f"{p['steps']} steps on {executor.describe()}", flush=True)
+        executor = settings.executor
+        print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
+              f"{p.steps} steps on {executor.describe()}", flush=True)
         start = time.perf_counter()
         results = list(run_jobs(run_imitate_job, jobs, executor))
         cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
@@ -60,11 +56,11 @@ def main() -> None:
             for r in sorted(results, key=lambda r: (r.method, r.seed)):
                 for row in r.curve:
                     writer.writerow({"method": r.method, "seed": r.seed, **row})
-    with atomic_path("data/plots/learning_curves") as curves:
+    with atomic_path(paths.LEARNING_CURVES) as curves:
         curves.mkdir()
         for method in methods:
             write_curve(curves / f"{method}.csv", [r for r in results if r.method == method])
-    print(f"imitate: done in {cost['wall_clock_s']:.0f} s -> data/models/policy/")
+    print(f"imitate: done in {cost['wall_clock_s']:.0f} s -> {paths.POLICY_MODELS}/")
 
 
 def write_curve(path: Path, results: list) -> None:

@@ -3,35 +3,27 @@
 import json
 import sys
 import time
-from pathlib import Path
 
-from oodil.adversarial.gail import GAILConfig
-from oodil.baselines.config import BaselineConfig
-from oodil.clustering import ClusterConfig
+from oodil import paths
 from oodil.data import atomic_path, read_demos, write_weights
 from oodil.data.assignments import read_assignments
-from oodil.methods import check_methods
-from oodil.parallel import Executor
-from oodil.params import load_params
 from oodil.scenarios import target_env
+from oodil.settings import load_settings
 from oodil.stage import run_stage
 from oodil.weighting import WeightSettings, cost_entry, method_weights
 
 
 def main() -> None:
-    params = load_params()
-    methods = list(params["methods"])
-    check_methods(methods)
-    demos = read_demos("data/demos/demos.parquet")
-    labels = read_assignments("data/clusters/assignments.parquet").labels_for(demos.traj_id)
-    settings = WeightSettings(GAILConfig.for_transfer(params),
-                              int(params["transfer"]["steps"]),
-                              ClusterConfig.from_params(params["cluster"]),
-                              BaselineConfig.from_params(params["baselines"]),
-                              int(params["seed"]),
-                              params["transfer"].get("score", "transition"))
-    env = target_env(params)
-    executor = Executor.from_params(params)
+    settings = load_settings()
+    methods = list(settings.methods)
+    demos = read_demos(paths.DEMOS)
+    labels = read_assignments(paths.ASSIGNMENTS).labels_for(demos.traj_id)
+    weight_settings = WeightSettings(gail=settings.transfer_gail,
+                                     transfer_steps=settings.transfer.steps,
+                                     cluster=settings.cluster, baselines=settings.baselines,
+                                     seed=settings.seed, transfer_score=settings.transfer.score)
+    env = target_env(settings.params)
+    executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)
     start = time.perf_counter()
 
@@ -43,21 +35,21 @@ def main() -> None:
               f"{row['seconds']:.0f} s, mean weight {res.weights.mean():.3f}",
               file=sys.stderr, flush=True)
 
-    with atomic_path("data/models/transfer") as models:
+    with atomic_path(paths.TRANSFER_MODELS) as models:
         models.mkdir()
-        weights, results = method_weights(demos, methods, labels, env, settings, models,
+        weights, results = method_weights(demos, methods, labels, env, weight_settings, models,
                                           executor, done)
         cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
                 "workers": executor.n_workers, "executor": executor.kind,
                 "env_steps": sum(r.env_steps for r in results),
                 "jobs": [cost_entry(r) for r in results]}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
-    with atomic_path("data/weights") as out:
+    with atomic_path(paths.WEIGHTS) as out:
         out.mkdir()
         for method in methods:
-            write_weights(Path(out) / f"{method}.parquet", weights[method],
-                          trajectory_path=Path(out) / f"{method}_trajectories.parquet")
-    print(f"transfer: done in {cost['wall_clock_s']:.0f} s -> data/weights/")
+            write_weights(out / f"{method}.parquet", weights[method],
+                          trajectory_path=out / f"{method}_trajectories.parquet")
+    print(f"transfer: done in {cost['wall_clock_s']:.0f} s -> {paths.WEIGHTS}/")
 
 
 if __name__ == "__main__":

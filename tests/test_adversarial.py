@@ -14,13 +14,14 @@ from oodil.adversarial.discriminator import (
     load_discriminator,
     save_discriminator,
 )
-from oodil.adversarial.gail import GAILConfig, train_gail, with_absorbing_ends
+from oodil.adversarial.gail import train_gail, with_absorbing_ends
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.data import Weights, validate_table
 from oodil.envs import DrivingVectorEnv
 from oodil.evaluation import evaluate
 from oodil.imitation import aligned_transitions
+from oodil.settings import GAILConfig
 
 
 def test_discriminator_separates_two_known_transition_distributions(tmp_path):

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.baselines.config import BaselineConfig
 from oodil.baselines.inverse_dynamics import (
     calibrated_weights,
     fit_inverse_dynamics,
@@ -21,6 +20,7 @@ from oodil.envs import DrivingVectorEnv
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.methods import METHODS
 from oodil.scenarios.driving import DrivingTarget
+from oodil.settings import BaselineConfig
 
 TARGET = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), 700)
 

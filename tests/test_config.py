@@ -69,15 +69,15 @@ def test_oodil_params_writes_a_composition_and_refuses_bad_overrides(tmp_path):
 
 
 def test_transfer_gail_overrides_the_gail_block_for_the_per_cluster_gails_only():
-    from oodil.adversarial.gail import GAILConfig
-    from oodil.params import ParamsError
+    from oodil.settings import GAILConfig, ParamsError
 
     p = compose(["transfer.gail.n_envs=7", "gail.gamma=0.9"])
     transfer, final = GAILConfig.for_transfer(p), GAILConfig.from_params(p["gail"])
     assert (transfer.n_envs, transfer.gamma) == (7, 0.9)  # the rest comes from gail
     assert final.n_envs == p["gail"]["n_envs"] != 7 and final.gamma == 0.9
     p["transfer"]["gail"] = {"n_env": 3}
-    with pytest.raises(ParamsError, match=r"unknown transfer\.gail settings: \['n_env'\]"):
+    with pytest.raises(ParamsError, match=r"unknown transfer\.gail settings: transfer\.gail"
+                                          r"\.n_env;"):
         GAILConfig.for_transfer(p)
     p["transfer"]["gail"] = [1]
     with pytest.raises(ParamsError, match=r"'transfer\.gail' must be a mapping"):

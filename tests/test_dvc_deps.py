@@ -81,7 +81,8 @@ def test_the_import_walk_follows_lazy_and_submodule_imports():
     script = REPO / "stages" / "cluster.py"
     files = {str(f.relative_to(REPO)) for f in code_files(script)}
     assert "oodil/clustering/model.py" in files  # via oodil.clustering's __init__
-    assert "oodil/parallel.py" in files  # imported inside stage.run_stage only
+    demos = {str(f.relative_to(REPO)) for f in code_files(REPO / "stages" / "demos.py")}
+    assert "oodil/scenarios/figures.py" in demos  # imported inside the plot_demos methods only
     assert "oodil/__init__.py" in files
     assert not covered(REPO / "oodil" / "plots.py", ["oodil/clustering", "stages/cluster.py"])
     assert covered(REPO / "oodil" / "clustering" / "model.py", ["oodil/clustering"])

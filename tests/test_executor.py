@@ -14,7 +14,8 @@ import pyarrow.parquet as pq
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.parallel import Executor, ExecutorError, land_outputs, run_jobs, run_jobs_settled
+from oodil.parallel import land_outputs, run_jobs, run_jobs_settled
+from oodil.settings import Executor, ExecutorError
 
 
 @dataclass(frozen=True)

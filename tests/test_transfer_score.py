@@ -27,10 +27,10 @@ def test_unknown_score_is_refused():
 def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_path):
     from conftest import make_table
 
-    from oodil.adversarial.gail import GAILConfig
     from oodil.data import validate_table
     from oodil.envs.driving_world import DrivingDynamics
     from oodil.scenarios.driving import DrivingTarget
+    from oodil.settings import GAILConfig
     from oodil.transfer import transfer_jobs
 
     _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions

@@ -27,76 +27,12 @@ from oodil.adversarial.discriminator import (
 )
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
-from oodil.params import ParamsError, dataclass_from_section
 from oodil.progress import silence_sb3
+from oodil.settings import GAILConfig
 from oodil.standardise import mean_and_std
 
 EnvFactory = Callable[[int], VectorEnv]
-TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 Evaluator = Callable[[PPO, "TransitionDiscriminator"], dict]  # the policy and discriminator
-
-
-@dataclass(frozen=True)
-class GAILConfig:
-    """PPO and discriminator settings (``gail`` in params.yaml)."""
-
-    n_envs: int = 32
-    n_steps: int = 128  # per env and rollout: a rollout is n_envs * n_steps transitions
-    batch_size: int = 1024
-    n_epochs: int = 5
-    learning_rate: float = 3e-4
-    anneal_lr: bool = True  # PPO's learning rate falls linearly to 0 (a stable end point)
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    log_std_init: float = -1.0  # initial log standard deviation of the Gaussian policy
-    policy_hidden: tuple[int, ...] = (64, 64)
-    disc_hidden: tuple[int, ...] = (64, 64)
-    disc_lr: float = 1e-3
-    disc_updates: int = 16  # discriminator gradient steps per rollout
-    disc_batch: int = 1024  # demonstration and policy transitions per discriminator step
-    disc_grad_penalty: float = 0.0  # weight of the gradient penalty (DAC: 10); 0 = none
-    normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
-    normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
-    reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
-    reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
-    terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
-    # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal;
-    # absorbing: an absorbing state after each end, remembering the end state (after DAC),
-    # whose reward the discriminator learns from the demonstrations that terminated
-
-    def __post_init__(self) -> None:
-        if self.terminal not in TERMINAL_MODES:
-            raise ValueError(f"gail.terminal must be one of {', '.join(TERMINAL_MODES)}, "
-                             f"got {self.terminal!r}")
-
-    @classmethod
-    def from_params(cls, p: dict, overrides: dict | None = None,
-                    where: str = "gail") -> GAILConfig:
-        """The ``gail`` block, with a stage's own ``overrides`` (``transfer.gail``) on top."""
-        if overrides is not None and not isinstance(overrides, dict):
-            raise ParamsError(f"params '{where}' must be a mapping of gail settings")
-        return dataclass_from_section(cls, where, {**p, **(overrides or {})})
-
-    @classmethod
-    def for_transfer(cls, params: dict) -> GAILConfig:
-        """The per-cluster GAILs' settings: ``gail`` with ``transfer.gail`` on top."""
-        return cls.from_params(params["gail"], params["transfer"].get("gail"), "transfer.gail")
-
-    def make_ppo(self, env: VecEnv, seed: int, policy_kwargs: dict | None = None) -> PPO:
-        """SB3 PPO with these settings: the one policy optimiser of GAIL, f-MDP and the
-        throughput benchmark."""
-        kwargs = {"net_arch": list(self.policy_hidden), "log_std_init": self.log_std_init,
-                  **(policy_kwargs or {})}
-        model = PPO("MlpPolicy", env, n_steps=self.n_steps, batch_size=self.batch_size,
-                    n_epochs=self.n_epochs, gamma=self.gamma,
-                    learning_rate=(_linear(self.learning_rate) if self.anneal_lr
-                                   else self.learning_rate),
-                    gae_lambda=self.gae_lambda, clip_range=self.clip_range,
-                    ent_coef=self.ent_coef, seed=seed, verbose=0, device="cpu",
-                    policy_kwargs=kwargs)
-        return silence_sb3(model)
 
 
 @dataclass
@@ -217,6 +153,22 @@ def with_absorbing_ends(s: torch.Tensor, s_next: torch.Tensor, ends: torch.Tenso
             next_absorbed)
 
 
+def make_ppo(cfg: GAILConfig, env: VecEnv, seed: int, policy_kwargs: dict | None = None
+             ) -> PPO:
+    """SB3 PPO with these settings: the one policy optimiser of GAIL, f-MDP and the
+    throughput benchmark."""
+    kwargs = {"net_arch": list(cfg.policy_hidden), "log_std_init": cfg.log_std_init,
+              **(policy_kwargs or {})}
+    model = PPO("MlpPolicy", env, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                n_epochs=cfg.n_epochs, gamma=cfg.gamma,
+                learning_rate=(_linear(cfg.learning_rate) if cfg.anneal_lr
+                               else cfg.learning_rate),
+                gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
+                ent_coef=cfg.ent_coef, seed=seed, verbose=0, device="cpu",
+                policy_kwargs=kwargs)
+    return silence_sb3(model)
+
+
 def _linear(start: float) -> Callable[[float], float]:
     return lambda progress_remaining: start * progress_remaining
 
@@ -291,7 +243,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                              features_extractor_kwargs={"mean": mean.tolist(),
                                                         "std": std.tolist()})
     if init_policy is None:
-        model = cfg.make_ppo(learner_env, seed, policy_kwargs)
+        model = make_ppo(cfg, learner_env, seed, policy_kwargs)
     else:
         model = init_policy
         model.set_env(learner_env)

@@ -23,9 +23,8 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from oodil.adversarial.gail import GAILConfig, StandardisedInput
+from oodil.adversarial.gail import StandardisedInput, make_ppo
 from oodil.adversarial.vec_env import ImitationVecEnv
-from oodil.baselines.config import BaselineConfig
 from oodil.baselines.tracking import (
     TrackingVectorEnv,
     normalised_distance,
@@ -35,6 +34,7 @@ from oodil.baselines.tracking import (
 from oodil.data.demos import Demonstrations
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
+from oodil.settings import BaselineConfig, GAILConfig
 from oodil.standardise import mean_and_std
 
 
@@ -100,7 +100,7 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     venv = ImitationVecEnv(env, tracking_reward)
     venv.seed(job.seed)
     mean, std = _input_statistics(job.demos, job.trajectories)
-    model = job.gail.make_ppo(venv, job.seed, {
+    model = make_ppo(job.gail, venv, job.seed, {
         "features_extractor_class": StandardisedInput,
         "features_extractor_kwargs": {"mean": mean, "std": std}})
     printer = step_printer(f"{job.method} group {job.group}", job.cfg.fmdp_steps, every=0.25)

@@ -26,10 +26,10 @@ import torch
 from stable_baselines3 import PPO
 from torch import nn
 
-from oodil.baselines.config import BaselineConfig
 from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
 from oodil.scenarios import TargetEnv
+from oodil.settings import BaselineConfig
 from oodil.standardise import mean_and_std
 
 Policy = Callable[[np.ndarray], np.ndarray]  # obs batch -> action batch

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from oodil.clustering.config import ClusterConfig
 from oodil.clustering.contrastive import Progress, train_contrastive
 from oodil.clustering.kmeans import single_cluster, train_kmeans
 from oodil.clustering.model import Assignment, ClusterModel
 from oodil.data.demos import Demonstrations
+from oodil.settings import ClusterConfig
 
 
 def fit_clusters(demos: Demonstrations, cfg: ClusterConfig, seed: int,
@@ -25,4 +25,4 @@ def fit_clusters(demos: Demonstrations, cfg: ClusterConfig, seed: int,
     return model, assignment
 
 
-__all__ = ["Assignment", "ClusterConfig", "ClusterModel", "fit_clusters"]
+__all__ = ["Assignment", "ClusterModel", "fit_clusters"]

@@ -19,7 +19,6 @@ import torch
 import torch.nn.functional as F
 from sklearn.cluster import kmeans_plusplus
 
-from oodil.clustering.config import ClusterConfig
 from oodil.clustering.model import ClusterModel, SequenceEncoder, normalisation, sq_distances
 from oodil.clustering.windows import (
     all_windows,
@@ -29,6 +28,7 @@ from oodil.clustering.windows import (
     window_rows,
 )
 from oodil.data.demos import Demonstrations
+from oodil.settings import ClusterConfig
 
 Progress = Callable[[int, dict], None]
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 from sklearn.cluster import KMeans
 
-from oodil.clustering.config import ClusterConfig
 from oodil.clustering.model import ClusterModel, normalisation
 from oodil.clustering.windows import all_windows, trajectory_strides
 from oodil.data.demos import Demonstrations
+from oodil.settings import ClusterConfig
 
 
 def train_kmeans(demos: Demonstrations, cfg: ClusterConfig, seed: int) -> ClusterModel:

@@ -17,10 +17,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from oodil.clustering.config import ClusterConfig
 from oodil.clustering.windows import all_windows, trajectory_strides
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
+from oodil.settings import ClusterConfig
 from oodil.standardise import mean_and_std
 
 MODEL_VERSION = "1"

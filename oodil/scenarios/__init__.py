@@ -13,6 +13,7 @@ from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
+from oodil import paths
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS
 from oodil.scenarios.base import Scenario, TargetEnv
@@ -30,7 +31,6 @@ REGISTRY: dict[str, Callable[[dict, float], Scenario]] = {
     "panda": PandaScenario.from_params,
 }
 SCENARIOS = tuple(REGISTRY)
-EXPERTS_DIR = Path("data/models/experts")
 
 
 def check_scenario(name: str) -> None:
@@ -75,7 +75,7 @@ def target_env(params: dict, max_episode_steps: int | None = None) -> TargetEnv:
 
 
 def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
-               experts_dir: str | Path = EXPERTS_DIR) -> tuple[Demonstrations, dict]:
+               experts_dir: str | Path = paths.EXPERTS) -> tuple[Demonstrations, dict]:
     """The pool for the demos stage: the user's file (validated) if ``demos.path`` is set, else
     the scenario's generated demonstrations. Returns (demos, sources.json content)."""
     from oodil.data.demos import read_demos

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
     from oodil.data.demos import Demonstrations
-    from oodil.experts import ExpertConfig
+    from oodil.settings import ExpertConfig
 
 EVAL_SEED = 900_000  # demonstrators' evaluation episodes use seeds apart from the demos'
 

@@ -28,7 +28,7 @@ from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.experts import ExpertConfig
+    from oodil.settings import ExpertConfig
 
 GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
 APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles

@@ -22,7 +22,7 @@ from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.experts import ExpertConfig
+    from oodil.settings import ExpertConfig
 
 N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
 # Observation sizes of the v5 envs without the x-position (one more with it).

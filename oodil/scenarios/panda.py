@@ -44,7 +44,7 @@ from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.experts import ExpertConfig
+    from oodil.settings import ExpertConfig
 
 OBS_DIM = 6  # end-effector xyz, box xyz
 

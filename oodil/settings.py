@@ -1,0 +1,428 @@
+"""params.yaml as typed, frozen settings: one section per block, checked as a whole before a
+stage writes anything. An unknown or mistyped key is refused with its dotted name and the keys
+its block takes. The scenario's own block is read by its `Scenario` (``oodil.scenarios``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from oodil.methods import check_methods
+
+T = TypeVar("T")
+TERMINAL_MODES = ("end", "bootstrap", "absorbing")
+EXECUTOR_KINDS = ("local", "ray")
+TRANSFER_SCORES = ("transition", "trajectory")  # D per transition (Eq. 6), or per trajectory
+# the top-level keys of params.yaml besides the active scenario's block
+BLOCKS = ("seed", "methods", "n_workers", "executor", "demos", "experts", "cluster", "gail",
+          "transfer", "baselines", "imitate", "evaluate", "finetune", "scenario", "source_names")
+
+
+class ParamsError(ValueError):
+    """params.yaml is missing, unreadable or lacks a setting."""
+
+
+def load_params(path: str | os.PathLike = "params.yaml") -> dict:
+    path = Path(path)
+    if not path.exists():
+        raise ParamsError(f"no {path} here: run the stage from the repository root")
+    try:
+        params = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ParamsError(f"{path} is not valid YAML: {exc}") from exc
+    if not isinstance(params, dict):
+        raise ParamsError(f"{path} must hold a mapping of settings")
+    return params
+
+
+def dataclass_from_section(cls: type[T], section: str, values: Any) -> T:
+    """Build a settings dataclass from one params.yaml block, refusing unknown keys by their
+    dotted names (lists become tuples: the sections are frozen)."""
+    if not isinstance(values, dict):
+        raise ParamsError(f"params '{section}' must be a mapping of settings")
+    known = [f.name for f in fields(cls)]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        names = ", ".join(f"{section}.{k}" for k in unknown)
+        raise ParamsError(f"unknown {section} settings: {names}; {section} takes: "
+                          f"{', '.join(known)}")
+    types = {f.name: str(f.type) for f in fields(cls)}
+    return cls(**{k: _typed(v, types[k], f"{section}.{k}") for k, v in values.items()})
+
+
+def _typed(value: Any, annotation: str, name: str) -> Any:
+    """``value`` as the field's type: int, float (an int is taken), bool, str, a tuple of
+    ints; ``| None`` allows null. Anything else is refused with the setting's dotted name."""
+    kinds = [a.strip() for a in annotation.split("|")]
+    if value is None and "None" in kinds:
+        return None
+    kind = kinds[0]
+    if kind == "int" and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind == "float" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if kind == "bool" and isinstance(value, bool):
+        return value
+    if kind == "str" and isinstance(value, str):
+        return value
+    if kind == "dict" and isinstance(value, dict):
+        return value
+    if kind.startswith("tuple") and isinstance(value, (list, tuple)):
+        items = tuple(value)
+        if all(isinstance(i, int) and not isinstance(i, bool) for i in items):
+            return items
+    raise ParamsError(f"{name} must be {annotation.replace(' | None', ' or null')}, "
+                      f"got {value!r}")
+
+
+class ExecutorError(RuntimeError):
+    """The executor cannot run (Ray missing, a bad setting)."""
+
+
+@dataclass(frozen=True)
+class Executor:
+    """Where jobs run (``executor`` and ``n_workers`` in params.yaml)."""
+
+    kind: str = "local"
+    n_workers: int = 1  # local: processes; ray without an address: CPUs of the local Ray
+    address: str | None = None  # ray: an existing cluster ("auto", "ray://head:10001")
+    cpus_per_job: float = 1.0  # ray: CPUs each task reserves (and torch threads it uses)
+
+    def __post_init__(self) -> None:
+        if self.kind not in EXECUTOR_KINDS:
+            raise ValueError(f"executor.kind must be one of {', '.join(EXECUTOR_KINDS)}, got "
+                             f"{self.kind!r}")
+        if self.n_workers < 1 or self.cpus_per_job <= 0:
+            raise ValueError("n_workers must be >= 1 and executor.cpus_per_job > 0")
+
+    @classmethod
+    def from_params(cls, params: dict) -> Executor:
+        ex = params.get("executor") or {}
+        if not isinstance(ex, dict):
+            raise ValueError("params 'executor' must be a mapping (kind, address, cpus_per_job)")
+        unknown = set(ex) - {"kind", "address", "cpus_per_job"}
+        if unknown:
+            raise ValueError(f"unknown executor setting(s): {', '.join(sorted(unknown))}")
+        return cls(kind=str(ex.get("kind", "local")),
+                   n_workers=resolve_workers(params.get("n_workers", "auto")),
+                   address=ex.get("address") or None,
+                   cpus_per_job=float(ex.get("cpus_per_job", 1.0)))
+
+    def describe(self) -> str:
+        if self.kind == "local":
+            return f"{self.n_workers} local worker{'s' * (self.n_workers > 1)}"
+        where = self.address or f"a local Ray with {self.n_workers} CPUs"
+        return f"Ray ({where}, {self.cpus_per_job:g} CPU per job)"
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else os.cpu_count() or 1)
+
+
+def resolve_workers(value: Any) -> int:
+    """``n_workers`` from params: an int, or "auto" for every core this process may use."""
+    if value in (None, "auto"):
+        return default_workers()
+    n = int(value)
+    if n < 1:
+        raise ValueError(f"n_workers must be >= 1 or 'auto', got {value}")
+    return n
+
+
+CLUSTER_METHODS = ("contrastive", "kmeans", "none")
+CENTRE_INITS = ("kmeans++", "random")
+BATCH_SAMPLINGS = ("length", "uniform")
+
+
+@dataclass(frozen=True)
+class ClusterConfig:
+    """The cluster stage (``cluster``); defaults are the paper's."""
+
+    method: str = "contrastive"  # contrastive (paper), kmeans (Appendix C.6), none (one cluster)
+    n_clusters: int = 10  # K: Driving 10, MuJoCo 5, Panda 10 (paper)
+    sub_length: int = 15  # states per sub-trajectory: Driving 15, MuJoCo and Panda 20
+    stride: int = 1  # rows between the states of a sub-trajectory (1 = contiguous)
+    hidden: int = 128  # LSTM hidden size (paper)
+    batch_size: int = 128  # trajectories per batch, two sub-trajectories each (paper)
+    lr: float = 0.01  # Adam (paper)
+    lam: float = 0.01  # λ, weight of the clustering term (paper)
+    temperature: float = 0.5  # divides the cosine similarities of Eq. 1 (paper: 1, plain cosine)
+    pretrain_iters: int = 200  # contrastive-only iterations before the centres exist (paper)
+    joint_iters: int = 2000  # iterations of the joint loss (paper)
+    batch_sampling: str = "length"  # length (each state counts once) or uniform (per trajectory)
+    init_max_windows: int = 5000  # sub-trajectories whose representations seed the centres
+    centre_init: str = "kmeans++"  # kmeans++, or random (paper: K random trajectories)
+    kmeans_max_windows: int = 20000  # sub-trajectories given to k-means (kmeans method)
+    far_quantile: float = 0.99  # training distances below this quantile count as "near"
+
+    def __post_init__(self) -> None:
+        if self.method not in CLUSTER_METHODS:
+            raise ValueError(f"cluster.method must be one of {CLUSTER_METHODS}, "
+                             f"got '{self.method}'")
+        if self.centre_init not in CENTRE_INITS:
+            raise ValueError(f"cluster.centre_init must be one of {CENTRE_INITS}, "
+                             f"got '{self.centre_init}'")
+        if self.batch_sampling not in BATCH_SAMPLINGS:
+            raise ValueError(f"cluster.batch_sampling must be one of {BATCH_SAMPLINGS}, "
+                             f"got '{self.batch_sampling}'")
+        for name in ("n_clusters", "sub_length", "stride", "hidden", "batch_size"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"cluster.{name} must be >= 1, got {getattr(self, name)}")
+        if self.temperature <= 0:
+            raise ValueError(f"cluster.temperature must be > 0, got {self.temperature}")
+
+    @classmethod
+    def from_params(cls, p: dict) -> ClusterConfig:
+        return dataclass_from_section(cls, "cluster", p)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class BaselineConfig:
+    """The feasibility baselines (``baselines``)."""
+
+    gamma: float = 0.99  # discount of the tracking distance along a demonstration
+    fail_distance: float = 3.0  # distance (std units) charged per step after an early end
+    id_rollout_steps: int = 100_000  # imitator transitions that train g(s, s' - s) -> a
+    id_calibration_steps: int = 50_000  # a separate rollout whose episodes calibrate scores
+    id_calibration_episodes: int = 200  # at most this many of those episodes
+    id_n_envs: int = 64
+    id_hidden: tuple[int, ...] = (256, 256)
+    id_epochs: int = 20
+    id_batch_size: int = 256
+    id_learning_rate: float = 1e-3
+    fmdp_steps: int = 300_000  # PPO steps of the tracking policy, per demonstrator group
+
+    def __post_init__(self) -> None:
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"baselines.gamma must be in (0, 1], got {self.gamma}")
+
+    @classmethod
+    def from_params(cls, p: dict) -> BaselineConfig:
+        return dataclass_from_section(cls, "baselines", p)
+
+
+@dataclass(frozen=True)
+class GAILConfig:
+    """PPO and discriminator settings (``gail`` in params.yaml)."""
+
+    n_envs: int = 32
+    n_steps: int = 128  # per env and rollout: a rollout is n_envs * n_steps transitions
+    batch_size: int = 1024
+    n_epochs: int = 5
+    learning_rate: float = 3e-4
+    anneal_lr: bool = True  # PPO's learning rate falls linearly to 0 (a stable end point)
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    log_std_init: float = -1.0  # initial log standard deviation of the Gaussian policy
+    policy_hidden: tuple[int, ...] = (64, 64)
+    disc_hidden: tuple[int, ...] = (64, 64)
+    disc_lr: float = 1e-3
+    disc_updates: int = 16  # discriminator gradient steps per rollout
+    disc_batch: int = 1024  # demonstration and policy transitions per discriminator step
+    disc_grad_penalty: float = 0.0  # weight of the gradient penalty (DAC: 10); 0 = none
+    normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
+    normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
+    reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
+    reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
+    terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
+    # end is treated as a time limit (see ImitationVecEnv), for tasks that end at their goal;
+    # absorbing: an absorbing state after each end, remembering the end state (after DAC),
+    # whose reward the discriminator learns from the demonstrations that terminated
+
+    def __post_init__(self) -> None:
+        if self.terminal not in TERMINAL_MODES:
+            raise ValueError(f"gail.terminal must be one of {', '.join(TERMINAL_MODES)}, "
+                             f"got {self.terminal!r}")
+
+    @classmethod
+    def from_params(cls, p: dict, overrides: dict | None = None,
+                    where: str = "gail") -> GAILConfig:
+        """The ``gail`` block, with a stage's own ``overrides`` (``transfer.gail``) on top."""
+        if overrides is not None and not isinstance(overrides, dict):
+            raise ParamsError(f"params '{where}' must be a mapping of gail settings")
+        return dataclass_from_section(cls, where, {**p, **(overrides or {})})
+
+    @classmethod
+    def for_transfer(cls, params: dict) -> GAILConfig:
+        """The per-cluster GAILs' settings: ``gail`` with ``transfer.gail`` on top."""
+        return cls.from_params(params["gail"], params["transfer"].get("gail"), "transfer.gail")
+
+
+@dataclass(frozen=True)
+class ExpertConfig:
+    """TRPO settings, rl-zoo's for Hopper (``experts`` in params.yaml)."""
+
+    steps: int = 1_000_000
+    n_envs: int = 2
+    n_steps: int = 1024  # per env and rollout
+    batch_size: int = 128  # critic minibatch
+    learning_rate: float = 1e-3  # critic
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    cg_max_steps: int = 25
+    cg_damping: float = 0.1
+    n_critic_updates: int = 20
+    target_kl: float = 0.01
+    policy_hidden: tuple[int, ...] = (64, 64)
+    eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
+
+    @classmethod
+    def from_params(cls, p: dict) -> ExpertConfig:
+        return dataclass_from_section(cls, "experts", p)
+
+
+@dataclass(frozen=True)
+class DemosSettings:
+    """Where the pool comes from (``demos``): the user's file (``path``), else the scenario's
+    demonstrators, every source's amount scaled by ``fraction``."""
+
+    path: str | None = None
+    fraction: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not 0 < self.fraction <= 1:
+            raise ValueError(f"demos.fraction must be in (0, 1], got {self.fraction}")
+
+
+@dataclass(frozen=True)
+class TransferSettings:
+    """The per-cluster GAILs (``transfer``): env steps per cluster, how D becomes a weight
+    (``score``), and GAIL settings of their own on top of ``gail`` (``gail``)."""
+
+    steps: int = 600_000
+    score: str = "transition"
+    gail: dict | None = None
+
+    def __post_init__(self) -> None:
+        if self.steps < 1:
+            raise ValueError(f"transfer.steps must be >= 1, got {self.steps}")
+        if self.score not in TRANSFER_SCORES:
+            raise ValueError(f"transfer.score must be one of {', '.join(TRANSFER_SCORES)}, "
+                             f"got {self.score!r}")
+
+
+@dataclass(frozen=True)
+class ImitateSettings:
+    """The final GAIL (``imitate``): env steps per method and seed, its seeds, and the
+    evaluations of its learning curve (every ``eval_every`` steps; 0 = at the end only)."""
+
+    steps: int = 786_432
+    seeds: tuple[int, ...] = (0,)
+    eval_every: int = 0
+    eval_episodes: int = 10
+    eval_seed: int = 5000
+
+    def __post_init__(self) -> None:
+        if self.steps < 1:
+            raise ValueError(f"imitate.steps must be >= 1, got {self.steps}")
+        if not self.seeds:
+            raise ValueError("imitate.seeds lists no seed")
+        if self.eval_every < 0 or self.eval_episodes < 1:
+            raise ValueError("imitate.eval_every must be >= 0 and imitate.eval_episodes >= 1")
+
+
+@dataclass(frozen=True)
+class EvaluateSettings:
+    """The evaluate stage (``evaluate``): episodes per policy, from seed ``seed`` on."""
+
+    episodes: int = 100
+    seed: int = 10_000
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise ValueError(f"evaluate.episodes must be >= 1, got {self.episodes}")
+
+
+@dataclass(frozen=True)
+class FinetuneSettings:
+    """The finetune stage (``finetune``): extra demonstrations (``path``; none = nothing to
+    do), the method whose models score them, and the fine-tuning steps per seed."""
+
+    path: str | None = None
+    method: str = "ours"
+    steps: int = 300_000
+
+    def __post_init__(self) -> None:
+        if self.steps < 1:
+            raise ValueError(f"finetune.steps must be >= 1, got {self.steps}")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Every block of params.yaml but the scenario's, typed; ``params`` is the whole mapping
+    (the scenario's block is the `Scenario`'s to read)."""
+
+    seed: int
+    methods: tuple[str, ...]
+    executor: Executor
+    demos: DemosSettings
+    experts: ExpertConfig
+    cluster: ClusterConfig
+    gail: GAILConfig
+    transfer_gail: GAILConfig  # ``gail`` with ``transfer.gail`` on top
+    transfer: TransferSettings
+    baselines: BaselineConfig
+    imitate: ImitateSettings
+    evaluate: EvaluateSettings
+    finetune: FinetuneSettings
+    scenario: str
+    params: dict
+
+    @classmethod
+    def from_params(cls, params: dict) -> Settings:
+        """Check every block; the first unknown key, bad value or missing block is refused."""
+        scenario = _block(params, "scenario")
+        if not isinstance(scenario, str):
+            raise ParamsError(f"params 'scenario' must name a scenario, got {scenario!r}")
+        unknown = sorted(set(params) - set(BLOCKS) - {scenario})
+        if unknown:
+            raise ParamsError(f"unknown setting(s) {', '.join(unknown)} at the top of "
+                              f"params.yaml; it takes {', '.join(BLOCKS)} and the scenario's "
+                              f"block ({scenario})")
+        _block(params, scenario)
+        methods = _block(params, "methods")
+        if not isinstance(methods, list):
+            raise ParamsError("params 'methods' must be a list of method names")
+        check_methods(list(methods))
+        transfer = dataclass_from_section(TransferSettings, "transfer",
+                                          _block(params, "transfer"))
+        return cls(
+            seed=int(_block(params, "seed")),
+            methods=tuple(methods),
+            executor=Executor.from_params(params),
+            demos=dataclass_from_section(DemosSettings, "demos", _block(params, "demos")),
+            experts=ExpertConfig.from_params(_block(params, "experts")),
+            cluster=ClusterConfig.from_params(_block(params, "cluster")),
+            gail=GAILConfig.from_params(_block(params, "gail")),
+            transfer_gail=GAILConfig.for_transfer(params),
+            transfer=transfer,
+            baselines=BaselineConfig.from_params(_block(params, "baselines")),
+            imitate=dataclass_from_section(ImitateSettings, "imitate", _block(params, "imitate")),
+            evaluate=dataclass_from_section(EvaluateSettings, "evaluate",
+                                            _block(params, "evaluate")),
+            finetune=dataclass_from_section(FinetuneSettings, "finetune",
+                                            _block(params, "finetune")),
+            scenario=scenario,
+            params=params)
+
+
+def _block(params: dict, name: str) -> Any:
+    if name not in params:
+        raise ParamsError(f"params.yaml lacks the setting '{name}'")
+    return params[name]
+
+
+def load_settings(path: str | os.PathLike = "params.yaml") -> Settings:
+    """params.yaml, read and checked (a stage's first step)."""
+    return Settings.from_params(load_params(path))

@@ -1,0 +1,80 @@
+"""params.yaml as one checked `Settings`: unknown keys and bad values are refused by their dotted
+names, by every stage, before it writes anything."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from oodil import scenarios
+from oodil.config import compose
+from oodil.settings import ParamsError, Settings
+
+REPO = Path(__file__).resolve().parents[1]
+BLOCKS = ["demos", "experts", "cluster", "gail", "transfer", "baselines", "imitate", "evaluate",
+          "finetune"]
+
+
+@pytest.mark.parametrize("name", scenarios.SCENARIOS)
+def test_every_scenario_gives_settings(name):
+    p = compose([f"scenario={name}"])
+    s = Settings.from_params(p)
+    assert s.scenario == name and s.imitate.seeds == tuple(p["imitate"]["seeds"])
+    assert s.transfer_gail.n_envs == (p["transfer"]["gail"] or {}).get("n_envs", s.gail.n_envs)
+
+
+@pytest.mark.parametrize("block", BLOCKS)
+def test_an_unknown_key_is_refused_with_its_dotted_name_and_the_allowed_keys(block):
+    p = compose([])
+    p[block] = {**p[block], "bogus": 1}
+    with pytest.raises(ParamsError, match=rf"{block}\.bogus; {block} takes: \w+"):
+        Settings.from_params(p)
+
+
+def test_an_unknown_top_level_key_and_a_missing_block_are_refused():
+    p = compose([])
+    with pytest.raises(ParamsError, match=r"unknown setting.* trasnfer at the top"):
+        Settings.from_params({**p, "trasnfer": {"steps": 5}})
+    del p["imitate"]
+    with pytest.raises(ParamsError, match="lacks the setting 'imitate'"):
+        Settings.from_params(p)
+
+
+@pytest.mark.parametrize("override, message", [
+    ("transfer.steps=-5", "transfer.steps must be >= 1"),
+    ("imitate.steps='1e6'", "imitate.steps must be int, got '1e6'"),
+    ("imitate.seeds=[]", "imitate.seeds lists no seed"),
+    ("demos.fraction=2", r"demos.fraction must be in \(0, 1\]"),
+    ("transfer.score=mean", "transfer.score must be one of transition, trajectory"),
+    ("gail.learning_rate=fast", "gail.learning_rate must be float"),
+    ("evaluate.episodes=0", "evaluate.episodes must be >= 1"),
+    ("methods=[bogus]", "unknown methods"),
+    ("cluster.n_clusters=0", "cluster.n_clusters must be >= 1"),
+    ("n_workers=0", "n_workers must be >= 1"),
+])
+def test_bad_values_are_refused_by_name(override, message):
+    with pytest.raises(ValueError, match=message):
+        Settings.from_params(compose([override]))
+
+
+def test_ints_are_taken_where_floats_are_asked_and_lists_become_tuples():
+    s = Settings.from_params(compose(["gail.learning_rate=1", "gail.policy_hidden=[8,8]"]))
+    assert s.gail.learning_rate == 1.0 and isinstance(s.gail.learning_rate, float)
+    assert s.gail.policy_hidden == (8, 8)
+
+
+@pytest.mark.slow
+def test_every_stage_refuses_an_unknown_key_before_writing(tmp_path):
+    p = compose([])
+    p["gail"]["bogus"] = 1
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(p))
+    stages = {"experts.py": [p["source_names"][0]], "demos.py": [], "cluster.py": [],
+              "transfer.py": [], "imitate.py": [], "evaluate.py": [], "finetune.py": []}
+    for script, args in stages.items():
+        run = subprocess.run([sys.executable, str(REPO / "stages" / script), *args],
+                             cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert run.returncode == 2, (script, run.stderr)
+        assert "gail.bogus" in run.stderr, (script, run.stderr)
+        assert sorted(x.name for x in tmp_path.iterdir()) == ["params.yaml"], script
