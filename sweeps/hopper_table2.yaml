@@ -7,6 +7,6 @@ compositions:
   "1:1:1:1": [hopper.trajectories.gravity_2=10, hopper.trajectories.gravity_1=10]
   "1:1:25:25": []
 methods: [ours, naive_gail, fmdp]
-seeds: [0, 1]
+seeds: [2, 3]                    # 0 and 1 chose settings (docs/protocol.md): fresh seeds only
 overrides: [transfer.steps=1000000, imitate.eval_every=250000]
 experts: data/models/experts
