@@ -96,6 +96,7 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/inspect.py
+      - oodil/jobs.py
       - oodil/methods.py
       - oodil/parallel.py
       - oodil/paths.py
@@ -134,6 +135,7 @@ stages:
       - oodil/experts.py
       - oodil/imitation.py
       - oodil/inspect.py
+      - oodil/jobs.py
       - oodil/methods.py
       - oodil/metrics.py
       - oodil/parallel.py
@@ -214,6 +216,7 @@ stages:
       - oodil/experts.py
       - oodil/imitation.py
       - oodil/inspect.py
+      - oodil/jobs.py
       - oodil/methods.py
       - oodil/metrics.py
       - oodil/parallel.py

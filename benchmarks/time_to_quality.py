@@ -55,7 +55,7 @@ from oodil.reporting import weight_quality  # noqa: E402
 from oodil.scenarios import TargetEnv, target_env  # noqa: E402
 from oodil.settings import Executor, GAILConfig  # noqa: E402
 from oodil.transfer import TransferJob, TransferResult, transfer_jobs  # noqa: E402
-from oodil.weighting import assemble_weights  # noqa: E402
+from oodil.weighting import clustered_weights  # noqa: E402
 
 AUC_TARGET = 0.95
 SUCCESS_TARGET = 0.85
@@ -150,7 +150,7 @@ def transfer_points(demos, labels: np.ndarray, score: str, runs: list[tuple]
     points = []
     for i in range(n):
         results = [dataclasses.replace(res, weights=curve[i]["weights"]) for res, curve in runs]
-        weights = assemble_weights(demos, ["ours"], {"ours": labels}, results, score)["ours"]
+        weights = clustered_weights(demos, labels, results, score)
         auc = weight_quality(demos, weights)["roc_auc"]
         points.append((sum(c[i]["step"] for _, c in runs),
                        sum(c[i]["seconds"] for _, c in runs), auc))
@@ -219,8 +219,7 @@ def main() -> None:
                                     "transfer_core_s_to_auc": round(seconds, 1),
                                     "auc_reached": reached, "final_auc": points[-1][2],
                                     "transfer_core_s": round(points[-1][1], 1)}
-            final = assemble_weights(demos, ["ours"], {"ours": labels},
-                                     [r for r, _ in runs], score)["ours"]
+            final = clustered_weights(demos, labels, [r for r, _ in runs], score)
             s_, s_next, w = aligned_transitions(demos, final)
             imitate_tasks.append(TimedImitate(s.name, seed, ImitateJob(
                 "ours", seed, s_, s_next, w, env, s.imitate_gail,

@@ -41,7 +41,7 @@ from oodil.reporting import weight_quality  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
 from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
 from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
-from oodil.weighting import assemble_weights  # noqa: E402
+from oodil.weighting import clustered_weights  # noqa: E402
 
 
 def final_success(job: ImitateJob) -> tuple[str, int, dict]:
@@ -73,8 +73,7 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
     terminal = demos.terminal_transitions(env.max_episode_steps)
     final_gail = GAILConfig.from_params(params["gail"])
     for score in ("transition", "trajectory"):
-        weights = assemble_weights(demos, ["ours"], {"ours": assignment.cluster}, results,
-                                   score)["ours"]
+        weights = clustered_weights(demos, assignment.cluster, results, score)
         q = weight_quality(demos, weights)
         mass = float(weights.weight[demos.transferable[traj]].sum() / weights.weight.sum())
         out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"],

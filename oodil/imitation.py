@@ -7,25 +7,27 @@ is kept (the policy saved is the one at the end of training).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from stable_baselines3 import PPO
 
-from oodil.adversarial.discriminator import load_discriminator, save_discriminator
-from oodil.adversarial.gail import train_gail
+from oodil.adversarial.discriminator import load_discriminator
+from oodil.adversarial.gail import save_gail, train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.evaluation import evaluate
+from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
 from oodil.settings import GAILConfig
 
 
 @dataclass(frozen=True)
-class ImitateJob:
+class ImitateJob(DeclaresFiles):
+    INPUTS = ("init_policy", "init_discriminator")
+    OUTPUT = ("out_path", "file")
     method: str
     seed: int
     s: np.ndarray
@@ -42,6 +44,9 @@ class ImitateJob:
     init_discriminator: str | None = None  # and the discriminator trained with it
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
 
+    def run(self) -> ImitateResult:
+        return run_imitate_job(self)
+
 
 @dataclass(frozen=True)
 class ImitateResult:
@@ -50,6 +55,10 @@ class ImitateResult:
     curve: list[dict]
     env_steps: int
     seconds: float
+
+    @property
+    def part(self) -> dict:
+        return {"seed": self.seed}
 
 
 def aligned_transitions(demos: Demonstrations, weights: Weights
@@ -88,10 +97,6 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
                         progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
                                               every=0.2))
     out = Path(job.out_path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    result.model.save(out)
-    save_discriminator(str(discriminator_path(out)), result.discriminator)
-    out.with_suffix(".json").write_text(json.dumps({
-        "method": job.method, "seed": job.seed, "env_steps": result.env_steps,
-        "seconds": round(result.seconds, 2)}, indent=2) + "\n")
+    save_gail(result, out, discriminator_path(out), out.with_suffix(".json"),
+              {"method": job.method, "seed": job.seed})
     return ImitateResult(job.method, job.seed, result.curve, result.env_steps, result.seconds)

@@ -16,9 +16,6 @@ FEASIBILITY = {"id_random": "inverse dynamics fitted on random actions, closed-l
                               "no user has"}
 ORACLE = {"oracle": "weight = the `transferable` label: an upper bound no user has"}
 METHODS = {**CLUSTERED_GAIL, **UNIFORM, **FEASIBILITY, **ORACLE}
-FMDP = ("fmdp", "fmdp_oracle")
-# id_gail rolls out the K = 1 GAIL policy, so that run is made whenever id_gail is asked for
-NEEDS_ALL_DEMO_GAIL = {"id_gail"}
 
 
 def check_methods(methods: list[str]) -> None:

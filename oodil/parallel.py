@@ -9,15 +9,15 @@ Two executors behind one call, ``run_jobs(fn, jobs, executor)``:
   started with ``n_workers`` CPUs. Ray is an optional extra (``pip install '.[ray]'``).
 
 Jobs are frozen dataclasses. Their files travel with them, so a job that ran on another machine
-leaves its outputs exactly where a local job would: a job writes under its ``out_dir`` (or to
-``out_path``); on a Ray worker that is redirected to a scratch folder whose files come back with
-the result and are written, each atomically, in the stage's own output folder on this machine.
-The files a job reads (``INPUT_FIELDS``) are sent along when the worker cannot see them.
+leaves its outputs exactly where a local job would: a job's class declares where it writes and
+what it reads (``oodil.jobs``); on a Ray worker the output is redirected to a scratch folder
+whose files come back with the result and are written, each atomically, in the stage's own
+output folder on this machine. The files a job reads are sent along when the worker cannot see
+them.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing
 import os
 import shutil
@@ -31,13 +31,12 @@ from typing import Any, TypeVar
 
 import torch
 
+from oodil.jobs import input_paths, output_root, relocated
 from oodil.settings import Executor, ExecutorError
 
 T = TypeVar("T")
 R = TypeVar("R")
 
-OUTPUT_FIELDS = ("out_dir", "out_path")  # where a job writes (a folder, or one file)
-INPUT_FIELDS = ("policy_path", "init_policy", "init_discriminator", "experts_dir")  # what it reads
 
 
 def _init_worker(parent: int) -> None:
@@ -149,11 +148,10 @@ def _files_under(root: Path) -> dict[str, bytes]:
 def _pack_inputs(job: Any) -> dict[str, tuple[str, bool, dict[str, bytes]]]:
     """The files a job reads, by field: (original path, is a file, {relative name: bytes})."""
     packed = {}
-    for name in INPUT_FIELDS:
-        path = getattr(job, name, None)
-        if path and Path(path).is_file():
+    for name, path in input_paths(job).items():
+        if Path(path).is_file():
             packed[name] = (str(path), True, {Path(path).name: Path(path).read_bytes()})
-        elif path and Path(path).is_dir():
+        elif Path(path).is_dir():
             packed[name] = (str(path), False, _files_under(Path(path)))
     return packed
 
@@ -175,11 +173,7 @@ def _on_worker(fn: Callable[[Any], Any], job: Any, inputs: dict, threads: int
                 (where / rel).write_bytes(data)
             changes[name] = str(where / Path(original).name) if is_file else str(where)
         out = scratch / "out"
-        if getattr(job, "out_dir", None) is not None:
-            changes["out_dir"] = str(out)
-        elif getattr(job, "out_path", None) is not None:
-            changes["out_path"] = str(out / Path(job.out_path).name)
-        result = fn(dataclasses.replace(job, **changes) if changes else job)
+        result = fn(relocated(job, changes, out))
         return result, (_files_under(out) if out.exists() else {})
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -189,11 +183,8 @@ def land_outputs(job: Any, files: dict[str, bytes]) -> None:
     """Write a job's returned files where it would have written them itself, each atomically."""
     from oodil.data.atomic import atomic_path
 
-    if getattr(job, "out_dir", None) is not None:
-        root = Path(job.out_dir)
-    elif getattr(job, "out_path", None) is not None:
-        root = Path(job.out_path).parent
-    else:
+    root = output_root(job)
+    if root is None:
         return
     for rel, data in files.items():
         with atomic_path(root / rel) as tmp:

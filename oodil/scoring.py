@@ -31,7 +31,8 @@ from oodil.clustering import ClusterModel
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
-from oodil.transfer import check_score, trajectory_score
+from oodil.settings import check_transfer_score
+from oodil.transfer import trajectory_score
 
 SPEC_FILE = "scorer.json"
 CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to the cluster stage's
@@ -88,7 +89,7 @@ class Scorer:
                              "method 'ours' first")
         self.cluster_model = cluster_model
         self.discriminators = discriminators
-        self.score_kind = check_score(score)
+        self.score_kind = check_transfer_score(score)
         self.clusters = np.array(sorted(discriminators), dtype=np.int64)
         # for trajectories nearest an empty cluster's centre: the centres with a discriminator
         self._assigner = dataclasses.replace(cluster_model,
@@ -144,7 +145,7 @@ def save_scorer_spec(method_dir: str | Path, clustering: str, score: str) -> Non
     ``method_dir`` (``CLUSTER_STAGE_MODEL`` for the cluster stage's), ``score`` the method's
     ``transfer.score``."""
     Path(method_dir, SPEC_FILE).write_text(json.dumps(
-        {"clustering": clustering, "score": check_score(score)}, indent=2) + "\n")
+        {"clustering": clustering, "score": check_transfer_score(score)}, indent=2) + "\n")
 
 
 def pad_short(demos: Demonstrations, length: int) -> Demonstrations:

@@ -307,9 +307,7 @@ class TransferSettings:
     def __post_init__(self) -> None:
         if self.steps < 1:
             raise ValueError(f"transfer.steps must be >= 1, got {self.steps}")
-        if self.score not in TRANSFER_SCORES:
-            raise ValueError(f"transfer.score must be one of {', '.join(TRANSFER_SCORES)}, "
-                             f"got {self.score!r}")
+        check_transfer_score(self.score)
 
 
 @dataclass(frozen=True)
@@ -415,6 +413,13 @@ class Settings:
                                             _block(params, "finetune")),
             scenario=scenario,
             params=params)
+
+
+def check_transfer_score(score: str) -> str:
+    if score not in TRANSFER_SCORES:
+        raise ValueError(f"transfer.score must be one of {', '.join(TRANSFER_SCORES)}, "
+                         f"got {score!r}")
+    return score
 
 
 def _block(params: dict, name: str) -> Any:

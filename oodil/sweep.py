@@ -32,6 +32,7 @@ import yaml
 
 from oodil.config import CONF_DIR, compose, dump
 from oodil.data.atomic import atomic_path
+from oodil.jobs import DeclaresFiles
 from oodil.methods import check_methods
 from oodil.parallel import run_jobs_settled
 from oodil.settings import Executor, ParamsError
@@ -45,7 +46,9 @@ class RunFailed(RuntimeError):
 
 
 @dataclass(frozen=True)
-class SweepRun:
+class SweepRun(DeclaresFiles):
+    INPUTS = ("experts_dir",)
+    OUTPUT = ("out_dir", "folder")
     name: str
     params: dict  # this run's params.yaml
     out_dir: str  # <sweep>/<name>: its metrics, curves and logs

@@ -14,28 +14,20 @@ states, landings) add up when such trajectories outnumber the transferable ones 
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from oodil.adversarial.discriminator import save_discriminator
-from oodil.adversarial.gail import train_gail
+from oodil.adversarial.gail import save_gail, train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import runs
+from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
 from oodil.settings import GAILConfig
 
-SCORES = ("transition", "trajectory")
 _FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor
-
-
-def check_score(score: str) -> str:
-    if score not in SCORES:
-        raise ValueError(f"transfer.score must be one of {', '.join(SCORES)}, got {score!r}")
-    return score
 
 
 def trajectory_score(w: np.ndarray, traj: np.ndarray) -> np.ndarray:
@@ -48,7 +40,8 @@ def trajectory_score(w: np.ndarray, traj: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class TransferJob:
+class TransferJob(DeclaresFiles):
+    OUTPUT = ("out_dir", "folder")
     method: str
     cluster: int
     s: np.ndarray  # (n, obs_dim) demonstration states of this cluster's transitions
@@ -60,6 +53,9 @@ class TransferJob:
     out_dir: str  # where this job saves its policy and discriminator
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
 
+    def run(self) -> TransferResult:
+        return run_transfer_job(self)
+
 
 @dataclass(frozen=True)
 class TransferResult:
@@ -68,6 +64,10 @@ class TransferResult:
     weights: np.ndarray  # D_k(s, s') for the job's transitions, in order
     env_steps: int
     seconds: float
+
+    @property
+    def part(self) -> dict:
+        return {"cluster": self.cluster}
 
 
 def run_transfer_job(job: TransferJob) -> TransferResult:
@@ -78,13 +78,9 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
                                               job.steps, every=0.25))
     weights = result.discriminator.probability_policy(job.s, job.s_next)
     out = Path(job.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    result.model.save(out / "policy.zip")
-    save_discriminator(str(out / "discriminator.pt"), result.discriminator)
-    (out / "job.json").write_text(json.dumps({
-        "method": job.method, "cluster": job.cluster, "transitions": len(job.s),
-        "env_steps": result.env_steps, "seconds": round(result.seconds, 2), "seed": job.seed,
-        "mean_weight": float(weights.mean())}, indent=2) + "\n")
+    save_gail(result, out / "policy.zip", out / "discriminator.pt", out / "job.json",
+              {"method": job.method, "cluster": job.cluster, "transitions": len(job.s),
+               "seed": job.seed, "mean_weight": float(weights.mean())})
     return TransferResult(job.method, job.cluster, weights.astype(np.float32),
                           result.env_steps, result.seconds)
 
@@ -102,3 +98,16 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
                                 steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}"),
                                 terminal[trans_cluster == k]))
     return jobs
+
+
+def clustered_gail_weights(demos: Demonstrations, traj_cluster: np.ndarray,
+                           results: list[TransferResult], score: str = "transition"
+                           ) -> np.ndarray:
+    """Per transition: D_k of its cluster k (``results``: one per cluster); with ``score``
+    trajectory, the geometric mean over each trajectory instead."""
+    rows, traj = demos.transition_index()
+    w = np.zeros(len(rows), dtype=np.float32)
+    trans_cluster = np.asarray(traj_cluster)[traj]
+    for res in results:
+        w[trans_cluster == res.cluster] = res.weights
+    return trajectory_score(w, traj) if score == "trajectory" else w

@@ -10,7 +10,8 @@ import numpy as np
 from oodil import paths
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
-from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path, run_imitate_job
+from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
+from oodil.jobs import run_job
 from oodil.metrics import roc_auc
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
@@ -66,7 +67,7 @@ def main() -> None:
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p.steps} steps", flush=True)
-        results = list(run_jobs(run_imitate_job, jobs, settings.executor))
+        results = list(run_jobs(run_job, jobs, settings.executor))
         per_seed = [{"seed": seed, "before": returns(trained(seed)),
                      "after": returns(str(paths.policy_file(method, seed, out / "policy")))}
                     for seed in seeds]

@@ -9,7 +9,8 @@ import numpy as np
 
 from oodil import paths
 from oodil.data import atomic_path, read_demos, read_weights
-from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job
+from oodil.imitation import ImitateJob, aligned_transitions
+from oodil.jobs import cost_entry, run_job
 from oodil.parallel import run_jobs
 from oodil.reporting import mean_std
 from oodil.scenarios import target_env
@@ -42,12 +43,11 @@ def main() -> None:
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
               f"{p.steps} steps on {executor.describe()}", flush=True)
         start = time.perf_counter()
-        results = list(run_jobs(run_imitate_job, jobs, executor))
+        results = list(run_jobs(run_job, jobs, executor))
         cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
                 "workers": executor.n_workers, "executor": executor.kind,
                 "env_steps": sum(r.env_steps for r in results),
-                "jobs": [{"method": r.method, "seed": r.seed, "env_steps": r.env_steps,
-                          "seconds": round(r.seconds, 2)} for r in results]}
+                "jobs": [cost_entry(r) for r in results]}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
         with open(models / "curves.csv", "w", newline="") as f:
             writer = csv.DictWriter(f, ["method", "seed", "step", "seconds", "return_mean",

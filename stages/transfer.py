@@ -7,10 +7,11 @@ import time
 from oodil import paths
 from oodil.data import atomic_path, read_demos, write_weights
 from oodil.data.assignments import read_assignments
+from oodil.jobs import cost_entry
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
 from oodil.stage import run_stage
-from oodil.weighting import WeightSettings, cost_entry, method_weights
+from oodil.weighting import WeightSettings, method_weights
 
 
 def main() -> None:

@@ -14,12 +14,14 @@ import pyarrow.parquet as pq
 import pytest
 from conftest import run_stage, tiny_params
 
+from oodil.jobs import DeclaresFiles
 from oodil.parallel import land_outputs, run_jobs, run_jobs_settled
 from oodil.settings import Executor, ExecutorError
 
 
 @dataclass(frozen=True)
-class FileJob:
+class FileJob(DeclaresFiles):
+    OUTPUT = ("out_dir", "folder")
     value: int
     out_dir: str
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from oodil.transfer import check_score, trajectory_score
+from oodil.settings import check_transfer_score
+from oodil.transfer import trajectory_score
 
 
 def test_trajectory_score_is_the_geometric_mean_per_trajectory():
@@ -19,9 +20,9 @@ def test_trajectory_score_is_the_geometric_mean_per_trajectory():
 
 
 def test_unknown_score_is_refused():
-    assert check_score("trajectory") == "trajectory"
+    assert check_transfer_score("trajectory") == "trajectory"
     with pytest.raises(ValueError, match=r"transfer\.score must be one of"):
-        check_score("episode")
+        check_transfer_score("episode")
 
 
 def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_path):

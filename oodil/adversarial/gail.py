@@ -8,9 +8,11 @@ weights (Eq. 7). Everything else is stock stable-baselines3 PPO on a vectorised 
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -24,6 +26,7 @@ from oodil.adversarial.discriminator import (
     TransitionDiscriminator,
     discriminator_loss,
     gradient_penalty,
+    save_discriminator,
 )
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
@@ -42,6 +45,17 @@ class GAILResult:
     curve: list[dict] = field(default_factory=list)  # evaluations during training
     env_steps: int = 0
     seconds: float = 0.0
+
+
+def save_gail(result: GAILResult, policy: Path, discriminator: Path, description: Path,
+              facts: dict) -> None:
+    """Save a trained GAIL: the policy (SB3 zip), its discriminator and a JSON description
+    (``facts``, then its env steps and seconds). Every GAIL job ends this way."""
+    policy.parent.mkdir(parents=True, exist_ok=True)
+    result.model.save(policy)
+    save_discriminator(str(discriminator), result.discriminator)
+    description.write_text(json.dumps({**facts, "env_steps": result.env_steps,
+                                       "seconds": round(result.seconds, 2)}, indent=2) + "\n")
 
 
 class StandardisedInput(BaseFeaturesExtractor):

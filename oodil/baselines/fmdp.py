@@ -32,6 +32,7 @@ from oodil.baselines.tracking import (
     tracking_input,
 )
 from oodil.data.demos import Demonstrations
+from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
 from oodil.scenarios import TargetEnv
 from oodil.settings import BaselineConfig, GAILConfig
@@ -39,7 +40,8 @@ from oodil.standardise import mean_and_std
 
 
 @dataclass(frozen=True)
-class FmdpJob:
+class FmdpJob(DeclaresFiles):
+    OUTPUT = ("out_dir", "folder")
     method: str  # fmdp (groups = clusters) or fmdp_oracle (groups = sources)
     group: str
     trajectories: np.ndarray  # indices into demos of this group's demonstrations
@@ -51,6 +53,9 @@ class FmdpJob:
     seed: int
     out_dir: str
 
+    def run(self) -> FmdpResult:
+        return run_fmdp_job(self)
+
 
 @dataclass(frozen=True)
 class FmdpResult:
@@ -60,6 +65,10 @@ class FmdpResult:
     weights: np.ndarray  # exp(-D) per trajectory of the group
     env_steps: int
     seconds: float
+
+    @property
+    def part(self) -> dict:
+        return {"group": self.group}
 
 
 class _Progress(BaseCallback):

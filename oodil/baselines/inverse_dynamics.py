@@ -28,6 +28,7 @@ from torch import nn
 
 from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
+from oodil.jobs import DeclaresFiles
 from oodil.scenarios import TargetEnv
 from oodil.settings import BaselineConfig
 from oodil.standardise import mean_and_std
@@ -173,7 +174,9 @@ def inverse_dynamics_weights(demos: Demonstrations, target: TargetEnv, cfg: Base
 
 
 @dataclass(frozen=True)
-class IdJob:
+class IdJob(DeclaresFiles):
+    INPUTS = ("policy_path",)
+    OUTPUT = ("out_dir", "folder")
     method: str  # id_random | id_gail
     demos: Demonstrations
     target: TargetEnv
@@ -183,6 +186,9 @@ class IdJob:
     policy_path: str | None = None  # the SB3 zip whose rollouts train g (None: random actions)
     policy_steps: int = 0  # env steps spent training that policy (charged to this method)
 
+    def run(self) -> IdResult:
+        return run_id_job(self)
+
 
 @dataclass(frozen=True)
 class IdResult:
@@ -190,6 +196,10 @@ class IdResult:
     weights: np.ndarray  # per trajectory
     env_steps: int
     seconds: float
+
+    @property
+    def part(self) -> dict:
+        return {}
 
 
 def run_id_job(job: IdJob) -> IdResult:

@@ -1,0 +1,37 @@
+"""Jobs declare their files; methods declare their jobs (the executor and the transfer stage
+branch on neither)."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from oodil.imitation import ImitateJob
+from oodil.jobs import DeclaresFiles, input_paths, output_root, relocated
+from oodil.methods import METHODS
+from oodil.weighting import WEIGHT_METHODS, with_needs
+
+
+@dataclass(frozen=True)
+class Reads(DeclaresFiles):
+    INPUTS = ("model",)
+    OUTPUT = ("out_path", "file")
+    model: str | None
+    out_path: str
+
+
+def test_a_job_is_shipped_by_the_fields_its_class_declares(tmp_path):
+    job = Reads(str(tmp_path / "m.zip"), str(tmp_path / "out" / "policy.zip"))
+    assert input_paths(job) == {"model": str(tmp_path / "m.zip")}
+    assert input_paths(Reads(None, "x/p.zip")) == {}
+    assert output_root(job) == tmp_path / "out"
+    moved = relocated(job, {"model": "/scratch/in/m.zip"}, Path("/scratch/out"))
+    assert (moved.model, moved.out_path) == ("/scratch/in/m.zip", "/scratch/out/policy.zip")
+    assert output_root(object()) is None and relocated(object(), {}, Path("/x")) is not None
+    assert ImitateJob.INPUTS == ("init_policy", "init_discriminator")
+    assert ImitateJob.OUTPUT == ("out_path", "file")
+
+
+def test_every_method_has_its_weights_and_needed_methods_run_first():
+    assert list(WEIGHT_METHODS) == list(METHODS)
+    assert with_needs(["id_gail"]) == ["ours_no_cluster", "id_gail"]
+    assert with_needs(["ours_no_cluster", "id_gail", "ours"]) == ["ours_no_cluster", "id_gail",
+                                                                  "ours"]
