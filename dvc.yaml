@@ -12,13 +12,15 @@ stages:
         - oodil/data
         - oodil/envs
         - oodil/experts.py
-        - oodil/inspect.py
         - oodil/methods.py
         - oodil/paths.py
+        - oodil/plots.py
         - oodil/progress.py
+        - oodil/report.py
         - oodil/scenarios
         - oodil/settings.py
         - oodil/stage.py
+        - oodil/statistics.py
       params:
         - scenario
         - seed
@@ -35,13 +37,15 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
-      - oodil/inspect.py
       - oodil/methods.py
       - oodil/paths.py
+      - oodil/plots.py
       - oodil/progress.py
+      - oodil/report.py
       - oodil/scenarios
       - oodil/settings.py
       - oodil/stage.py
+      - oodil/statistics.py
       - data/models/experts
     params:
       - scenario
@@ -65,12 +69,12 @@ stages:
       - oodil/clustering
       - oodil/data
       - oodil/methods.py
-      - oodil/metrics.py
       - oodil/paths.py
       - oodil/plots.py
       - oodil/settings.py
       - oodil/stage.py
       - oodil/standardise.py
+      - oodil/statistics.py
       - data/demos/demos.parquet
     params:
       - seed
@@ -95,18 +99,21 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
-      - oodil/inspect.py
       - oodil/jobs.py
       - oodil/methods.py
       - oodil/parallel.py
       - oodil/paths.py
+      - oodil/plots.py
       - oodil/progress.py
+      - oodil/report.py
       - oodil/scenarios
       - oodil/scoring.py
       - oodil/settings.py
       - oodil/stage.py
       - oodil/standardise.py
+      - oodil/statistics.py
       - oodil/transfer.py
+      - oodil/transferability.py
       - oodil/weighting.py
       - data/demos/demos.parquet
       - data/clusters/assignments.parquet
@@ -134,18 +141,18 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/imitation.py
-      - oodil/inspect.py
       - oodil/jobs.py
       - oodil/methods.py
-      - oodil/metrics.py
       - oodil/parallel.py
       - oodil/paths.py
+      - oodil/plots.py
       - oodil/progress.py
-      - oodil/reporting.py
+      - oodil/report.py
       - oodil/scenarios
       - oodil/settings.py
       - oodil/stage.py
       - oodil/standardise.py
+      - oodil/statistics.py
       - data/demos/demos.parquet
       - data/weights
     params:
@@ -171,16 +178,15 @@ stages:
       - oodil/envs
       - oodil/evaluation.py
       - oodil/experts.py
-      - oodil/inspect.py
       - oodil/methods.py
-      - oodil/metrics.py
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
-      - oodil/reporting.py
+      - oodil/report.py
       - oodil/scenarios
       - oodil/settings.py
       - oodil/stage.py
+      - oodil/statistics.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/policy
@@ -215,19 +221,20 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/imitation.py
-      - oodil/inspect.py
       - oodil/jobs.py
       - oodil/methods.py
-      - oodil/metrics.py
       - oodil/parallel.py
       - oodil/paths.py
+      - oodil/plots.py
       - oodil/progress.py
+      - oodil/report.py
       - oodil/scenarios
       - oodil/scoring.py
       - oodil/settings.py
       - oodil/stage.py
       - oodil/standardise.py
-      - oodil/transfer.py
+      - oodil/statistics.py
+      - oodil/transferability.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/cluster

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from oodil.envs import DrivingEnv, DrivingVectorEnv
-from oodil.inspect import format_table
+from oodil.report import format_table
 
 
 def single_rate(seconds: float) -> float:

@@ -39,7 +39,7 @@ from oodil.adversarial.gail import make_ppo, train_gail
 from oodil.config import compose
 from oodil.envs.mujoco_dynamics import ENV_IDS, make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
-from oodil.inspect import format_table
+from oodil.report import format_table
 from oodil.scenarios import target_env
 from oodil.settings import GAILConfig
 

@@ -22,7 +22,7 @@ from mujoco_throughput import (  # the same measurements as for MuJoCo
 
 from oodil.config import compose
 from oodil.envs.panda import PandaPushEnv, PandaVectorEnv
-from oodil.inspect import format_table
+from oodil.report import format_table
 from oodil.scenarios.panda import PandaSource, ScriptedPush, generate_source, run_episode
 from oodil.settings import GAILConfig
 

@@ -21,10 +21,10 @@ import numpy as np
 from oodil.config import compose
 from oodil.data import write_demos
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.inspect import format_table
-from oodil.metrics import roc_auc
+from oodil.report import format_table
 from oodil.scenarios.driving import DrivingSource, generate_pool, source_name
 from oodil.scoring import Scorer
+from oodil.statistics import roc_auc
 
 NEW_SOURCES = (DrivingDynamics((0.2, 0.4), 1.0),  # a new layout at the target's speed
                DrivingDynamics((0.5, 0.25), 3.0))  # a new speed

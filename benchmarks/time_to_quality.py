@@ -49,11 +49,11 @@ from oodil.data import read_demos  # noqa: E402
 from oodil.data.assignments import read_assignments  # noqa: E402
 from oodil.evaluation import evaluate_policy  # noqa: E402
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
-from oodil.inspect import format_table  # noqa: E402
 from oodil.parallel import run_jobs  # noqa: E402
-from oodil.reporting import weight_quality  # noqa: E402
+from oodil.report import format_table  # noqa: E402
 from oodil.scenarios import TargetEnv, target_env  # noqa: E402
 from oodil.settings import Executor, GAILConfig  # noqa: E402
+from oodil.statistics import weight_quality  # noqa: E402
 from oodil.transfer import TransferJob, TransferResult, transfer_jobs  # noqa: E402
 from oodil.weighting import clustered_weights  # noqa: E402
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from oodil.config import compose
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.inspect import format_table
+from oodil.report import format_table
 
 
 def compare(factors: tuple[float, float], steps: int, episodes: int) -> dict:

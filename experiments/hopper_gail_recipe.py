@@ -25,8 +25,8 @@ from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.data import read_demos
 from oodil.evaluation import evaluate
-from oodil.inspect import format_table
 from oodil.parallel import run_jobs
+from oodil.report import format_table
 from oodil.scenarios import target_env
 from oodil.settings import GAILConfig
 

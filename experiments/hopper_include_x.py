@@ -20,8 +20,8 @@ from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.evaluation import evaluate
 from oodil.experts import Expert, rollout_demos
-from oodil.inspect import format_table
 from oodil.parallel import run_jobs
+from oodil.report import format_table
 from oodil.scenarios import build, target_env
 from oodil.settings import GAILConfig
 

@@ -31,8 +31,8 @@ from oodil.adversarial.gail import train_gail
 from oodil.config import compose
 from oodil.envs.panda import BOX_START, GOAL_X, PROGRESS_SCALE
 from oodil.evaluation import evaluate
-from oodil.inspect import format_table
 from oodil.parallel import run_jobs
+from oodil.report import format_table
 from oodil.scenarios import target_env
 from oodil.scenarios.panda import PandaScenario, generate_source
 from oodil.settings import GAILConfig

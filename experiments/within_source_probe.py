@@ -37,9 +37,9 @@ from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.parallel import run_jobs  # noqa: E402
 from oodil.paths import EXPERTS  # noqa: E402
-from oodil.reporting import weight_quality  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
 from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
+from oodil.statistics import weight_quality  # noqa: E402
 from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
 from oodil.weighting import clustered_weights  # noqa: E402
 

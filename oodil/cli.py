@@ -7,7 +7,7 @@ import sys
 from collections.abc import Sequence
 
 from oodil.data.demos import DataError, validate_file
-from oodil.inspect import demo_summary, format_table
+from oodil.report import demo_summary, format_table
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -87,8 +87,8 @@ def _score(args: argparse.Namespace) -> int:
     import time
 
     from oodil.data import read_demos
-    from oodil.metrics import roc_auc
     from oodil.scoring import Scorer
+    from oodil.statistics import roc_auc
 
     scorer = Scorer.load(args.models, args.method)
     demos = read_demos(args.path, obs_dim=scorer.obs_dim)

@@ -17,10 +17,10 @@ from oodil.adversarial.discriminator import load_discriminator
 from oodil.adversarial.gail import save_gail, train_gail
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
+from oodil.envs.target import TargetEnv
 from oodil.evaluation import evaluate
 from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
-from oodil.scenarios import TargetEnv
 from oodil.settings import GAILConfig
 
 

@@ -1,4 +1,6 @@
-"""`oodil report`: experiments' metrics in the paper's layout (methods x compositions).
+"""Tables people read: `oodil report` (experiments' metrics in the paper's layout, methods x
+compositions, with the paper's published returns beside ours), and the per-source tables of
+demonstrations that `oodil inspect` and the benchmarks print.
 
 A run is one replicate: the whole pipeline under one seed, its ``evaluate.json`` (returns per
 method, the scenario and the composition of the demonstration pool) and the ``transfer.json``
@@ -16,6 +18,7 @@ import csv
 import io
 import json
 import subprocess
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import reduce
 from math import gcd
@@ -23,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.paper_results import paper_cell
+from oodil.data.demos import Demonstrations
 from oodil.statistics import improvement_with_ci, iqm_with_ci
 
 EVALUATE, TRANSFER = "evaluate.json", "transfer.json"
@@ -260,3 +263,81 @@ def write_report(rows: list[dict], out_dir: Path) -> list[Path]:
 
     plot_report(rows, paths[2])
     return paths
+
+
+# The paper's published returns (Appendix C, Tables 2-4). Composition = trajectories from
+# sources (i):(ii):(iii):(iv) in the order of the scenario's conf file; each cell is (mean,
+# std) of the return on the target.
+# the paper's f-MDP grouped demonstrations by their demonstrator: our fmdp_oracle
+_COLUMNS = ("naive_gail", "fmdp_oracle", "id_random", "id_gail", "ours")
+
+
+def _table(rows: dict[str, tuple[tuple[float, float], ...]]) -> dict[str, dict]:
+    return {comp: dict(zip(_COLUMNS, cells, strict=True)) for comp, cells in rows.items()}
+
+
+PAPER = {
+    "hopper": _table({  # Table 2
+        "1:1:1:1": ((2926, 468), (2947, 412), (1547, 362), (2287, 315), (3259, 198)),
+        "1:1:2:2": ((2845, 360), (2662, 699), (1335, 787), (2022, 253), (3261, 206)),
+        "1:1:5:5": ((2761, 358), (2361, 537), (1176, 154), (1042, 730), (3104, 340)),
+        "1:1:10:10": ((2137, 685), (2791, 468), (836, 218), (1314, 412), (3049, 331)),
+        "1:1:25:25": ((1083, 244), (1040, 760), (908, 191), (714, 82), (3113, 413)),
+        "1:1:50:50": ((739, 184), (1276, 458), (764, 260), (671, 126), (2890, 556)),
+    }),
+    "walker2d": _table({  # Table 3
+        "1:2:2:2": ((318, 290), (283, 190), (1688, 218), (1703, 175), (2077, 216)),
+        "1:2:5:5": ((288, 72), (249, 37), (345, 92), (328, 39), (1731, 73)),
+        "1:2:10:10": ((327, 65), (213, 48), (311, 29), (349, 30), (1664, 166)),
+        "1:2:20:20": ((287, 74), (339, 131), (345, 73), (320, 64), (1629, 87)),
+    }),
+    "halfcheetah": _table({  # Table 4
+        "2:2:1:1": ((2389, 897), (404, 246), (2031, 312), (2210, 86), (3008, 117)),
+        "2:2:2:2": ((2882, 84), (247, 308), (2126, 110), (2067, 86), (2997, 209)),
+        "2:2:5:5": ((2201, 502), (1613, 409), (-327, 119), (1273, 546), (3246, 134)),
+        "2:2:10:10": ((2367, 897), (389, 232), (1808, 146), (1315, 414), (2981, 71)),
+    }),
+}
+
+
+def paper_cell(scenario: str, composition: str, method: str) -> tuple[float, float] | None:
+    return PAPER.get(scenario, {}).get(composition, {}).get(method)
+
+
+def demo_summary(demos: Demonstrations) -> list[dict]:
+    """Per source: trajectories, steps (transitions), mean length and share transferable."""
+    rows = []
+    lengths = demos.lengths
+    for name in dict.fromkeys(demos.source.tolist()):  # first-seen order
+        mask = demos.source == name
+        row = {"source": str(name), "trajectories": int(mask.sum()),
+               "steps": int((lengths[mask] - 1).sum()),
+               "mean_length": round(float((lengths[mask] - 1).mean()), 1)}
+        if demos.transferable is not None:
+            row["share_transferable"] = round(float(demos.transferable[mask].mean()), 4)
+        rows.append(row)
+    return rows
+
+
+def format_table(rows: Sequence[dict], columns: Sequence[str] | None = None) -> str:
+    """A plain aligned text table (numbers right-aligned)."""
+    if not rows:
+        return "(empty)"
+    columns = list(columns or rows[0].keys())
+    cells = [[_fmt(r.get(c, "")) for c in columns] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    numeric = [all(isinstance(r.get(c), int | float | np.number) for r in rows) for c in columns]
+
+    def line(values: Sequence[str]) -> str:
+        return "  ".join(v.rjust(w) if num else v.ljust(w)
+                         for v, w, num in zip(values, widths, numeric, strict=True)).rstrip()
+
+    out = [line(columns), line(["-" * w for w in widths])]
+    out.extend(line(row) for row in cells)
+    return "\n".join(out)
+
+
+def _fmt(v: object) -> str:
+    if isinstance(v, float | np.floating):
+        return f"{v:.4g}" if abs(v) < 1e5 else f"{v:.3e}"
+    return str(v)

@@ -32,7 +32,7 @@ from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
 from oodil.settings import check_transfer_score
-from oodil.transfer import trajectory_score
+from oodil.transferability import trajectory_score
 
 SPEC_FILE = "scorer.json"
 CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to the cluster stage's

@@ -1,4 +1,6 @@
-"""The field's statistics for few-run RL results (Agarwal et al., NeurIPS 2021, `rliable`).
+"""Every figure of merit we report: clustering against known labels, weights against the
+`transferable` flag (ROC-AUC, overall and within each source), returns over seeds, and the
+field's statistics for few-run RL results (Agarwal et al., NeurIPS 2021, `rliable`).
 
 rliable 1.2.0 needs ``arch < 8``, and every such ``arch`` fails to import with our pinned
 pandas 3, so the three estimators are implemented here, as rliable defines them:
@@ -21,6 +23,10 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.stats import trim_mean
+from sklearn.metrics import normalized_mutual_info_score, roc_auc_score
+
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
 
 REPS = 50_000  # rliable's default number of bootstrap replications
 CHUNK = 5_000  # replications evaluated at once
@@ -87,3 +93,87 @@ def improvement_with_ci(x: np.ndarray, y: np.ndarray, reps: int = REPS, seed: in
     return (probability_of_improvement(x, y),
             *bootstrap_ci(_poi, np.asarray(x, float), np.asarray(y, float), reps=reps,
                           seed=seed))
+
+
+def purity(cluster: np.ndarray, label: np.ndarray) -> float:
+    """Share of items whose cluster's majority label is their own label."""
+    cluster = np.asarray(cluster)
+    label = np.asarray(label)
+    total = 0
+    for k in np.unique(cluster):
+        _, counts = np.unique(label[cluster == k], return_counts=True)
+        total += counts.max()
+    return float(total / len(label)) if len(label) else float("nan")
+
+
+def cluster_purities(cluster: np.ndarray, label: np.ndarray) -> dict[int, float]:
+    """Purity of each cluster on its own."""
+    out = {}
+    for k in np.unique(cluster):
+        _, counts = np.unique(np.asarray(label)[cluster == k], return_counts=True)
+        out[int(k)] = float(counts.max() / counts.sum())
+    return out
+
+
+def nmi(cluster: np.ndarray, label: np.ndarray) -> float:
+    return float(normalized_mutual_info_score(np.asarray(label).astype(str), cluster))
+
+
+def roc_auc(scores: np.ndarray, positive: np.ndarray) -> float:
+    """ROC-AUC of scores against a boolean ground truth (NaN when only one class is present)."""
+    positive = np.asarray(positive, dtype=bool)
+    if positive.all() or not positive.any():
+        return float("nan")
+    return float(roc_auc_score(positive, scores))
+
+
+def trajectory_weights(demos: Demonstrations, weights: Weights) -> np.ndarray:
+    """Mean weight of each trajectory of ``demos`` (same order)."""
+    view = weights.trajectory_view().to_pydict()
+    lookup = dict(zip(view["traj_id"], view["mean_weight"], strict=True))
+    return np.array([lookup[int(t)] for t in demos.traj_id], dtype=np.float64)
+
+
+def weight_quality(demos: Demonstrations, weights: Weights) -> dict:
+    """ROC-AUC of trajectory weights against ``transferable``, mean weight per source/cluster."""
+    w = trajectory_weights(demos, weights)
+    out: dict = {}
+    if demos.transferable is not None:
+        out["roc_auc"] = round(roc_auc(w, demos.transferable), 4)
+        # within a source that holds both kinds of path: the method's hard case
+        out["roc_auc_within_source"] = {
+            str(src): round(roc_auc(w[m], demos.transferable[m]), 4)
+            for src in dict.fromkeys(demos.source.tolist())
+            if 0 < demos.transferable[m := demos.source == src].mean() < 1}
+        out["mean_weight_transferable"] = round(float(w[demos.transferable].mean()), 4) \
+            if demos.transferable.any() else None
+        out["mean_weight_not_transferable"] = round(float(w[~demos.transferable].mean()), 4) \
+            if (~demos.transferable).any() else None
+    out["mean_weight_by_source"] = {str(s): round(float(w[demos.source == s].mean()), 4)
+                                    for s in dict.fromkeys(demos.source.tolist())}
+    first = np.r_[0, np.flatnonzero(np.diff(weights.traj_id)) + 1]
+    cluster_of = dict(zip(weights.traj_id[first].tolist(), weights.cluster[first].tolist(),
+                          strict=True))
+    clusters = np.array([cluster_of[int(t)] for t in demos.traj_id])
+    out["mean_weight_by_cluster"] = {str(int(k)): round(float(w[clusters == k].mean()), 4)
+                                     for k in np.unique(clusters)}
+    return out
+
+
+def summarise_seeds(per_seed: list[dict]) -> dict:
+    """Mean ± std over training seeds of each seed's evaluation summary."""
+    ret = np.array([r["return_mean"] for r in per_seed])
+    suc = mean_std([r["success_rate"] for r in per_seed])
+    return {"return_mean": round(float(ret.mean()), 2), "return_std": round(float(ret.std()), 2),
+            "success_rate": suc[0], "success_std": suc[1],
+            "return_std_over_episodes": round(float(np.mean([r["return_std"]
+                                                             for r in per_seed])), 2),
+            "seeds": len(per_seed), "per_seed": per_seed}
+
+
+def mean_std(values: list[float | None], digits: int = 4) -> tuple[float | None, float | None]:
+    """Mean and std, or (None, None) where a value is missing (a task without success flag)."""
+    if any(v is None for v in values):
+        return None, None
+    arr = np.asarray(values, dtype=np.float64)
+    return round(float(arr.mean()), digits), round(float(arr.std()), digits)

@@ -4,12 +4,8 @@ The discriminator D_k of cluster k, trained against the imitator's own policy, s
 transition of that cluster: w(s, s') = D_k(s, s'), the probability that the imitator produced it.
 Clusters are independent jobs (``oodil.weighting`` runs them side by side with the baselines').
 
-``score: trajectory`` is our stated alternative to Eq. 6 for pools dominated by one kind of
-demonstration: the paper calls D "the likelihood for a demonstration trajectory to be
-reproduced", and a trajectory is reproducible only if all its transitions are, so its score is
-the length-normalised product of its D's (their geometric mean), given to each of its
-transitions. Per transition, the few non-transferable steps that look reproducible (start
-states, landings) add up when such trajectories outnumber the transferable ones 25:1.
+``score: trajectory`` (``oodil.transferability``) is our stated alternative to Eq. 6 for pools
+dominated by one kind of demonstration.
 """
 
 from __future__ import annotations
@@ -21,22 +17,11 @@ import numpy as np
 
 from oodil.adversarial.gail import save_gail, train_gail
 from oodil.data.demos import Demonstrations
-from oodil.data.weights import runs
+from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
-from oodil.scenarios import TargetEnv
 from oodil.settings import GAILConfig
-
-_FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor
-
-
-def trajectory_score(w: np.ndarray, traj: np.ndarray) -> np.ndarray:
-    """Geometric mean of ``w`` over each trajectory (``traj``: trajectory index per transition,
-    sorted), broadcast back to its transitions."""
-    w = np.asarray(w, dtype=np.float64)
-    starts, counts = runs(traj)
-    log_mean = np.add.reduceat(np.log(np.clip(w, _FLOOR, 1.0)), starts) / counts
-    return np.repeat(np.exp(log_mean), counts).astype(np.float32)
+from oodil.transferability import trajectory_score
 
 
 @dataclass(frozen=True)

@@ -23,10 +23,10 @@ from oodil.baselines.tracking import require_sim_state, state_scale
 from oodil.clustering import ClusterModel, fit_clusters
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
+from oodil.envs.target import TargetEnv
 from oodil.jobs import run_job
 from oodil.methods import METHODS
 from oodil.parallel import run_jobs
-from oodil.scenarios import TargetEnv
 from oodil.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
 from oodil.settings import (
     BaselineConfig,

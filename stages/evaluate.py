@@ -9,9 +9,9 @@ from oodil import paths, scenarios
 from oodil.data import read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.plots import plot_learning_curves
-from oodil.reporting import summarise_seeds, trajectory_weights, weight_quality
 from oodil.settings import load_settings
 from oodil.stage import run_stage
+from oodil.statistics import summarise_seeds, trajectory_weights, weight_quality
 
 
 def read_json(path: Path) -> dict:

@@ -12,12 +12,12 @@ from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
 from oodil.jobs import run_job
-from oodil.metrics import roc_auc
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.scoring import Scorer
 from oodil.settings import load_settings
 from oodil.stage import run_stage
+from oodil.statistics import roc_auc
 
 
 def main() -> None:

@@ -12,10 +12,10 @@ from oodil.data import atomic_path, read_demos, read_weights
 from oodil.imitation import ImitateJob, aligned_transitions
 from oodil.jobs import cost_entry, run_job
 from oodil.parallel import run_jobs
-from oodil.reporting import mean_std
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
 from oodil.stage import run_stage
+from oodil.statistics import mean_std
 
 CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
 

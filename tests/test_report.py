@@ -14,7 +14,7 @@ HOPPER = ["gravity_15", "gravity_9p8", "gravity_2", "gravity_1"]
 
 def _evaluate(composition: list[int], returns: dict[str, list[float]]) -> dict:
     """evaluate.json as the evaluate stage writes it (summary over seeds, and per seed)."""
-    from oodil.reporting import summarise_seeds
+    from oodil.statistics import summarise_seeds
 
     return {"scenario": "hopper", "composition": dict(zip(HOPPER, composition, strict=True)),
             "methods": {m: summarise_seeds([{"seed": i, "return_mean": r, "return_std": 0.0,

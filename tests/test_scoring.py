@@ -12,8 +12,8 @@ from conftest import make_table, run_stage, tiny_params
 
 from oodil.cli import main
 from oodil.data import read_demos, read_weights, write_demos
-from oodil.reporting import weight_quality
 from oodil.scoring import Scorer
+from oodil.statistics import weight_quality
 
 PARAMS = tiny_params(**{
     "transfer.steps": 32768, "imitate.steps": 2048, "imitate.eval_every": 0,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from oodil.settings import check_transfer_score
-from oodil.transfer import trajectory_score
+from oodil.transferability import trajectory_score
 
 
 def test_trajectory_score_is_the_geometric_mean_per_trajectory():

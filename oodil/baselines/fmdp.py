@@ -32,9 +32,9 @@ from oodil.baselines.tracking import (
     tracking_input,
 )
 from oodil.data.demos import Demonstrations
+from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
-from oodil.scenarios import TargetEnv
 from oodil.settings import BaselineConfig, GAILConfig
 from oodil.standardise import mean_and_std
 

@@ -28,8 +28,8 @@ from torch import nn
 
 from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
 from oodil.data.demos import Demonstrations
+from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
-from oodil.scenarios import TargetEnv
 from oodil.settings import BaselineConfig
 from oodil.standardise import mean_and_std
 

@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from oodil.data.demos import Demonstrations
-from oodil.scenarios import TargetEnv
+from oodil.envs.target import TargetEnv
 from oodil.standardise import safe_std
 
 Act = Callable[[np.ndarray], np.ndarray]

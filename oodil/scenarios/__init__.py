@@ -79,7 +79,7 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
     """The pool for the demos stage: the user's file (validated) if ``demos.path`` is set, else
     the scenario's generated demonstrations. Returns (demos, sources.json content)."""
     from oodil.data.demos import read_demos
-    from oodil.inspect import demo_summary
+    from oodil.report import demo_summary
 
     name = params["scenario"]
     scenario = build(params)

@@ -1,5 +1,5 @@
-"""What every scenario provides: the `Scenario` protocol the stages call, the picklable
-`TargetEnv` recipe, and looking a source up by name.
+"""What every scenario provides: the `Scenario` protocol the stages call (its target is a
+`TargetEnv` of ``oodil.envs.target``), and looking a source up by name.
 
 A scenario is one module under ``oodil/scenarios`` and one entry of ``REGISTRY``
 (``oodil/scenarios/__init__.py``); the stages never ask which scenario they run.
@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING, Protocol, TypeVar
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from gymnasium.vector import VectorEnv
+from oodil.envs.target import TargetEnv
 
+if TYPE_CHECKING:
     from oodil.data.demos import Demonstrations
     from oodil.settings import ExpertConfig
 
@@ -24,14 +24,6 @@ EVAL_SEED = 900_000  # demonstrators' evaluation episodes use seeds apart from t
 
 class Named(Protocol):
     name: str
-
-
-class TargetEnv(Protocol):
-    """The imitator's environment as a picklable recipe: worker processes build their own."""
-
-    max_episode_steps: int
-
-    def make(self, n: int) -> VectorEnv: ...
 
 
 class Scenario(Protocol):
