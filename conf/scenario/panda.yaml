@@ -21,7 +21,7 @@ panda:
 
 demos: {fraction: 0.1}   # 2e5 of the paper's 2e6 steps: ~1/3 h of PyBullet on 2 cores
 cluster: {n_clusters: 10, sub_length: 20}  # the paper's K and sub-trajectory length for Panda
-gail: {n_envs: 16, n_steps: 256, terminal: bootstrap, disc_updates: 2, disc_lr: 0.0001}
+gail: {n_envs: 16, n_steps: 256, terminal: bootstrap, disc_updates: 2}
                          # bootstrap: the push ends at the goal, and GAIL's positive reward then
                          # teaches the policy to stop the box short of it. Measured on one
                          # cluster of straight pushes (666 trajectories, 300k steps, 20
@@ -29,9 +29,9 @@ gail: {n_envs: 16, n_steps: 256, terminal: bootstrap, disc_updates: 2, disc_lr: 
                          # `bootstrap`. disc_updates 2 (not 16): with 16 the discriminator wins
                          # and the same cluster's policy collapses by 1M steps (success 0.0,
                          # mean D on its own demos 0.033); with 2 it ends at 0.6 (D 0.127).
-                         # disc_lr 1e-4 (not 1e-3): at 1e-3 every policy that reached the goal
-                         # lost it again; at 1e-4 the same cluster ends at 0.9 and a cluster of
-                         # swings at 0.95 (600k steps, 20 episodes; docs/experiments/panda.md)
+                         # disc_lr stays at the default 1e-3: 1e-4, first chosen on the reported
+                         # pool, did no better on the validation pool (seed 101; 0.0 and 0.1
+                         # success against 0.8 and 0.0, 600k steps; docs/protocol.md)
 transfer: {steps: 300000}
 imitate: {steps: 1000000, seeds: [0, 1], eval_every: 100000, eval_episodes: 10}
 evaluate: {episodes: 50}
