@@ -56,14 +56,17 @@ def dataclass_from_section(cls: type[T], section: str, values: Any) -> T:
 
 
 def _typed(value: Any, annotation: str, name: str) -> Any:
-    """``value`` as the field's type: int, float (an int is taken), bool, str, a tuple of
-    ints; ``| None`` allows null. Anything else is refused with the setting's dotted name."""
+    """``value`` as the field's type: int (a whole float such as 2e5 is taken), float (an int is
+    taken), bool, str, a tuple of ints; ``| None`` allows null. Anything else is refused with
+    the setting's dotted name."""
     kinds = [a.strip() for a in annotation.split("|")]
     if value is None and "None" in kinds:
         return None
     kind = kinds[0]
     if kind == "int" and isinstance(value, int) and not isinstance(value, bool):
         return value
+    if kind == "int" and isinstance(value, float) and value.is_integer():
+        return int(value)
     if kind == "float" and isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
     if kind == "bool" and isinstance(value, bool):

@@ -19,10 +19,18 @@ def test_committed_params_yaml_is_the_default_composition():
         "params.yaml is stale: run `oodil params` after editing conf/"
 
 
-@pytest.mark.parametrize("name", scenarios.SCENARIOS)
-def test_every_scenario_composes_with_its_sources_named(name):
-    p = compose([f"scenario={name}"])
-    assert p["scenario"] == name
+CONFS = sorted(f.stem for f in (REPO / "conf" / "scenario").glob("*.yaml"))
+
+
+def test_every_registered_scenario_has_a_conf_file():
+    assert {compose([f"scenario={c}"])["scenario"] for c in CONFS} == set(scenarios.REGISTRY)
+
+
+@pytest.mark.parametrize("conf", CONFS)
+def test_every_scenario_composes_with_its_sources_named(conf):
+    p = compose([f"scenario={conf}"])
+    name = p["scenario"]
+    assert name in scenarios.REGISTRY
     assert p["source_names"] == scenarios.source_names(p) == list(p[name]["sources"])
     assert not any("." in n for n in p["source_names"])  # DVC params keys: '.' is a level
     built = scenarios.build(p)

@@ -22,9 +22,16 @@ def module_file(name: str) -> Path | None:
 
 
 def imported_modules(file: Path) -> set[str]:
-    """Names of the ``oodil`` modules a file imports anywhere (lazy imports included)."""
+    """Names of the ``oodil`` modules a file imports anywhere (lazy imports included); a
+    package ``__init__`` that imports its modules by discovery (``pkgutil.iter_modules``, the
+    scenario registry) imports every module beside it."""
     names: set[str] = set()
-    for node in ast.walk(ast.parse(file.read_text(), str(file))):
+    text = file.read_text()
+    if file.name == "__init__.py" and "pkgutil.iter_modules(__path__)" in text:
+        package = ".".join(file.parent.relative_to(REPO).parts)
+        names |= {f"{package}.{f.stem}" for f in file.parent.glob("*.py")
+                  if f.name != "__init__.py"}
+    for node in ast.walk(ast.parse(text, str(file))):
         if isinstance(node, ast.Import):
             names |= {a.name for a in node.names if a.name.split(".")[0] == "oodil"}
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0 \
@@ -83,6 +90,7 @@ def test_the_import_walk_follows_lazy_and_submodule_imports():
     assert "oodil/clustering/model.py" in files  # via oodil.clustering's __init__
     demos = {str(f.relative_to(REPO)) for f in code_files(REPO / "stages" / "demos.py")}
     assert "oodil/scenarios/figures.py" in demos  # imported inside the plot_demos methods only
+    assert "oodil/scenarios/gym.py" in demos  # found by the registry's module discovery
     assert "oodil/__init__.py" in files
     assert not covered(REPO / "oodil" / "plots.py", ["oodil/clustering", "stages/cluster.py"])
     assert covered(REPO / "oodil" / "clustering" / "model.py", ["oodil/clustering"])

@@ -17,11 +17,14 @@ BLOCKS = ["demos", "experts", "cluster", "gail", "transfer", "baselines", "imita
           "finetune"]
 
 
-@pytest.mark.parametrize("name", scenarios.SCENARIOS)
-def test_every_scenario_gives_settings(name):
-    p = compose([f"scenario={name}"])
+CONFS = sorted(f.stem for f in (REPO / "conf" / "scenario").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("conf", CONFS)
+def test_every_scenario_conf_gives_settings(conf):
+    p = compose([f"scenario={conf}"])
     s = Settings.from_params(p)
-    assert s.scenario == name and s.imitate.seeds == tuple(p["imitate"]["seeds"])
+    assert s.scenario in scenarios.REGISTRY and s.imitate.seeds == tuple(p["imitate"]["seeds"])
     assert s.transfer_gail.n_envs == (p["transfer"]["gail"] or {}).get("n_envs", s.gail.n_envs)
 
 
@@ -45,6 +48,7 @@ def test_an_unknown_top_level_key_and_a_missing_block_are_refused():
 @pytest.mark.parametrize("override, message", [
     ("transfer.steps=-5", "transfer.steps must be >= 1"),
     ("imitate.steps='1e6'", "imitate.steps must be int, got '1e6'"),
+    ("imitate.steps=1.5", "imitate.steps must be int, got 1.5"),
     ("imitate.seeds=[]", "imitate.seeds lists no seed"),
     ("demos.fraction=2", r"demos.fraction must be in \(0, 1\]"),
     ("transfer.score=mean", "transfer.score must be one of transition, trajectory"),
@@ -60,8 +64,10 @@ def test_bad_values_are_refused_by_name(override, message):
 
 
 def test_ints_are_taken_where_floats_are_asked_and_lists_become_tuples():
-    s = Settings.from_params(compose(["gail.learning_rate=1", "gail.policy_hidden=[8,8]"]))
+    s = Settings.from_params(compose(["gail.learning_rate=1", "gail.policy_hidden=[8,8]",
+                                      "transfer.steps=2e5"]))
     assert s.gail.learning_rate == 1.0 and isinstance(s.gail.learning_rate, float)
+    assert s.transfer.steps == 200_000 and isinstance(s.transfer.steps, int)
     assert s.gail.policy_hidden == (8, 8)
 
 

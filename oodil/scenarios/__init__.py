@@ -1,35 +1,43 @@
 """Scenarios: where the demonstration pool and the target environment come from.
 
 ``REGISTRY`` maps each scenario name to the builder of its `Scenario` (``oodil.scenarios.base``)
-from its own block of params.yaml (``params[params["scenario"]]``). ``driving`` and ``panda``
-have handmade rule demonstrators; ``hopper``, ``walker2d`` and ``halfcheetah`` have one RL
-expert per source dynamics (``oodil.experts``). The functions below are what the stages call.
+from its own block of params.yaml (``params[params["scenario"]]``): every module of this
+package that defines ``BUILDERS`` adds its own, so a new scenario is one module (and its conf
+file). ``driving`` and ``panda`` have handmade rule demonstrators; ``hopper``, ``walker2d`` and
+``halfcheetah`` one TRPO expert per source dynamics (``oodil.experts``); ``gym`` any gymnasium
+env with an SB3 expert per source. The functions below are what the stages call.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib
+import pkgutil
 from collections.abc import Callable
-from functools import partial
 from pathlib import Path
 
 from oodil import paths
 from oodil.data.demos import Demonstrations
-from oodil.envs.mujoco_dynamics import ENV_IDS
 from oodil.scenarios.base import Scenario, TargetEnv
-from oodil.scenarios.driving import DrivingScenario
-from oodil.scenarios.mujoco import MujocoScenario
-from oodil.scenarios.panda import PandaScenario
 
 __all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "composition",
            "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
 
-# name -> (its params.yaml block, demos.fraction) -> Scenario
-REGISTRY: dict[str, Callable[[dict, float], Scenario]] = {
-    "driving": DrivingScenario.from_params,
-    **{name: partial(MujocoScenario.from_params, name) for name in ENV_IDS},
-    "panda": PandaScenario.from_params,
-}
+
+
+def _registry() -> dict[str, Callable[[dict, float], Scenario]]:
+    """name -> (its params.yaml block, demos.fraction) -> Scenario, from every module here."""
+    found: dict[str, Callable[[dict, float], Scenario]] = {}
+    for module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
+        builders = getattr(importlib.import_module(f"{__name__}.{module}"), "BUILDERS", {})
+        clash = set(builders) & set(found)
+        if clash:
+            raise RuntimeError(f"scenario names {sorted(clash)} are defined twice")
+        found.update(builders)
+    return found
+
+
+REGISTRY = _registry()
 SCENARIOS = tuple(REGISTRY)
 
 

@@ -311,3 +311,6 @@ def evaluate_rule(source: DrivingSource, episodes: int, seed: int) -> dict:
     steps = np.arange(rewards.shape[0])[:, None] < lengths[None, :]
     returns = (rewards * steps).sum(axis=0)
     return {**return_summary(returns, lengths), "success_rate": round(float(success.mean()), 4)}
+
+
+BUILDERS = {"driving": DrivingScenario.from_params}  # this module's scenarios (oodil.scenarios)

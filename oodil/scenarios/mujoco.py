@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -189,3 +190,7 @@ class MujocoScenario:
         from oodil.scenarios.figures import plot_source_weights
 
         plot_source_weights(demos, traj_weight, path)
+
+
+# this module's scenarios (oodil.scenarios)
+BUILDERS = {name: partial(MujocoScenario.from_params, name) for name in ENV_IDS}

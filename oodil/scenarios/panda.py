@@ -330,3 +330,6 @@ def evaluate_rule(source: PandaSource, episodes: int, seed: int,
         env.close()
     return {**return_summary(np.asarray(returns), np.asarray(lengths)),
             "success_rate": round(float(np.mean(success)), 4)}
+
+
+BUILDERS = {"panda": PandaScenario.from_params}  # this module's scenarios (oodil.scenarios)

@@ -1,0 +1,24 @@
+# @package _global_
+# scenario: gym with gymnasium's Pendulum-v1 as the target robot (gravity g = 10) and pendulums
+# under other gravities as the demonstrators, each with its own SAC expert (rl-zoo's Pendulum
+# settings). Ground truth, stated: a source is transferable when its g is within 10 % of the
+# target's; elsewhere the swing-ups use a gravity the target's torque limit (2) cannot replace.
+scenario: gym
+source_names: ${oc.dict.keys:gym.sources}
+
+gym:
+  target: {id: Pendulum-v1, kwargs: {g: 10.0}}
+  sources:               # id (default: the target's), kwargs, transferable, expert
+    g_2: {kwargs: {g: 2.0}, transferable: false, expert: {algo: sac, steps: 20000, kwargs: {learning_rate: 0.001}}}
+    g_5: {kwargs: {g: 5.0}, transferable: false, expert: {algo: sac, steps: 20000, kwargs: {learning_rate: 0.001}}}
+    g_9p5: {kwargs: {g: 9.5}, transferable: true, expert: {algo: sac, steps: 20000, kwargs: {learning_rate: 0.001}}}
+    g_10p5: {kwargs: {g: 10.5}, transferable: true, expert: {algo: sac, steps: 20000, kwargs: {learning_rate: 0.001}}}
+    g_15: {kwargs: {g: 15.0}, transferable: false, expert: {algo: sac, steps: 20000, kwargs: {learning_rate: 0.001}}}
+  trajectories: {g_2: 40, g_5: 40, g_9p5: 10, g_10p5: 10, g_15: 40}
+  max_episode_steps: 200
+
+demos: {fraction: 1.0}
+cluster: {n_clusters: 5, sub_length: 20}
+transfer: {steps: 200000}
+imitate: {steps: 300000, seeds: [0], eval_every: 50000, eval_episodes: 10}
+evaluate: {episodes: 20}
