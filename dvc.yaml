@@ -75,6 +75,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/threads.py
       - data/demos/demos.parquet
     params:
       - seed
@@ -112,6 +113,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/threads.py
       - oodil/transfer.py
       - oodil/transferability.py
       - oodil/weighting.py
@@ -153,6 +155,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/threads.py
       - data/demos/demos.parquet
       - data/weights
     params:
@@ -234,6 +237,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/threads.py
       - oodil/transferability.py
       - data/demos/demos.parquet
       - data/weights

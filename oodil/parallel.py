@@ -33,6 +33,7 @@ import torch
 
 from oodil.jobs import input_paths, output_root, relocated
 from oodil.settings import Executor, ExecutorError
+from oodil.threads import one_torch_thread
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -85,16 +86,12 @@ def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor
     if ex.kind == "ray":
         yield from _ray_settled(fn, jobs, ex)
     elif ex.n_workers <= 1 or len(jobs) <= 1:
-        previous = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
+        with one_torch_thread():
             for job in jobs:
                 try:
                     yield job, fn(job)
                 except Exception as exc:
                     yield job, exc
-        finally:
-            torch.set_num_threads(previous)
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(ex.n_workers, len(jobs)), mp_context=ctx,

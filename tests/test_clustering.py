@@ -151,3 +151,20 @@ def test_contrastive_loss_has_the_value_of_eq1_on_a_hand_computed_batch():
     # opposite positives: cosine -1 against two negatives at 0
     loss = contrastive_loss(za, -za, 1.0).item()
     assert loss == pytest.approx(-np.log(np.exp(-1) / (np.exp(-1) + 2)), rel=1e-6)
+
+
+def test_the_fit_runs_in_one_torch_thread_and_gives_the_threads_back(monkeypatch):
+    """Two threads did not always give the same clusters for the same seed (docs/results.md)."""
+    import oodil.clustering as clustering
+
+    seen = []
+
+    def fake_single_cluster(demos, cfg):
+        seen.append(torch.get_num_threads())
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(clustering, "single_cluster", fake_single_cluster)
+    torch.set_num_threads(2)
+    with pytest.raises(RuntimeError, match="stop here"):
+        clustering.fit_clusters(None, ClusterConfig(method="none"), seed=0)
+    assert seen == [1] and torch.get_num_threads() == 2
