@@ -138,6 +138,13 @@ def resolve_workers(value: Any) -> int:
     return n
 
 
+def require_at_least_one(section: str, settings: object, *names: str) -> None:
+    """Refuse any of ``names`` below 1, by its dotted name."""
+    for name in names:
+        if getattr(settings, name) < 1:
+            raise ValueError(f"{section}.{name} must be >= 1, got {getattr(settings, name)}")
+
+
 CLUSTER_METHODS = ("contrastive", "kmeans", "none")
 CENTRE_INITS = ("kmeans++", "random")
 BATCH_SAMPLINGS = ("length", "uniform")
@@ -174,9 +181,8 @@ class ClusterConfig:
         if self.batch_sampling not in BATCH_SAMPLINGS:
             raise ValueError(f"cluster.batch_sampling must be one of {BATCH_SAMPLINGS}, "
                              f"got '{self.batch_sampling}'")
-        for name in ("n_clusters", "sub_length", "stride", "hidden", "batch_size"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"cluster.{name} must be >= 1, got {getattr(self, name)}")
+        require_at_least_one("cluster", self, "n_clusters", "sub_length", "stride", "hidden",
+                             "batch_size")
         if self.temperature <= 0:
             raise ValueError(f"cluster.temperature must be > 0, got {self.temperature}")
 
@@ -308,8 +314,7 @@ class TransferSettings:
     gail: dict | None = None
 
     def __post_init__(self) -> None:
-        if self.steps < 1:
-            raise ValueError(f"transfer.steps must be >= 1, got {self.steps}")
+        require_at_least_one("transfer", self, "steps")
         check_transfer_score(self.score)
 
 
@@ -325,8 +330,7 @@ class ImitateSettings:
     eval_seed: int = 5000
 
     def __post_init__(self) -> None:
-        if self.steps < 1:
-            raise ValueError(f"imitate.steps must be >= 1, got {self.steps}")
+        require_at_least_one("imitate", self, "steps")
         if not self.seeds:
             raise ValueError("imitate.seeds lists no seed")
         if self.eval_every < 0 or self.eval_episodes < 1:
@@ -341,8 +345,7 @@ class EvaluateSettings:
     seed: int = 10_000
 
     def __post_init__(self) -> None:
-        if self.episodes < 1:
-            raise ValueError(f"evaluate.episodes must be >= 1, got {self.episodes}")
+        require_at_least_one("evaluate", self, "episodes")
 
 
 @dataclass(frozen=True)
@@ -355,8 +358,7 @@ class FinetuneSettings:
     steps: int = 300_000
 
     def __post_init__(self) -> None:
-        if self.steps < 1:
-            raise ValueError(f"finetune.steps must be >= 1, got {self.steps}")
+        require_at_least_one("finetune", self, "steps")
 
 
 @dataclass(frozen=True)

@@ -82,6 +82,20 @@ def find_source(sources: Iterable[S], name: str, scenario: str) -> S:
                      f"{', '.join(s.name for s in sources)}")
 
 
+class StepsPerSource:
+    """For scenarios whose sources each give interaction steps (``source.steps``): the
+    composition and size of the pool."""
+
+    sources: tuple
+
+    def composition(self) -> dict[str, float]:
+        """Interaction steps per source (before ``demos.fraction``)."""
+        return {s.name: float(s.steps) for s in self.sources}
+
+    def total_steps(self) -> int:
+        return sum(s.steps for s in self.sources)
+
+
 def check_fraction(fraction: float) -> None:
     if not 0 < fraction <= 1:
         raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")

@@ -23,7 +23,7 @@ import numpy as np
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+from oodil.scenarios.base import EVAL_SEED, StepsPerSource, check_fraction, find_source
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -219,7 +219,7 @@ class DrivingTarget:
 
 
 @dataclass(frozen=True)
-class DrivingScenario:
+class DrivingScenario(StepsPerSource):
     """The paper's Driving setting: one target car and the demonstrators of the pool."""
 
     target: DrivingDynamics
@@ -256,13 +256,6 @@ class DrivingScenario:
     def target_env(self, max_episode_steps: int | None = None) -> DrivingTarget:
         return DrivingTarget(self.target, self.max_episode_steps if max_episode_steps is None
                              else max_episode_steps)
-
-    def composition(self) -> dict[str, float]:
-        """Interaction steps per source (before ``demos.fraction``)."""
-        return {s.name: float(s.steps) for s in self.sources}
-
-    def total_steps(self) -> int:
-        return sum(s.steps for s in self.sources)
 
     def generate(self, seed: int, experts_dir: Path | None = None,
                  on_steps: Callable[[int], None] | None = None

@@ -39,7 +39,7 @@ from oodil.envs.panda import (
     PandaPushEnv,
     damped_least_squares,
 )
-from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+from oodil.scenarios.base import EVAL_SEED, StepsPerSource, check_fraction, find_source
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -223,7 +223,7 @@ class PandaTarget:
 
 
 @dataclass(frozen=True)
-class PandaScenario:
+class PandaScenario(StepsPerSource):
     """The target arm (its disabled joints) and the demonstrator arms of the pool."""
 
     target: tuple[int, ...]
@@ -258,13 +258,6 @@ class PandaScenario:
     def target_env(self, max_episode_steps: int | None = None) -> PandaTarget:
         return PandaTarget(self.target, self.max_episode_steps if max_episode_steps is None
                            else max_episode_steps)
-
-    def composition(self) -> dict[str, float]:
-        """Interaction steps per source (before ``demos.fraction``)."""
-        return {s.name: float(s.steps) for s in self.sources}
-
-    def total_steps(self) -> int:
-        return sum(s.steps for s in self.sources)
 
     def generate(self, seed: int, experts_dir: Path | None = None,
                  on_steps: Callable[[int], None] | None = None
