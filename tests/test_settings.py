@@ -84,3 +84,12 @@ def test_every_stage_refuses_an_unknown_key_before_writing(tmp_path):
         assert run.returncode == 2, (script, run.stderr)
         assert "gail.bogus" in run.stderr, (script, run.stderr)
         assert sorted(x.name for x in tmp_path.iterdir()) == ["params.yaml"], script
+
+
+@pytest.mark.parametrize("conf", CONFS)
+def test_an_unknown_key_in_the_scenario_block_is_refused_by_name(conf):
+    p = compose([f"scenario={conf}"])
+    name = p["scenario"]
+    p[name] = {**p[name], "bogus": 1}
+    with pytest.raises(ValueError, match=rf"unknown {name} settings: {name}\.bogus; {name} takes"):
+        scenarios.build(p)

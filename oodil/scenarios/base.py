@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
 
@@ -94,6 +94,17 @@ class StepsPerSource:
 
     def total_steps(self) -> int:
         return sum(s.steps for s in self.sources)
+
+
+def check_keys(block: Any, allowed: set[str], where: str) -> None:
+    """Refuse a block that is not a mapping, or holds keys it does not take, by dotted name."""
+    if not isinstance(block, dict):
+        raise ValueError(f"{where} must be a mapping")
+    unknown = sorted(set(block) - allowed)
+    if unknown:
+        raise ValueError(f"unknown {where} settings: "
+                         f"{', '.join(f'{where}.{k}' for k in unknown)}; {where} takes: "
+                         f"{', '.join(sorted(allowed))}")
 
 
 def check_fraction(fraction: float) -> None:

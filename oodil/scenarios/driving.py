@@ -23,7 +23,13 @@ import numpy as np
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.scenarios.base import EVAL_SEED, StepsPerSource, check_fraction, find_source
+from oodil.scenarios.base import (
+    EVAL_SEED,
+    StepsPerSource,
+    check_fraction,
+    check_keys,
+    find_source,
+)
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -231,6 +237,7 @@ class DrivingScenario(StepsPerSource):
     def from_params(cls, p: dict, fraction: float = 1.0) -> DrivingScenario:
         """From the ``driving`` block of params.yaml; ``fraction`` scales every source's steps."""
         check_fraction(fraction)
+        check_keys(p, {"target", "sources", "max_episode_steps"}, "driving")
         sources = []
         named = (p["sources"].items() if isinstance(p["sources"], dict)
                  else ((s.get("name"), s) for s in p["sources"]))

@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from oodil.data.demos import Demonstrations
-from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
     from oodil.settings import ExpertConfig
@@ -114,16 +114,6 @@ def _spec(d: dict, where: str, default_id: str | None = None) -> EnvSpec:
     return EnvSpec(str(env_id), tuple(sorted(kwargs.items())))
 
 
-def _check_keys(d: Any, allowed: set[str], where: str) -> None:
-    if not isinstance(d, dict):
-        raise ValueError(f"{where} must be a mapping")
-    unknown = sorted(set(d) - allowed)
-    if unknown:
-        raise ValueError(f"unknown {where} settings: "
-                         f"{', '.join(f'{where}.{k}' for k in unknown)}; {where} takes: "
-                         f"{', '.join(sorted(allowed))}")
-
-
 @dataclass(frozen=True)
 class GymScenario:
     """A gymnasium target and the sources of its pool, each with its own trained expert."""
@@ -137,7 +127,7 @@ class GymScenario:
     def from_params(cls, p: dict, fraction: float = 1.0) -> GymScenario:
         """From the ``gym`` block of params.yaml; ``fraction`` scales every source's count."""
         check_fraction(fraction)
-        _check_keys(p, BLOCK_KEYS, "gym")
+        check_keys(p, BLOCK_KEYS, "gym")
         target = _spec(p["target"], "gym.target")
         counts = dict(p["trajectories"])
         if set(counts) != set(p["sources"]):
@@ -146,9 +136,9 @@ class GymScenario:
         sources = []
         for name, s in p["sources"].items():
             where = f"gym.sources.{name}"
-            _check_keys(s, SOURCE_KEYS, where)
+            check_keys(s, SOURCE_KEYS, where)
             expert = s.get("expert") or {}
-            _check_keys(expert, EXPERT_KEYS, f"{where}.expert")
+            check_keys(expert, EXPERT_KEYS, f"{where}.expert")
             if not isinstance(s.get("transferable"), bool):
                 raise ValueError(f"{where}.transferable must be true or false: the ground "
                                  f"truth a generic env cannot decide")

@@ -18,7 +18,7 @@ import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
-from oodil.scenarios.base import EVAL_SEED, check_fraction, find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -85,6 +85,8 @@ class MujocoScenario:
         if scenario not in ENV_IDS:
             raise ValueError(f"'{scenario}' is not a MuJoCo scenario")
         check_fraction(fraction)
+        check_keys(p, {"target", "sources", "trajectories", "demo_steps", "include_x",
+                       "max_episode_steps"}, scenario)
         target = _dynamics_only(dict(p["target"]))
         t_vec = dynamics_vector(scenario, target)
         items = list(p["sources"].items())

@@ -39,7 +39,13 @@ from oodil.envs.panda import (
     PandaPushEnv,
     damped_least_squares,
 )
-from oodil.scenarios.base import EVAL_SEED, StepsPerSource, check_fraction, find_source
+from oodil.scenarios.base import (
+    EVAL_SEED,
+    StepsPerSource,
+    check_fraction,
+    check_keys,
+    find_source,
+)
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -235,6 +241,7 @@ class PandaScenario(StepsPerSource):
     def from_params(cls, p: dict, fraction: float = 1.0) -> PandaScenario:
         """From the ``panda`` block of params.yaml; ``fraction`` scales every source's steps."""
         check_fraction(fraction)
+        check_keys(p, {"target", "sources", "max_episode_steps"}, "panda")
         sources = tuple(
             PandaSource(name, tuple(sorted(int(j) for j in s["disabled"])), str(s["rule"]),
                         max(1, round(float(s["steps"]) * fraction)),
