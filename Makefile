@@ -9,7 +9,7 @@ PYTHON ?= python3
 $(BIN)/.oodil-installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[test,ray]'
+	$(BIN)/python -m pip install -q -e '.[test,ray,minari]'
 	touch $@
 
 install: $(BIN)/.oodil-installed

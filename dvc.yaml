@@ -25,6 +25,7 @@ stages:
         - scenario
         - seed
         - experts
+        - demos.path
         - ${scenario}.sources.${item}
         - ${scenario}.max_episode_steps
       outs:

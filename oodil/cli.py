@@ -22,6 +22,30 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _import_minari(args: argparse.Namespace) -> int:
+    from oodil.data import write_demos
+    from oodil.data.minari_datasets import read_minari
+
+    demos = read_minari(args.dataset, source=args.source, min_length=args.min_length)
+    write_demos(args.output, demos)
+    flags = "with" if demos.transferable is not None else "without"
+    print(f"imported {demos.n_trajectories} trajectories ({demos.n_transitions} transitions, "
+          f"obs_dim {demos.obs_dim}, sources {', '.join(dict.fromkeys(demos.source))}, "
+          f"{flags} transferable) -> {args.output}")
+    return 0
+
+
+def _export_minari(args: argparse.Namespace) -> int:
+    from oodil.data import read_demos
+    from oodil.data.minari_datasets import write_minari
+
+    demos = read_demos(args.path)
+    where = write_minari(demos, args.dataset_id, description=args.description)
+    print(f"exported {demos.n_trajectories} trajectories of {args.path} as Minari dataset "
+          f"{args.dataset_id} -> {where}")
+    return 0
+
+
 def _inspect_demos(args: argparse.Namespace) -> int:
     problems, demos = validate_file(args.path)
     if problems:
@@ -173,6 +197,27 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("-o", "--output", default="weights.parquet",
                     help="per-transition weights; <name>_trajectories.parquet goes beside it")
     sc.set_defaults(func=_score)
+
+    imp = sub.add_parser("import", help="convert others' datasets to a demonstrations file")
+    imp_what = imp.add_subparsers(dest="format", required=True)
+    im = imp_what.add_parser("minari", help="a Minari dataset (flat Box observations)")
+    im.add_argument("dataset", help="a dataset id in the local Minari store "
+                                    "(MINARI_DATASETS_PATH) or a dataset folder")
+    im.add_argument("-o", "--output", default="demos.parquet", help="the Parquet file to write")
+    im.add_argument("--source", default=None, help="every trajectory's source (default: each "
+                    "episode's own, as oodil export wrote it, else the dataset id)")
+    im.add_argument("--min-length", type=int, default=2,
+                    help="fewest states per trajectory (default 2: one transition)")
+    im.set_defaults(func=_import_minari)
+
+    exp = sub.add_parser("export", help="write a demonstrations file in others' formats")
+    exp_what = exp.add_subparsers(dest="format", required=True)
+    em = exp_what.add_parser("minari", help="a Minari dataset in the local store, with source "
+                                            "and transferable per episode")
+    em.add_argument("path", help="a demonstrations Parquet file")
+    em.add_argument("--dataset-id", required=True, help="NAMESPACE/NAME-v0 (must be new)")
+    em.add_argument("--description", default=None, help="the dataset's description")
+    em.set_defaults(func=_export_minari)
 
     r = sub.add_parser("report", help="tables of methods x compositions (mean ± std over "
                                       "seeds, ROC-AUC), beside the paper's Tables 2-4")

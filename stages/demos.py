@@ -12,7 +12,10 @@ from oodil.stage import run_stage
 
 def expert_report(params: dict, info: dict) -> dict:
     """Every source's demonstrator on its own dynamics (experts stage), with the returns of the
-    demonstrations actually kept (MuJoCo)."""
+    demonstrations actually kept (MuJoCo); none when the pool is the user's file."""
+    if params["demos"].get("path"):
+        return {"scenario": params["scenario"], "experts": {},
+                "demos_path": params["demos"]["path"]}
     report = {}
     for name in scenarios.source_names(params):
         path = paths.EXPERTS / name / "expert.json"

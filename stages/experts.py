@@ -3,6 +3,7 @@
 The scenario decides what that is (`Scenario.train_demonstrator`): MuJoCo trains TRPO on the
 source's true reward and saves it with its normaliser; Driving and Panda have a handmade rule
 (nothing to train), evaluated the same way so every source's demonstrator is on record.
+With ``demos.path`` set the pool is the user's file and no demonstrator is trained.
 """
 
 import sys
@@ -21,6 +22,13 @@ def main() -> None:
     settings = load_settings()
     scenario = scenarios.build(settings.params)
     scenario.source(name)  # an unknown name fails before anything is written
+    if settings.demos.path:
+        with atomic_path(paths.EXPERTS / name) as out:
+            out.mkdir(parents=True)
+            write_json(out / "expert.json", {"source": name, "kind": "none",
+                                             "demos_path": settings.demos.path})
+        print(f"experts {name}: none trained (demos.path = {settings.demos.path} is the pool)")
+        return
     start = time.perf_counter()
     with atomic_path(paths.EXPERTS / name) as out:
         out.mkdir(parents=True)

@@ -24,7 +24,7 @@ cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 32, n_steps: 128, batch_size: 1024, n_epochs: 4, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
        disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout
-                         # (experiments/hopper_gail_recipe.py); 32 x 128 steps and 4 epochs of
+                         # (experiments/gail_recipe.py); 32 x 128 steps and 4 epochs of
                          # minibatch 1024 for GAIL at >= 0.6 of the raw env's speed
                          # (docs/results.md#mujoco-throughput-hopper)
 transfer: {steps: 1000000, score: trajectory}  # per trajectory: on a validation pool

@@ -82,11 +82,37 @@ def target_env(params: dict, max_episode_steps: int | None = None) -> TargetEnv:
     return build(params, fraction=1.0).target_env(max_episode_steps)
 
 
+def read_user_demos(path: str, obs_dim: int, min_length: int) -> Demonstrations:
+    """``demos.path``: a Parquet file, or a Minari dataset (its folder or
+    ``minari:<dataset id>`` in the local store), validated against the contract."""
+    from oodil.data.demos import read_demos
+    from oodil.data.minari_datasets import is_minari_dataset, read_minari
+
+    if is_minari_dataset(path):
+        return read_minari(path, obs_dim=obs_dim, min_length=min_length)
+    return read_demos(path, obs_dim=obs_dim, min_length=min_length)
+
+
+def content_sha256(path: str) -> str:
+    """The SHA-256 of a file, or of a folder's files (relative names and bytes, in name
+    order), or of a Minari id's dataset folder."""
+    from oodil.data.minari_datasets import PREFIX, open_dataset
+
+    root = Path(path)
+    if path.startswith(PREFIX):
+        root = Path(open_dataset(path).storage.data_path)
+    if root.is_file():
+        return hashlib.sha256(root.read_bytes()).hexdigest()
+    digest = hashlib.sha256()
+    for f in sorted(q for q in root.rglob("*") if q.is_file()):
+        digest.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes())
+    return digest.hexdigest()
+
+
 def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
                experts_dir: str | Path = paths.EXPERTS) -> tuple[Demonstrations, dict]:
     """The pool for the demos stage: the user's file (validated) if ``demos.path`` is set, else
     the scenario's generated demonstrations. Returns (demos, sources.json content)."""
-    from oodil.data.demos import read_demos
     from oodil.report import demo_summary
 
     name = params["scenario"]
@@ -94,11 +120,10 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
     min_length = int(params["cluster"]["sub_length"])
     user_path = params["demos"].get("path")
     if user_path:
-        demos = read_demos(user_path, obs_dim=scenario.obs_dim, min_length=min_length)
+        demos = read_user_demos(str(user_path), scenario.obs_dim, min_length)
         demos.metadata.setdefault("oodil.scenario", name)
         dynamics: dict = {}
-        origin = {"imported_from": str(user_path),
-                  "sha256": hashlib.sha256(Path(user_path).read_bytes()).hexdigest()}
+        origin = {"imported_from": str(user_path), "sha256": content_sha256(str(user_path))}
     else:
         demos, description = scenario.generate(int(params["seed"]), Path(experts_dir),
                                                on_steps=on_steps)
