@@ -19,6 +19,9 @@ gym:
 
 demos: {fraction: 1.0}
 cluster: {n_clusters: 5, sub_length: 20}
+# rl-zoo's PPO settings for Pendulum-v1 (gamma 0.9, lr 1e-3, 10 epochs) and 2 discriminator steps
+# per rollout, chosen on the validation pool seed 1 (experiments/gail_recipe.py, docs/protocol.md)
+gail: {gamma: 0.9, learning_rate: 0.001, n_epochs: 10, disc_updates: 2}
 transfer: {steps: 200000}
-imitate: {steps: 300000, seeds: [0], eval_every: 50000, eval_episodes: 10}
+imitate: {steps: 1000000, seeds: [0], eval_every: 250000, eval_episodes: 10}
 evaluate: {episodes: 20}

@@ -6,8 +6,9 @@ other arguments. A source's demonstrator is a stable-baselines3 or sb3-contrib a
 trained on that source's own reward by the experts stage (``expert: {algo: sac, steps: ...,
 kwargs: {...}}``, rl-zoo-like defaults where ``kwargs`` is empty). Which sources the target can
 reproduce is stated per source (``transferable``): a generic env has no replay rule to decide
-it. Reset-to-state baselines need a state setter, which a generic env does not declare, so the
-pool has no ``sim_state`` and those methods are refused by name.
+it. Where the target and every source expose the same state setter (MuJoCo's ``set_state``,
+classic control's ``unwrapped.state``; oodil.envs.gym_state), the pool records ``sim_state`` and
+the reset-to-state baselines run; elsewhere it has none and they are refused by name.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from oodil.data.demos import Demonstrations
+from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
 from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
@@ -61,6 +63,20 @@ class EnvSpec:
     def to_dict(self) -> dict:
         return {"id": self.id, "kwargs": dict(self.kwargs)}
 
+    def probe(self, where: str) -> tuple[gymnasium.Space, int | None]:
+        """Made once: its observation space and its sim_state size (None: no state setter).
+        An env that cannot be made (unknown id, kwargs it refuses) is refused by its
+        setting's name."""
+        try:
+            env = gymnasium.make(self.id, **dict(self.kwargs))
+        except Exception as exc:  # gymnasium's errors differ by cause and env
+            raise ValueError(f"{where}: cannot make {self.id} with kwargs "
+                             f"{dict(self.kwargs)}: {exc}") from exc
+        try:
+            return env.observation_space, sim_state_size(env)
+        finally:
+            env.close()
+
 
 class StackedFinalObs(SyncVectorEnv):
     """gymnasium's SyncVectorEnv with same-step autoreset, its ``final_obs`` one float array
@@ -75,6 +91,20 @@ class StackedFinalObs(SyncVectorEnv):
                 stacked[i] = infos["final_obs"][i]
             infos["final_obs"] = stacked
         return obs, reward, terminated, truncated, infos
+
+    def sim_states(self) -> np.ndarray:
+        """(num_envs, k) every env's sim_state (oodil.envs.gym_state): what ``reset_to``
+        takes back."""
+        return np.stack([get_sim_state(e) for e in self.envs])
+
+    def reset_to(self, indices: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """Put envs ``indices`` at stored sim_states (a new episode each); their observations."""
+        states = np.asarray(states, dtype=np.float64).reshape(len(indices), -1)
+        obs = []
+        for j, i in enumerate(np.asarray(indices, dtype=np.int64)):
+            self.envs[i].reset()
+            obs.append(set_sim_state(self.envs[i], states[j]))
+        return np.asarray(obs, dtype=np.float32)
 
 
 @dataclass(frozen=True)
@@ -121,6 +151,8 @@ class GymScenario:
     target: EnvSpec
     sources: tuple[GymSource, ...]
     max_episode_steps: int
+    obs_dim: int
+    sim_state_dim: int | None = None  # the target's, when every source's env has the same
     name: str = "gym"
 
     @classmethod
@@ -129,6 +161,10 @@ class GymScenario:
         check_fraction(fraction)
         check_keys(p, BLOCK_KEYS, "gym")
         target = _spec(p["target"], "gym.target")
+        space, state_dim = target.probe("gym.target")
+        if not isinstance(space, gymnasium.spaces.Box) or len(space.shape) != 1:
+            raise ValueError(f"gym.target: {target.id}'s observations are {space}; the "
+                             f"demonstrations contract needs a flat Box")
         counts = dict(p["trajectories"])
         if set(counts) != set(p["sources"]):
             raise ValueError(f"gym.trajectories must name every source once: got "
@@ -142,24 +178,21 @@ class GymScenario:
             if not isinstance(s.get("transferable"), bool):
                 raise ValueError(f"{where}.transferable must be true or false: the ground "
                                  f"truth a generic env cannot decide")
+            spec = _spec(s, where, target.id)
+            theirs, their_state_dim = spec.probe(where)
+            if their_state_dim != state_dim:
+                state_dim = None  # no common state to reset the target to
+            if not isinstance(theirs, gymnasium.spaces.Box) or theirs.shape != space.shape:
+                raise ValueError(f"{where}: {spec.id}'s observations are {theirs}, not of the "
+                                 f"target's shape {space.shape}: its states cannot be "
+                                 f"imitated by the target")
             sources.append(GymSource(
-                name, _spec(s, where, target.id),
+                name, spec,
                 max(1, round(int(counts[name]) * fraction)), s["transferable"],
                 str(expert.get("algo", "sac")), int(expert.get("steps", 20_000)),
                 tuple(sorted((expert.get("kwargs") or {}).items()))))
-        return cls(target, tuple(sources), int(p["max_episode_steps"]))
-
-    @property
-    def obs_dim(self) -> int:
-        env = self.target.make(self.max_episode_steps)
-        try:
-            shape = env.observation_space.shape
-        finally:
-            env.close()
-        if shape is None or len(shape) != 1:
-            raise ValueError(f"{self.target.id}: the demonstrations contract needs a flat "
-                             f"Box observation space, got {env.observation_space}")
-        return int(shape[0])
+        return cls(target, tuple(sources), int(p["max_episode_steps"]), int(space.shape[0]),
+                   state_dim)
 
     def source(self, name: str) -> GymSource:
         return find_source(self.sources, name, "gym")
@@ -205,22 +238,27 @@ class GymScenario:
         """``episodes`` deterministic episodes of ``model`` on the source's env (seeds
         ``seed``, ``seed + 1``, ...): the demonstrations and each episode's return."""
         env = source.env.make(self.max_episode_steps)
-        obs_parts, act_parts, rew_parts, returns = [], [], [], []
+        with_state = self.sim_state_dim is not None
+        obs_parts, act_parts, rew_parts, sim_parts, returns = [], [], [], [], []
         try:
             for ep in range(episodes):
                 obs, _ = env.reset(seed=seed + ep)
                 states, actions, rewards = [obs], [], []
+                sims = [get_sim_state(env)] if with_state else []
                 done = False
                 while not done:
                     action, _ = model.predict(obs, deterministic=True)
                     obs, reward, terminated, truncated, _ = env.step(action)
                     states.append(obs)
+                    if with_state:
+                        sims.append(get_sim_state(env))
                     actions.append(np.asarray(action, dtype=np.float32).reshape(-1))
                     rewards.append(float(reward))
                     done = terminated or truncated
                 obs_parts.append(np.asarray(states, dtype=np.float32))
                 act_parts.append(np.vstack([actions, np.full((1, len(actions[0])), np.nan)]))
                 rew_parts.append(np.append(rewards, np.nan))
+                sim_parts.extend([np.asarray(sims)] if with_state else [])
                 returns.append(sum(rewards))
                 if on_steps is not None:
                     on_steps(len(actions))
@@ -232,6 +270,7 @@ class GymScenario:
             offsets=np.concatenate([[0], np.cumsum(lengths)]),
             obs=np.concatenate(obs_parts), source=np.full(episodes, source.name, dtype=object),
             transferable=np.full(episodes, source.transferable),
+            sim_state=np.concatenate(sim_parts) if with_state else None,
             action=np.concatenate(act_parts).astype(np.float32),
             reward=np.concatenate(rew_parts).astype(np.float32))
         return demos, np.asarray(returns)
