@@ -103,6 +103,7 @@ stages:
       - oodil/experts.py
       - oodil/jobs.py
       - oodil/methods.py
+      - oodil/novelty.py
       - oodil/parallel.py
       - oodil/paths.py
       - oodil/plots.py
@@ -218,6 +219,7 @@ stages:
     deps:
       - stages/finetune.py
       - oodil/__init__.py
+      - oodil/adaptation.py
       - oodil/adversarial
       - oodil/clustering
       - oodil/data
@@ -227,6 +229,7 @@ stages:
       - oodil/imitation.py
       - oodil/jobs.py
       - oodil/methods.py
+      - oodil/novelty.py
       - oodil/parallel.py
       - oodil/paths.py
       - oodil/plots.py
@@ -239,6 +242,7 @@ stages:
       - oodil/standardise.py
       - oodil/statistics.py
       - oodil/threads.py
+      - oodil/transfer.py
       - oodil/transferability.py
       - data/demos/demos.parquet
       - data/weights

@@ -109,6 +109,8 @@ finetune:
   path: null
   method: ours
   steps: 300000
+  adapt: false
+  new_clusters: 2
 scenario: driving
 source_names:
 - obstacles_0p1_0p5_speed_1

@@ -1,69 +1,113 @@
-"""Scoring demonstrations from sources the pipeline never saw, without retraining (App. C.5).
+"""Scoring demonstrations the pipeline never saw (App. C.5): are unseen dynamics flagged, and
+does adapting rank them?
 
-    python benchmarks/score_new_sources.py [--models data/models] [--steps 100000]
-                                           [--write data/extra/new_sources.parquet]
+    python benchmarks/score_new_sources.py [--models data/models]
+        [--pool data/demos/demos.parquet] [--steps 100000] [--no-adapt]
 
-Generates Driving demonstrations from two source dynamics outside the training pool (a new
-obstacle layout at the target's speed, and a new speed), about ``--steps`` transitions in all,
-then scores them with the trained pipeline's clustering model and per-cluster discriminators
-(``oodil.scoring``) and prints: mean weight and far-from-centre count per source, ROC-AUC of
-the trajectory weights against the generator's ``transferable`` flag, and the time of the
-scoring pass (median of 3, models already loaded) and of loading the models.
+Run from a trained default (Driving) pipeline. Generates about ``--steps`` transitions from
+three groups: **unseen dynamics** (two speeds no source drives, 2 and 3, and an obstacle layout
+no source has, at the target's speed), **the pool's own sources** (new samples, other seeds)
+and **a new demonstrator** (the pure-pursuit rule on the pool's own dynamics). Scores them with
+the trained models and the pool's novelty score (``oodil.scoring``, ``oodil.novelty``) and
+prints, per source, the share flagged ``far`` and the mean weight; whether >= 90 % of each
+unseen-dynamics source and <= 5 % of each own source are flagged; the ROC-AUC of trajectory
+weights against ``transferable`` before and after ``adapt`` with the env steps it cost; and the
+time of the scoring pass.
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 
-import numpy as np
-
+from oodil.adaptation import adapt
 from oodil.config import compose
-from oodil.data import write_demos
+from oodil.data import read_demos
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.report import format_table
-from oodil.scenarios.driving import DrivingSource, generate_pool, source_name
+from oodil.scenarios import build, target_env
+from oodil.scenarios.driving import Demonstrator, DrivingSource, generate_pool, source_name
 from oodil.scoring import Scorer
+from oodil.settings import GAILConfig
 from oodil.statistics import roc_auc
 
-NEW_SOURCES = (DrivingDynamics((0.2, 0.4), 1.0),  # a new layout at the target's speed
-               DrivingDynamics((0.5, 0.25), 3.0))  # a new speed
+UNSEEN = (DrivingDynamics((0.2, 0.4), 1.0),  # a layout no source has, at the target's speed
+          DrivingDynamics((0.5, 0.25), 3.0),  # a speed between the pool's 1 and 5
+          DrivingDynamics((0.4, 0.25), 2.0))  # the target's layout at speed 2
+PURSUIT = Demonstrator("pursuit", 1.0)
+
+
+def new_sources(params: dict, steps: int) -> dict[str, tuple[str, DrivingSource]]:
+    """name -> (group, source): a third of ``steps`` per group."""
+    pool = build(params).sources
+    out = {}
+    for d in UNSEEN:
+        out[source_name(d)] = ("unseen dynamics", DrivingSource(source_name(d), d,
+                                                                steps // 3 // len(UNSEEN)))
+    for s in pool:
+        out[s.name] = ("pool's own source", DrivingSource(s.name, s.dynamics,
+                                                          steps // 3 // len(pool)))
+        name = f"{s.name}_pursuit"
+        out[name] = ("new demonstrator", DrivingSource(name, s.dynamics,
+                                                       steps // 3 // len(pool), PURSUIT))
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--models", default="data/models")
+    parser.add_argument("--pool", default="data/demos/demos.parquet")
     parser.add_argument("--steps", type=int, default=100_000, help="transitions in all")
     parser.add_argument("--seed", type=int, default=123)
-    parser.add_argument("--write", default=None, help="also save the new demonstrations here")
+    parser.add_argument("--no-adapt", action="store_true")
     args = parser.parse_args()
     params = compose([])
     target = DrivingDynamics.from_dict(params["driving"]["target"])
-    sources = [DrivingSource(source_name(d), d, args.steps // len(NEW_SOURCES))
-               for d in NEW_SOURCES]
-    demos = generate_pool(sources, target, args.seed)
+    sources = new_sources(params, args.steps)
+    demos = generate_pool([s for _, s in sources.values()], target, args.seed)
     demos.traj_id = demos.traj_id + 1_000_000  # keep clear of the training pool's ids
-    if args.write:
-        write_demos(args.write, demos)
     start = time.perf_counter()
-    scorer = Scorer.load(args.models)
+    scorer = Scorer.load(args.models, pool=read_demos(args.pool))
     load_s = time.perf_counter() - start
-    times = []
-    for _ in range(3):
-        start = time.perf_counter()
-        scored = scorer.score(demos)
-        times.append(time.perf_counter() - start)
-    rows = scored.source_summary(demos)
-    mean_w = scored.trajectory_weights
+    start = time.perf_counter()
+    scored = scorer.score(demos)
+    score_s = time.perf_counter() - start
+    w_before = scored.trajectory_weights
+    info = None
+    if not args.no_adapt:
+        with tempfile.TemporaryDirectory() as out:
+            adapted, info = adapt(scorer, demos, scored, target_env(params),
+                                  GAILConfig.for_transfer(params),
+                                  int(params["transfer"]["steps"]), int(params["seed"]), out, 2)
+        w_after = adapted.trajectory_weights
+    rows, verdicts = [], []
+    for name, (group, _) in sources.items():
+        m = demos.source == name
+        flagged = float(scored.far[m].mean())
+        row = {"source": name, "group": group, "trajectories": int(m.sum()),
+               "share_transferable": round(float(demos.transferable[m].mean()), 3),
+               "flagged": round(flagged, 3), "weight": round(float(w_before[m].mean()), 4)}
+        if info is not None:
+            row["weight_adapted"] = round(float(w_after[m].mean()), 4)
+        rows.append(row)
+        if group == "unseen dynamics":
+            verdicts.append(f"{name}: {flagged:.1%} flagged (>= 90 %: "
+                            f"{'holds' if flagged >= 0.9 else 'does not hold'})")
+        elif group == "pool's own source":
+            verdicts.append(f"{name} (new samples): {flagged:.1%} flagged (<= 5 %: "
+                            f"{'holds' if flagged <= 0.05 else 'does not hold'})")
     print(format_table(rows))
-    print(f"ROC-AUC of trajectory weights vs transferable: "
-          f"{roc_auc(mean_w, demos.transferable):.3f}")
-    for src in dict.fromkeys(demos.source.tolist()):
-        m = demos.source == src
-        if 0 < demos.transferable[m].mean() < 1:
-            print(f"  within {src}: {roc_auc(mean_w[m], demos.transferable[m]):.3f}")
-    print(f"scoring {demos.n_transitions} transitions ({demos.n_trajectories} trajectories): "
-          f"{np.median(times):.2f} s (median of 3); loading the models {load_s:.2f} s")
+    print("\n".join(verdicts))
+    print(f"ROC-AUC of trajectory weights vs transferable, all {demos.n_trajectories} new "
+          f"trajectories: {roc_auc(w_before, demos.transferable):.3f} as scored")
+    if info is not None:
+        print(f"  after adapting: {roc_auc(w_after, demos.transferable):.3f} (the "
+              f"{info.flagged} far trajectories in {len(info.new_clusters)} new clusters, "
+              f"{info.env_steps} env steps, {info.seconds:.0f} s of GAIL)")
+    print(f"scoring {demos.n_transitions} transitions: {score_s:.2f} s; loading the models and "
+          f"fitting the novelty score on the pool: {load_s:.2f} s; novelty threshold "
+          f"{scorer.novelty.threshold:.3f}")
 
 
 if __name__ == "__main__":

@@ -133,3 +133,5 @@ finetune:                # extra demonstrations scored by the trained models, no
   path: null             # a Parquet file of new demonstrations; null = nothing to do
   method: ours           # whose clustering and discriminators score them (and whose policies)
   steps: 300000          # GAIL steps of fine-tuning per seed, from the imitate stage's policy
+  adapt: false           # true: far trajectories (novel transitions) get up to new_clusters new
+  new_clusters: 2        # clusters and a GAIL each at transfer's settings before fine-tuning

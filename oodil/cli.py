@@ -109,24 +109,48 @@ def _params(args: argparse.Namespace) -> int:
 
 def _score(args: argparse.Namespace) -> int:
     import time
+    from pathlib import Path
 
     from oodil.data import read_demos
     from oodil.scoring import Scorer
     from oodil.statistics import roc_auc
 
-    scorer = Scorer.load(args.models, args.method)
+    settings = None
+    if args.adapt:  # checked before anything is trained or written
+        from oodil.settings import load_settings
+
+        settings = load_settings(args.params)
+    if args.pool is not None and not Path(args.pool).exists():
+        raise FileNotFoundError(f"--pool {args.pool}: no such file (the pool the pipeline was "
+                                f"trained on, for the novelty score; --pool '' skips it)")
+    pool = read_demos(args.pool) if args.pool else None
+    scorer = Scorer.load(args.models, args.method, pool)
     demos = read_demos(args.path, obs_dim=scorer.obs_dim)
     start = time.perf_counter()
     scored = scorer.score(demos)
     seconds = time.perf_counter() - start
-    traj_out = scored.write(args.output)
+    known = demos.transferable is not None and 0 < demos.transferable.mean() < 1
+
+    def auc() -> str:
+        return f"{roc_auc(scored.trajectory_weights, demos.transferable):.3f}" if known else "-"
+
     print(format_table(scored.source_summary(demos)))
     print(f"scored {demos.n_trajectories} trajectories ({demos.n_transitions} transitions) in "
-          f"{seconds:.2f} s; {int(scored.far.sum())} far from every centre -> {args.output}, "
-          f"{traj_out}")
-    if demos.transferable is not None and 0 < demos.transferable.mean() < 1:
-        print(f"ROC-AUC of trajectory weights vs transferable: "
-              f"{roc_auc(scored.trajectory_weights, demos.transferable):.3f}")
+          f"{seconds:.2f} s; {int(scored.far.sum())} far (novel transitions or far from "
+          f"every centre); ROC-AUC of trajectory weights vs transferable: {auc()}")
+    if settings is not None:
+        from oodil.adaptation import adapt
+        from oodil.scenarios import target_env
+
+        out_dir = Path(args.output).with_name(Path(args.output).stem + "_adapted")
+        scored, info = adapt(scorer, demos, scored, target_env(settings.params),
+                             settings.transfer_gail, settings.transfer.steps, settings.seed,
+                             out_dir, settings.executor, args.new_clusters)
+        print(f"adapted: the {info.flagged} far trajectories in new clusters "
+              f"{info.new_clusters}, {info.env_steps} env steps ({info.seconds:.0f} s of GAIL, "
+              f"models in {out_dir}); ROC-AUC after adapting: {auc()}")
+    traj_out = scored.write(args.output)
+    print(f"-> {args.output}, {traj_out}")
     return 0
 
 
@@ -196,6 +220,14 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--method", default="ours", help="whose discriminators (default ours)")
     sc.add_argument("-o", "--output", default="weights.parquet",
                     help="per-transition weights; <name>_trajectories.parquet goes beside it")
+    sc.add_argument("--pool", default="data/demos/demos.parquet",
+                    help="the pool the pipeline trained on: the novelty score's reference "
+                         "('' = none: far then means far from every centre only)")
+    sc.add_argument("--adapt", action="store_true",
+                    help="give the far trajectories new clusters and a GAIL each in the target "
+                         "(transfer's settings from --params)")
+    sc.add_argument("--new-clusters", type=int, default=2, help="--adapt: at most this many")
+    sc.add_argument("--params", default="params.yaml", help="--adapt: the pipeline's params")
     sc.set_defaults(func=_score)
 
     imp = sub.add_parser("import", help="convert others' datasets to a demonstrations file")

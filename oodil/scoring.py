@@ -9,10 +9,11 @@ centre that has a discriminator, and each of its transitions gets w = D_k(s, s')
 weighed the pool it trained on.
 
 Trajectories shorter than a sub-trajectory are padded with their last state for the assignment
-only, so any trajectory with at least one transition can be scored. A trajectory whose distance
-to its centre exceeds the threshold learned on the training set (``cluster.far_quantile`` of
-the training distances) is flagged ``far``: it resembles no training cluster, and its weight
-comes from a discriminator that never saw anything like it.
+only, so any trajectory with at least one transition can be scored. A trajectory is flagged
+``far`` when its transitions are unlike the pool's (``oodil.novelty``, given the pool the
+pipeline trained on) or its distance to its centre exceeds the training set's
+``cluster.far_quantile``: its weight comes from a discriminator that never saw anything like
+it. ``adapt`` gives the far trajectories clusters and discriminators of their own.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from oodil.clustering import ClusterModel
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
+from oodil.novelty import NoveltyModel
 from oodil.settings import check_transfer_score
 from oodil.transferability import trajectory_score
 
@@ -41,13 +43,16 @@ CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to 
 @dataclass
 class Scored:
     weights: Weights  # per transition, the weights schema
+    cluster: np.ndarray  # (n_traj,) each trajectory's cluster
     distance: np.ndarray  # (n_traj,) distance of each trajectory to its centre
-    far: np.ndarray  # (n_traj,) bool: beyond the training set's threshold
+    novelty: np.ndarray  # (n_traj,) oodil.novelty's score (NaN without the pool)
+    far: np.ndarray  # (n_traj,) bool: novel transitions, or beyond the centres' threshold
 
     def trajectory_table(self) -> pa.Table:
-        """The per-trajectory view plus ``distance`` and ``far``."""
+        """The per-trajectory view plus ``distance``, ``novelty`` and ``far``."""
         view = self.weights.trajectory_view()
         return (view.append_column("distance", pa.array(self.distance, pa.float32()))
+                .append_column("novelty", pa.array(self.novelty, pa.float32()))
                 .append_column("far", pa.array(self.far, pa.bool_())))
 
     @property
@@ -83,12 +88,13 @@ class Scorer:
 
     def __init__(self, cluster_model: ClusterModel,
                  discriminators: dict[int, TransitionDiscriminator],
-                 score: str = "transition") -> None:
+                 score: str = "transition", novelty: NoveltyModel | None = None) -> None:
         if not discriminators:
             raise ValueError("no per-cluster discriminator found: run the transfer stage with "
                              "method 'ours' first")
         self.cluster_model = cluster_model
         self.discriminators = discriminators
+        self.novelty = novelty
         self.score_kind = check_transfer_score(score)
         self.clusters = np.array(sorted(discriminators), dtype=np.int64)
         # for trajectories nearest an empty cluster's centre: the centres with a discriminator
@@ -96,9 +102,11 @@ class Scorer:
                                              centres=cluster_model.centres[self.clusters])
 
     @classmethod
-    def load(cls, models_dir: str | Path, method: str = "ours") -> Scorer:
+    def load(cls, models_dir: str | Path, method: str = "ours",
+             pool: Demonstrations | None = None) -> Scorer:
         """The clustering model, discriminators and score the transfer stage used for
-        ``method`` (read from ``transfer/<method>/scorer.json``)."""
+        ``method`` (read from ``transfer/<method>/scorer.json``); with the ``pool`` they were
+        trained on, the novelty score too."""
         models_dir = Path(models_dir)
         method_dir = models_dir / "transfer" / method
         spec_path = method_dir / SPEC_FILE
@@ -111,7 +119,8 @@ class Scorer:
         model = ClusterModel.load(method_dir / spec["clustering"])
         discs = {int(p.parent.name.removeprefix("cluster_")): load_discriminator(str(p))
                  for p in sorted(method_dir.glob("cluster_*/discriminator.pt"))}
-        return cls(model, discs, spec["score"])
+        return cls(model, discs, spec["score"],
+                   NoveltyModel.fit(pool) if pool is not None else None)
 
     @property
     def obs_dim(self) -> int:
@@ -137,7 +146,12 @@ class Scorer:
         if self.score_kind == "trajectory":
             weight = trajectory_score(weight, traj)
         far = distance > self.cluster_model.far_threshold
-        return Scored(Weights.for_demos(demos, weight, traj_cluster), distance, far)
+        novelty = np.full(demos.n_trajectories, np.nan)
+        if self.novelty is not None:
+            novelty = self.novelty.score(demos)
+            far |= novelty > self.novelty.threshold
+        return Scored(Weights.for_demos(demos, weight, traj_cluster), traj_cluster, distance,
+                      novelty, far)
 
 
 def save_scorer_spec(method_dir: str | Path, clustering: str, score: str) -> None:

@@ -351,14 +351,17 @@ class EvaluateSettings:
 @dataclass(frozen=True)
 class FinetuneSettings:
     """The finetune stage (``finetune``): extra demonstrations (``path``; none = nothing to
-    do), the method whose models score them, and the fine-tuning steps per seed."""
+    do), the method whose models score them, the fine-tuning steps per seed, and whether far
+    trajectories get new clusters first (``adapt``, at most ``new_clusters``)."""
 
     path: str | None = None
     method: str = "ours"
     steps: int = 300_000
+    adapt: bool = False
+    new_clusters: int = 2
 
     def __post_init__(self) -> None:
-        require_at_least_one("finetune", self, "steps")
+        require_at_least_one("finetune", self, "steps", "new_clusters")
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from oodil import paths
+from oodil.adaptation import adapt
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
@@ -31,18 +32,20 @@ def main() -> None:
         print("finetune: finetune.path is null, nothing to score")
         return
     method = p.method
-    scorer = Scorer.load(paths.MODELS, method)
+    old = read_demos(paths.DEMOS)
+    scorer = Scorer.load(paths.MODELS, method, pool=old)
     new = read_demos(p.path, obs_dim=scorer.obs_dim)
     start = time.perf_counter()
     scored = scorer.score(new)
     score_s = time.perf_counter() - start
-    old = read_demos(paths.DEMOS)
+    known = new.transferable is not None and 0 < new.transferable.mean() < 1
+    roc_scored = roc_auc(scored.trajectory_weights, new.transferable) if known else None
+    env = target_env(settings.params)
+    adaptation = None
     s_old, n_old, w_old = aligned_transitions(old, read_weights(paths.weights_file(method)))
     s_new, n_new = new.transitions()
     s = np.concatenate([s_old, s_new])
     s_next = np.concatenate([n_old, n_new])
-    w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
-    env = target_env(settings.params)
     terminal = np.concatenate([old.terminal_transitions(env.max_episode_steps),
                                new.terminal_transitions(env.max_episode_steps)])
     seeds = settings.imitate.seeds
@@ -56,6 +59,11 @@ def main() -> None:
 
     with atomic_path(paths.FINETUNE) as out:
         out.mkdir()
+        if p.adapt:  # the new clusters' GAILs land in data/finetune/adapted/cluster_<k>
+            scored, adaptation = adapt(scorer, new, scored, env, settings.transfer_gail,
+                                       settings.transfer.steps, settings.seed, out / "adapted",
+                                       settings.executor, p.new_clusters)
+        w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
         scored.write(out / "weights_new.parquet")
         jobs = [ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w, env=env,
                            gail=settings.gail, steps=p.steps, eval_every=0, eval_episodes=0,
@@ -75,12 +83,12 @@ def main() -> None:
     metrics = {
         "path": p.path, "sha256": hashlib.sha256(Path(p.path).read_bytes()).hexdigest(),
         "method": method, "new_trajectories": new.n_trajectories,
-        "new_transitions": new.n_transitions, "far_from_every_centre": int(scored.far.sum()),
+        "new_transitions": new.n_transitions, "far": int(scored.far.sum()),
         "score_seconds": round(score_s, 3),
         "share_of_sampling_new": round(float(w[len(w_old):].sum() / w.sum()), 4),
-        "roc_auc_new": (round(roc_auc(traj_w, new.transferable), 4)
-                        if new.transferable is not None and 0 < new.transferable.mean() < 1
-                        else None),
+        "roc_auc_new_scored": None if roc_scored is None else round(roc_scored, 4),
+        "roc_auc_new": (round(roc_auc(traj_w, new.transferable), 4) if known else None),
+        "adaptation": None if adaptation is None else adaptation.to_dict(),
         "steps_per_seed": p.steps,
         "seconds": round(sum(r.seconds for r in results), 2),
         "return_before": round(float(np.mean([r["before"]["return_mean"] for r in per_seed])), 2),
@@ -88,8 +96,8 @@ def main() -> None:
         "per_seed": per_seed}
     write_json(paths.METRICS / "finetune.json", metrics)
     print(f"finetune: return {metrics['return_before']:.1f} before, "
-          f"{metrics['return_after']:.1f} after; new demos' ROC-AUC {metrics['roc_auc_new']}, "
-          f"{metrics['far_from_every_centre']} far from every centre")
+          f"{metrics['return_after']:.1f} after; new demos' ROC-AUC {metrics['roc_auc_new']} "
+          f"({metrics['roc_auc_new_scored']} before adapting), {metrics['far']} far")
 
 
 if __name__ == "__main__":

@@ -137,3 +137,83 @@ def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(train
         new.n_transitions
     after = {p: p.stat().st_mtime_ns for p in (work / "data/models/transfer").rglob("*.pt")}
     assert before == after  # the discriminators were read, not retrained
+
+
+def faster_copies(demos, first_id: int):
+    """The pool's trajectories with their velocities (Driving obs 2, 3) times 10: transitions no
+    source of the pool made."""
+    odd = demos.select(np.arange(6))
+    odd.obs = odd.obs.copy()
+    odd.obs[:, 2:4] *= 10.0
+    odd.traj_id = odd.traj_id + first_id
+    odd.sim_state = odd.action = odd.reward = None
+    return odd
+
+
+@pytest.mark.slow
+def test_unseen_transitions_are_flagged_and_adapt_gives_them_clusters_of_their_own(
+        trained, tmp_path, capsys):
+    pool = read_demos(trained / "data/demos/demos.parquet")
+    mix = pool.select(np.arange(10, 16))
+    mix.traj_id = mix.traj_id + 10_000
+    mix.sim_state = mix.action = mix.reward = None
+    from oodil.data import Demonstrations
+
+    new = Demonstrations.concatenate([mix, faster_copies(pool, 20_000)])
+    new.transferable = None
+    path = tmp_path / "new.parquet"
+    write_demos(path, new)
+    models = str(trained / "data/models")
+    as_is = Scorer.load(models, pool=pool).score(new)
+    assert as_is.far[6:].all() and not as_is.far[:6].any()
+    assert np.isfinite(as_is.novelty).all()
+
+    out = tmp_path / "w.parquet"
+    code = main(["score", str(path), "--models", models, "--pool",
+                 str(trained / "data/demos/demos.parquet"), "--adapt", "--params",
+                 str(trained / "params.yaml"), "-o", str(out)])
+    assert code == 0
+    assert "adapted: the 6 far trajectories in new clusters" in capsys.readouterr().out
+    per_traj = pq.read_table(tmp_path / "w_trajectories.parquet").to_pandas()
+    k = len(Scorer.load(models).cluster_model.centres)
+    assert (per_traj.cluster[6:] >= k).all() and (per_traj.cluster[:6] < k).all()
+    # the near trajectories keep their weights; the far ones get the new discriminators'
+    np.testing.assert_allclose(per_traj.mean_weight[:6], as_is.trajectory_weights[:6],
+                               atol=1e-6)
+    assert not np.allclose(per_traj.mean_weight[6:], as_is.trajectory_weights[6:])
+    for c in per_traj.cluster[6:].unique():
+        assert (tmp_path / "w_adapted" / f"cluster_{c}" / "discriminator.pt").exists()
+
+
+@pytest.mark.slow
+def test_score_refuses_a_missing_pool_or_bad_adapt_settings_before_writing(trained, tmp_path,
+                                                                         capsys):
+    demos = str(trained / "data/demos/demos.parquet")
+    out = tmp_path / "w.parquet"
+    assert main(["score", demos, "--models", str(trained / "data/models"), "--pool",
+                 str(tmp_path / "nope.parquet"), "-o", str(out)]) == 2
+    assert "--pool" in capsys.readouterr().err
+    bad = tmp_path / "params.yaml"
+    bad.write_text((trained / "params.yaml").read_text().replace(
+        "transfer:\n", "transfer:\n  stpes: 100\n", 1))
+    assert main(["score", demos, "--models", str(trained / "data/models"), "--pool", demos,
+                 "--adapt", "--params", str(bad), "-o", str(out)]) == 2
+    assert "transfer.stpes" in capsys.readouterr().err
+    assert not out.exists() and not (tmp_path / "w_adapted").exists()
+
+
+@pytest.mark.slow
+def test_finetune_adapts_far_demonstrations_before_fine_tuning(trained, tmp_path):
+    work = tmp_path / "w"
+    shutil.copytree(trained, work)
+    write_demos(work / "new.parquet", faster_copies(read_demos(work / "data/demos/demos.parquet"),
+                                                    30_000))
+    params = {**PARAMS, "finetune": {**PARAMS["finetune"], "path": "new.parquet",
+                                     "adapt": True}}
+    run = run_stage(work, "finetune", params)
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((work / "data/metrics/finetune.json").read_text())
+    assert metrics["far"] == 6 and metrics["adaptation"]["flagged"] == 6
+    assert metrics["adaptation"]["env_steps"] >= PARAMS["transfer"]["steps"]
+    for k in metrics["adaptation"]["new_clusters"]:
+        assert (work / "data/finetune/adapted" / f"cluster_{k}" / "discriminator.pt").exists()
