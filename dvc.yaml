@@ -13,6 +13,7 @@ stages:
         - oodil/envs
         - oodil/experts.py
         - oodil/methods.py
+        - oodil/model_files.py
         - oodil/paths.py
         - oodil/plots.py
         - oodil/progress.py
@@ -39,6 +40,7 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
@@ -70,6 +72,7 @@ stages:
       - oodil/clustering
       - oodil/data
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/paths.py
       - oodil/plots.py
       - oodil/settings.py
@@ -103,6 +106,7 @@ stages:
       - oodil/experts.py
       - oodil/jobs.py
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/novelty.py
       - oodil/parallel.py
       - oodil/paths.py
@@ -147,6 +151,7 @@ stages:
       - oodil/imitation.py
       - oodil/jobs.py
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/parallel.py
       - oodil/paths.py
       - oodil/plots.py
@@ -184,6 +189,7 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
@@ -229,6 +235,7 @@ stages:
       - oodil/imitation.py
       - oodil/jobs.py
       - oodil/methods.py
+      - oodil/model_files.py
       - oodil/novelty.py
       - oodil/parallel.py
       - oodil/paths.py

@@ -295,10 +295,13 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from oodil.settings import ExecutorError
+    from oodil.stage import debugging
 
     try:
         return int(args.func(args))
     except (DataError, ValueError, FileNotFoundError, ExecutorError) as exc:
+        if debugging():
+            raise
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -12,7 +12,6 @@ Every demonstrator is evaluated on its own dynamics, so the pool's quality is on
 from __future__ import annotations
 
 import os
-import pickle
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
+from oodil.model_files import load_sb3, load_vecnormalize
 from oodil.progress import silence_sb3
 from oodil.settings import ExpertConfig
 
@@ -70,9 +70,8 @@ class Expert:
         path = Path(path)
         if not (path / "policy.zip").exists():
             raise FileNotFoundError(f"no expert in {path}: run `dvc repro` (its experts stage)")
-        self.model = TRPO.load(path / "policy.zip", device="cpu")
-        with open(path / "vecnormalize.pkl", "rb") as f:
-            norm: VecNormalize = pickle.load(f)
+        self.model = load_sb3(TRPO, path / "policy.zip")
+        norm: VecNormalize = load_vecnormalize(path / "vecnormalize.pkl")
         self.obs_rms, self.clip, self.eps = norm.obs_rms, norm.clip_obs, norm.epsilon
 
     def act(self, obs: np.ndarray) -> np.ndarray:

@@ -20,6 +20,7 @@ from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.evaluation import evaluate
 from oodil.jobs import DeclaresFiles
+from oodil.model_files import load_sb3
 from oodil.progress import step_printer
 from oodil.settings import GAILConfig
 
@@ -87,7 +88,7 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
         s = r.summary()
         return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
 
-    init = PPO.load(job.init_policy, device="cpu") if job.init_policy else None
+    init = load_sb3(PPO, job.init_policy) if job.init_policy else None
     disc = (load_discriminator(job.init_discriminator)
             if job.init_discriminator and Path(job.init_discriminator).exists() else None)
     result = train_gail(job.env.make, job.s, job.s_next, job.weights, job.gail, job.steps,

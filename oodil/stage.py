@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from collections.abc import Callable
 
 from oodil.data.demos import DataError
 from oodil.settings import ExecutorError, ParamsError
+
+DEBUG_VARIABLE = "OODIL_DEBUG"
 
 
 def _terminate(signum: int, frame: object) -> None:
@@ -23,8 +26,18 @@ def run_stage(main: Callable[[], None]) -> None:
     try:
         main()
     except (DataError, ParamsError, ValueError, FileNotFoundError, ExecutorError) as exc:
+        if debugging():
+            raise
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except KeyError as exc:
-        print(f"error: params.yaml lacks the setting {exc}", file=sys.stderr)
+        if debugging():
+            raise
+        print(f"error: a key is missing: {exc} (a setting of params.yaml or a field of a file "
+              f"the stage read; {DEBUG_VARIABLE}=1 shows the traceback)", file=sys.stderr)
         sys.exit(2)
+
+
+def debugging() -> bool:
+    """``OODIL_DEBUG=1``: user-caused failures show their traceback too."""
+    return os.environ.get(DEBUG_VARIABLE, "") not in ("", "0")

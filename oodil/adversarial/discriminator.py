@@ -19,6 +19,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from oodil.model_files import load_tensors
+
 
 class TransitionDiscriminator(nn.Module):
     """MLP on (s, s') normalised by the demonstrations' state statistics; outputs a logit."""
@@ -119,7 +121,7 @@ def save_discriminator(path: str, disc: TransitionDiscriminator) -> None:
 
 
 def load_discriminator(path: str) -> TransitionDiscriminator:
-    blob = torch.load(path, weights_only=True)
+    blob = load_tensors(path)
     d = blob["obs_dim"]
     disc = TransitionDiscriminator(d, tuple(blob["hidden"]), np.zeros(d), np.ones(d),
                                    absorbing=bool(blob.get("absorbing", False)))

@@ -30,6 +30,7 @@ from oodil.baselines.tracking import state_scale, tracking_distances, tracking_i
 from oodil.data.demos import Demonstrations
 from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
+from oodil.model_files import load_sb3
 from oodil.settings import BaselineConfig
 from oodil.standardise import mean_and_std
 
@@ -207,7 +208,7 @@ def run_id_job(job: IdJob) -> IdResult:
     start = time.perf_counter()
     policy = None
     if job.policy_path is not None:
-        model = PPO.load(job.policy_path, device="cpu")
+        model = load_sb3(PPO, job.policy_path)
         model.set_random_seed(job.seed)
         policy = lambda obs: model.predict(obs, deterministic=False)[0]  # noqa: E731
     weights, info = inverse_dynamics_weights(job.demos, job.target, job.cfg, policy, job.seed)

@@ -20,6 +20,7 @@ from torch import nn
 from oodil.clustering.windows import all_windows, trajectory_strides
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
+from oodil.model_files import load_tensors
 from oodil.settings import ClusterConfig
 from oodil.standardise import mean_and_std
 
@@ -127,7 +128,7 @@ class ClusterModel:
             raise FileNotFoundError(f"{path} holds no clustering model (config.json missing)")
         meta = json.loads((path / "config.json").read_text())
         config = ClusterConfig(**meta["config"])
-        state = torch.load(path / "state.pt", weights_only=True)
+        state = load_tensors(path / "state.pt")
         encoder = None
         if state["encoder"] is not None:
             encoder = SequenceEncoder(meta["obs_dim"], config.hidden)

@@ -25,6 +25,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
+from oodil.model_files import load_sb3
 from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
@@ -287,7 +288,7 @@ class GymScenario:
             path = Path(experts_dir) / src.name / MODEL_FILE
             if not path.exists():
                 raise FileNotFoundError(f"no {path}: run `dvc repro experts@{src.name}` first")
-            model = algorithm(src.algo).load(path, device="cpu")
+            model = load_sb3(algorithm(src.algo), path)
             part, returns = self._rollouts(src, model, src.trajectories,
                                            seed * 100_000 + i * 10_000, next_id, on_steps)
             parts.append(part)
