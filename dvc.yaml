@@ -2,6 +2,28 @@
 # `${scenario}` is the active scenario's block and `source_names` its sources. Each stage's code
 # deps are its script and the oodil modules it imports, transitively (tests/test_dvc_deps.py).
 stages:
+  check:
+    cmd: python stages/check.py
+    deps:
+      - stages/check.py
+      - oodil/__init__.py
+      - oodil/data
+      - oodil/envs
+      - oodil/experts.py
+      - oodil/methods.py
+      - oodil/model_files.py
+      - oodil/paths.py
+      - oodil/plots.py
+      - oodil/progress.py
+      - oodil/report.py
+      - oodil/scenarios
+      - oodil/settings.py
+      - oodil/stage.py
+      - oodil/statistics.py
+    params:
+      - params.yaml:
+    outs:
+      - data/checked.txt
   experts:
     foreach: ${source_names}
     do:
@@ -22,6 +44,7 @@ stages:
         - oodil/settings.py
         - oodil/stage.py
         - oodil/statistics.py
+        - data/checked.txt
       params:
         - scenario
         - seed
@@ -50,6 +73,7 @@ stages:
       - oodil/stage.py
       - oodil/statistics.py
       - data/models/experts
+      - data/checked.txt
     params:
       - scenario
       - seed
@@ -71,16 +95,22 @@ stages:
       - oodil/__init__.py
       - oodil/clustering
       - oodil/data
+      - oodil/envs
+      - oodil/experts.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
       - oodil/plots.py
+      - oodil/progress.py
+      - oodil/report.py
+      - oodil/scenarios
       - oodil/settings.py
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
       - oodil/threads.py
       - data/demos/demos.parquet
+      - data/checked.txt
     params:
       - seed
       - cluster
@@ -125,6 +155,7 @@ stages:
       - oodil/weighting.py
       - data/demos/demos.parquet
       - data/clusters/assignments.parquet
+      - data/checked.txt
     params:
       - seed
       - scenario
@@ -165,6 +196,7 @@ stages:
       - oodil/threads.py
       - data/demos/demos.parquet
       - data/weights
+      - data/checked.txt
     params:
       - scenario
       - methods
@@ -203,6 +235,7 @@ stages:
       - data/models/policy
       - data/models/transfer/cost.json
       - data/metrics/cluster.json
+      - data/checked.txt
     params:
       - scenario
       - methods
@@ -256,6 +289,7 @@ stages:
       - data/models/cluster
       - data/models/transfer
       - data/models/policy
+      - data/checked.txt
     params:
       - scenario
       - ${scenario}

@@ -96,14 +96,17 @@ def _inspect_weights(args: argparse.Namespace) -> int:
 def _params(args: argparse.Namespace) -> int:
     from oodil.config import compose, dump
     from oodil.data.atomic import atomic_path
+    from oodil.settings import check_params, dvc_lock
 
-    text = dump(compose(args.overrides, conf_dir=args.conf))
+    params = compose(args.overrides, conf_dir=args.conf)
+    check_params(params)  # a bad setting is refused here, before DVC removes any output
+    text = dump(params)
     if args.output == "-":
         print(text, end="")
-    else:
-        with atomic_path(args.output) as tmp:
-            tmp.write_text(text)
-        print(f"wrote {args.output} ({' '.join(args.overrides) or 'defaults'})")
+        return 0
+    with dvc_lock(), atomic_path(args.output) as tmp:
+        tmp.write_text(text)
+    print(f"wrote {args.output} ({' '.join(args.overrides) or 'defaults'})")
     return 0
 
 

@@ -17,6 +17,7 @@ POLICY_MODELS = MODELS / "policy"
 WEIGHTS = DATA / "weights"
 FINETUNE = DATA / "finetune"
 METRICS = DATA / "metrics"
+CHECKED = DATA / "checked.txt"  # the check stage's output, which every stage depends on
 PLOTS = DATA / "plots"
 LEARNING_CURVES = PLOTS / "learning_curves"
 

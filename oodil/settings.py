@@ -6,6 +6,8 @@ its block takes. The scenario's own block is read by its `Scenario` (``oodil.sce
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
@@ -183,6 +185,9 @@ class ClusterConfig:
                              f"got '{self.batch_sampling}'")
         require_at_least_one("cluster", self, "n_clusters", "sub_length", "stride", "hidden",
                              "batch_size")
+        if self.sub_length < 2:
+            raise ValueError(f"cluster.sub_length must be >= 2 (a sub-trajectory needs one "
+                             f"transition), got {self.sub_length}")
         if self.temperature <= 0:
             raise ValueError(f"cluster.temperature must be > 0, got {self.temperature}")
 
@@ -434,6 +439,38 @@ def _block(params: dict, name: str) -> Any:
     if name not in params:
         raise ParamsError(f"params.yaml lacks the setting '{name}'")
     return params[name]
+
+
+def check_params(params: dict) -> Settings:
+    """Every setting of params.yaml checked, the scenario's block too (its envs are made)."""
+    from oodil import scenarios
+
+    settings = Settings.from_params(params)
+    scenarios.build(params)
+    return settings
+
+
+@contextmanager
+def dvc_lock(repo: str | os.PathLike = ".") -> Iterator[None]:
+    """Hold DVC's repository lock (if ``repo`` is a DVC repository): refused while a
+    ``dvc repro`` runs there, which would otherwise record settings it did not use."""
+    lock_path = Path(repo) / ".dvc" / "tmp" / "lock"
+    if not lock_path.parent.parent.is_dir():
+        yield
+        return
+    from dvc.lock import Lock, LockError
+
+    lock_path.parent.mkdir(exist_ok=True)
+    lock = Lock(str(lock_path))
+    try:
+        lock.lock()
+    except LockError as exc:
+        raise ParamsError("a DVC command (dvc repro?) is running in this repository: "
+                          "params.yaml is not rewritten under it; wait for it to end") from exc
+    try:
+        yield
+    finally:
+        lock.unlock()
 
 
 def load_settings(path: str | os.PathLike = "params.yaml") -> Settings:

@@ -76,6 +76,43 @@ def test_oodil_params_writes_a_composition_and_refuses_bad_overrides(tmp_path):
     assert yaml.safe_load(out.read_text())["scenario"] == "walker2d"  # left as it was
 
 
+@pytest.mark.parametrize("override, named", [
+    ("transfer.steps=-5", "transfer.steps"), ("+transfer.stpes=100", "transfer.stpes"),
+    ("cluster.sub_length=1", "cluster.sub_length"), ("cluster.n_clusters=0", "n_clusters"),
+    ("methods=[bogus]", "bogus"), ("demos.fraction=2", "demos.fraction"),
+    ("n_workers=0", "n_workers"), ("+driving.bogus=1", "driving.bogus")])
+def test_oodil_params_refuses_a_bad_setting_and_keeps_params_yaml(tmp_path, capsys, override,
+                                                                 named):
+    from oodil.cli import main
+
+    out = tmp_path / "params.yaml"
+    out.write_text("kept: true\n")
+    assert main(["params", "--conf", str(REPO / "conf"), "-o", str(out), override]) == 2
+    assert named in capsys.readouterr().err
+    assert out.read_text() == "kept: true\n"
+
+
+def test_oodil_params_waits_for_no_dvc_command_it_refuses_under_a_running_one(tmp_path,
+                                                                             monkeypatch):
+    from oodil.cli import main
+
+    (tmp_path / ".dvc" / "tmp").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path)
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import sys, time; from dvc.lock import Lock; lock = Lock('.dvc/tmp/lock'); "
+        "lock.lock(); print('held', flush=True); time.sleep(60)")],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert main(["params", "--conf", str(REPO / "conf")]) == 2
+        assert not (tmp_path / "params.yaml").exists()
+    finally:
+        holder.kill()
+        holder.wait()
+    assert main(["params", "--conf", str(REPO / "conf")]) == 0  # the lock is free again
+    assert (tmp_path / "params.yaml").exists()
+
+
 def test_transfer_gail_overrides_the_gail_block_for_the_per_cluster_gails_only():
     from oodil.settings import GAILConfig, ParamsError
 

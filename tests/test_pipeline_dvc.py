@@ -54,7 +54,7 @@ def ran(log: str) -> set[str]:
 def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
     work, log = pipeline
     experts = {f"experts@{name}" for name in tiny_pipeline_params()["source_names"]}
-    assert ran(log) == {*experts, "demos", "cluster", "transfer", "imitate", "evaluate",
+    assert ran(log) == {"check", *experts, "demos", "cluster", "transfer", "imitate", "evaluate",
                         "finetune"}  # finetune: finetune.path is null, it only says so
     data = work / "data"
     report = json.loads((data / "metrics/experts.json").read_text())["experts"]
@@ -92,4 +92,25 @@ def test_an_imitate_parameter_reruns_only_the_stages_after_it(pipeline):
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["imitate"]["steps"] = 1024
     (work / "params.yaml").write_text(yaml.safe_dump(params))
-    assert ran(dvc(work, "repro")) == {"imitate", "evaluate", "finetune"}
+    assert ran(dvc(work, "repro")) == {"check", "imitate", "evaluate", "finetune"}
+
+
+def test_a_bad_setting_stops_repro_before_any_output_is_removed(pipeline):
+    work, _ = pipeline
+    good = (work / "params.yaml").read_text()
+    kept = {p: p.read_bytes() for p in (work / "data/metrics/cluster.json",
+                                        work / "data/plots/clusters.png",
+                                        work / "data/metrics/experts.json")}
+    for key, value in (("cluster", {"n_clusters": 0}), ("transfer", {"steps": -5}),
+                       ("cluster", {"sub_length": 1})):
+        params = yaml.safe_load(good)
+        params[key].update(value)
+        (work / "params.yaml").write_text(yaml.safe_dump(params))
+        run = subprocess.run([DVC, "repro"], cwd=work, capture_output=True, text=True)
+        assert run.returncode != 0
+        name = f"{key}.{next(iter(value))}"
+        assert name in run.stdout + run.stderr
+        assert ran(run.stdout + run.stderr) == {"check"}
+        assert all(p.read_bytes() == blob for p, blob in kept.items())
+    (work / "params.yaml").write_text(good)
+    assert ran(dvc(work, "repro")) == {"check"}  # its output is the same: nothing else reruns
