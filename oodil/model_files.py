@@ -4,10 +4,11 @@ An SB3 zip keeps its policy weights as tensors (read weights-only, as SB3 does) 
 attributes in a JSON ``data`` file, some of them cloudpickled. None of those pickles is
 opened: the Box spaces are rebuilt from the JSON's plain fields (or given by the caller and
 checked against them), the policy class is the algorithm's ``MlpPolicy`` (the JSON must name
-its module), and every other pickled attribute (schedules, buffers, last observations) is
-replaced by a neutral value. ``vecnormalize.pkl`` is read by an unpickler that only builds
-VecNormalize, its running statistics, numpy arrays and Box spaces. Anything else is refused
-with the file's name; so is a file that does not parse.
+its module), pickled ``policy_kwargs`` are rebuilt from their plain JSON items with classes
+named only from ``POLICY_CLASSES``, and every other pickled attribute (schedules, buffers, last
+observations) is replaced by a neutral value. ``vecnormalize.pkl`` is read by an unpickler
+that only builds VecNormalize, its running statistics, numpy arrays and Box spaces. Anything
+else is refused with the file's name; so is a file that does not parse.
 """
 
 from __future__ import annotations
@@ -41,6 +42,15 @@ VECNORMALIZE_GLOBALS = {
     ("numpy.random.bit_generator", "SeedSequence"),
     ("numpy.random.bit_generator", "__pyx_unpickle_SeedSequence"),
     ("collections", "OrderedDict"),
+}
+
+
+# classes a policy's kwargs may name (by their str()), imported only when named
+POLICY_CLASSES = {
+    "<class 'oodil.adversarial.gail.StandardisedInput'>": ("oodil.adversarial.gail",
+                                                          "StandardisedInput"),
+    **{f"<class 'torch.nn.modules.activation.{n}'>": ("torch.nn", n)
+       for n in ("Tanh", "ReLU", "ELU", "LeakyReLU", "SiLU", "GELU")},
 }
 
 
@@ -95,6 +105,8 @@ def load_sb3(cls: Any, path: str | os.PathLike, observation_space: spaces.Space 
                                  f"are {given.shape}")
     custom = {k: None for k, v in data.items() if isinstance(v, dict) and SERIALIZED in v}
     custom.update({k: v for k, v in NEUTRAL.items() if k in custom})
+    if "policy_kwargs" in custom:
+        custom["policy_kwargs"] = _policy_kwargs(data["policy_kwargs"], path)
     custom.update(policy_class=policy, observation_space=observation_space or obs,
                   action_space=action_space or act)
     try:
@@ -103,6 +115,24 @@ def load_sb3(cls: Any, path: str | os.PathLike, observation_space: spaces.Space 
             pickle.UnpicklingError) as exc:
         raise ModelFileError(f"{path}: cannot be loaded ({type(exc).__name__}: "
                              f"{str(exc).splitlines()[0] if str(exc) else ''})") from exc
+
+
+def _policy_kwargs(entry: dict, path: Path) -> dict:
+    """Pickled policy kwargs from their JSON items; a class must be one of POLICY_CLASSES."""
+    import importlib
+
+    kwargs = {}
+    for key, value in entry.items():
+        if key in (":type:", SERIALIZED):
+            continue
+        if isinstance(value, str) and value.startswith("<class "):
+            if value not in POLICY_CLASSES:
+                raise ModelFileError(f"{path}: its policy_kwargs.{key} is {value}, not a class "
+                                     f"oodil loads")
+            module, name = POLICY_CLASSES[value]
+            value = getattr(importlib.import_module(module), name)
+        kwargs[key] = value
+    return kwargs
 
 
 class _VecNormalizeUnpickler(pickle.Unpickler):

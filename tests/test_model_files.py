@@ -100,3 +100,27 @@ def test_corrupt_files_get_one_line_naming_them(tmp_path):
     with pytest.raises(ModelFileError, match=r"other\.zip: its policy class comes from "
                                              r"'stable_baselines3\.sac\.policies'"):
         load_sb3(PPO, other)
+
+
+def test_pickled_policy_kwargs_are_rebuilt_from_json_and_unknown_classes_refused(tmp_path):
+    from oodil.adversarial.gail import StandardisedInput
+
+    path = tmp_path / "normalised.zip"
+    PPO("MlpPolicy", gymnasium.make("Pendulum-v1"), device="cpu", seed=0, policy_kwargs={
+        "features_extractor_class": StandardisedInput, "net_arch": [8],
+        "features_extractor_kwargs": {"mean": [0.5] * 3, "std": [2.0] * 3}}).save(path)
+    mine, theirs = load_sb3(PPO, path), PPO.load(path, device="cpu")
+    assert isinstance(mine.policy.features_extractor, StandardisedInput)
+    obs = np.random.default_rng(0).normal(size=(4, 3)).astype(np.float32)
+    np.testing.assert_array_equal(mine.predict(obs, deterministic=True)[0],
+                                  theirs.predict(obs, deterministic=True)[0])
+    with zipfile.ZipFile(path) as zf:
+        files = {n: zf.read(n) for n in zf.namelist()}
+    data = json.loads(files["data"])
+    data["policy_kwargs"]["features_extractor_class"] = "<class 'subprocess.Popen'>"
+    files["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(path, "w") as zf:
+        for n, blob in files.items():
+            zf.writestr(n, blob)
+    with pytest.raises(ModelFileError, match=r"policy_kwargs\.features_extractor_class"):
+        load_sb3(PPO, path)
