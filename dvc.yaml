@@ -120,6 +120,8 @@ stages:
     metrics:
       - data/metrics/cluster.json:
           cache: false
+      - data/metrics/cluster_timing.json:
+          cache: false
     plots:
       - data/plots/clusters.png:
           cache: false
@@ -169,6 +171,9 @@ stages:
     outs:
       - data/weights
       - data/models/transfer
+    metrics:
+      - data/metrics/transfer_timing.json:
+          cache: false
   imitate:
     cmd: python stages/imitate.py
     deps:
@@ -206,6 +211,9 @@ stages:
       - imitate
     outs:
       - data/models/policy
+    metrics:
+      - data/metrics/imitate_timing.json:
+          cache: false
     plots:
       - data/plots/learning_curves:   # one CSV per method: dvc plots show draws each
           cache: false
@@ -234,7 +242,6 @@ stages:
       - data/weights
       - data/models/policy
       - data/models/transfer/cost.json
-      - data/metrics/cluster.json
       - data/checked.txt
     params:
       - scenario
@@ -247,6 +254,8 @@ stages:
       - data/metrics/evaluate.json:
           cache: false
       - data/metrics/transfer.json:
+          cache: false
+      - data/metrics/evaluate_timing.json:
           cache: false
     plots:
       - data/plots/learning_curves.png:

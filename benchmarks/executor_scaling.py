@@ -72,7 +72,8 @@ def main() -> None:
             cost = yaml.safe_load((work / "data/models/transfer/cost.json").read_text())
             digests[(kind, workers)] = hashlib.sha256(
                 (work / "data/weights/ours.parquet").read_bytes()).hexdigest()[:12]
-            job_s = sum(j["seconds"] for j in cost["jobs"]) / len(cost["jobs"])
+            timing = yaml.safe_load((work / "data/metrics/transfer_timing.json").read_text())
+            job_s = sum(j["seconds"] for j in timing["jobs"]) / len(timing["jobs"])
             rows.append((kind, workers, seconds, cost["env_steps"], job_s))
             print(f"  {kind:5s} {workers} worker(s): {seconds:7.1f} s", flush=True)
     print()

@@ -60,7 +60,7 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
     cfg = ClusterConfig.from_params(params["cluster"])
     seed = int(params["seed"])
     model, assignment = fit_clusters(demos, cfg, seed=seed)
-    purity = cluster_metrics(demos, assignment, model, seconds=1.0)
+    purity = cluster_metrics(demos, assignment, model)
     env = target_env(params)
     jobs: list[TransferJob] = transfer_jobs(
         demos, "ours", assignment.cluster, env, GAILConfig.for_transfer(params),

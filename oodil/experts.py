@@ -23,7 +23,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.model_files import load_sb3, load_vecnormalize
+from oodil.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.progress import silence_sb3
 from oodil.settings import ExpertConfig
 
@@ -59,7 +59,7 @@ def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
 def save_expert(path: str | os.PathLike, model: TRPO, norm: VecNormalize) -> None:
     path = Path(path)
     path.mkdir(parents=True, exist_ok=True)
-    model.save(path / "policy.zip")
+    save_sb3(model, path / "policy.zip")
     norm.save(str(path / "vecnormalize.pkl"))
 
 

@@ -51,9 +51,13 @@ def relocated(job: Any, inputs: dict[str, str], out_root: Path) -> Any:
 
 def cost_entry(result: Any) -> dict:
     """One row of a stage's cost.json: the method, the job's part of it (its cluster, group or
-    seed: ``result.part``), env steps and seconds."""
-    return {"method": result.method, **result.part, "env_steps": result.env_steps,
-            "seconds": round(result.seconds, 2)}
+    seed: ``result.part``) and its env steps. No timings: later stages read cost.json."""
+    return {"method": result.method, **result.part, "env_steps": result.env_steps}
+
+
+def timing_entry(result: Any) -> dict:
+    """One row of a stage's timing file (``paths.timing_file``, which no stage reads)."""
+    return {"method": result.method, **result.part, "seconds": round(result.seconds, 2)}
 
 
 def run_job(job: Any) -> Any:

@@ -17,6 +17,7 @@ import io
 import json
 import os
 import pickle
+import re
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -133,6 +134,49 @@ def _policy_kwargs(entry: dict, path: Path) -> dict:
             value = getattr(importlib.import_module(module), name)
         kwargs[key] = value
     return kwargs
+
+
+FIXED_DATE = (1980, 1, 1, 0, 0, 0)  # every entry's time in the zips we write
+VOLATILE = {"start_time": 0, "ep_info_buffer": None, "ep_success_buffer": None}
+
+
+def save_sb3(model: Any, path: str | os.PathLike) -> None:
+    """``model.save`` made reproducible: the same model gives the same bytes (no wall-clock
+    start time, episode-time buffers, entry dates, memory addresses, the spaces' unseeded
+    random generators or the learning-rate schedule, which loading rebuilds from
+    ``learning_rate``), written atomically."""
+    from oodil.data.atomic import atomic_path
+
+    buffer = io.BytesIO()
+    spaces_rng = [(s, s._np_random) for s in (model.observation_space, model.action_space)]
+    try:
+        for space, _ in spaces_rng:
+            space._np_random = None
+        model.save(buffer, exclude=["lr_schedule"])
+    finally:
+        for space, rng in spaces_rng:
+            space._np_random = rng
+    with zipfile.ZipFile(buffer) as zin:
+        entries = [(name, zin.read(name)) for name in zin.namelist()]
+    with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        for name, blob in entries:
+            if name == "data":
+                data = json.loads(blob)
+                data.update({k: v for k, v in VOLATILE.items() if k in data})
+                blob = json.dumps(_without_addresses(data), indent=4).encode()
+            zout.writestr(zipfile.ZipInfo(name, FIXED_DATE), blob)
+
+
+ADDRESS = re.compile(r" at 0x[0-9a-f]+")  # in the str() SB3 keeps beside each pickle
+
+
+def _without_addresses(value: Any) -> Any:
+    """The JSON with the memory addresses of its descriptive strings removed."""
+    if isinstance(value, dict):
+        return {k: _without_addresses(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_without_addresses(v) for v in value]
+    return ADDRESS.sub("", value) if isinstance(value, str) else value
 
 
 class _VecNormalizeUnpickler(pickle.Unpickler):

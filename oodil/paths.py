@@ -34,3 +34,9 @@ def policy_file(method: str, seed: int, models: Path = POLICY_MODELS) -> Path:
 
 def learning_curve_file(method: str) -> Path:
     return LEARNING_CURVES / f"{method}.csv"
+
+
+def timing_file(stage: str) -> Path:
+    """``data/metrics/<stage>_timing.json``: a stage's wall-clock figures, kept out of every
+    file a later stage reads, so that a rerun with the same outputs changes nothing after it."""
+    return METRICS / f"{stage}_timing.json"

@@ -35,8 +35,11 @@ def main() -> None:
         traj_id=demos.traj_id, cluster=assignment.cluster, distance=assignment.distance,
         far=far, source=demos.source))
     model.save(paths.CLUSTER_MODEL)
-    metrics = cluster_metrics(demos, assignment, model, seconds)
+    metrics = cluster_metrics(demos, assignment, model)
     write_json(paths.METRICS / "cluster.json", metrics)
+    write_json(paths.timing_file("cluster"), {
+        "wall_clock_s": round(seconds, 2),
+        "iterations_per_s": round(iterations / seconds, 1) if iterations else None})
     plot_clusters(assignment.embedding, demos.source, assignment.cluster,
                   paths.PLOTS / "clusters.png")
     print(f"cluster: {metrics['non_empty_clusters']} non-empty clusters, source purity "

@@ -46,15 +46,13 @@ def main() -> None:
         traj_w[method] = trajectory_weights(demos, weights)
         with open(paths.learning_curve_file(method)) as f:
             curves[method] = list(csv.DictReader(f))
-    cluster = read_json(paths.METRICS / "cluster.json")
-    wall = {"cluster": cluster["wall_clock_s"], "transfer": transfer_cost["wall_clock_s"],
-            "imitate": imitate_cost["wall_clock_s"],
-            "evaluate": round(time.perf_counter() - start, 2)}
     write_json(paths.METRICS / "evaluate.json",
                {"scenario": settings.scenario, "composition": scenarios.composition(params),
-                "methods": results, "wall_clock_s": wall,
+                "methods": results,
                 "episodes": settings.evaluate.episodes, "eval_seed": evaluation_seed(params)})
     write_json(paths.METRICS / "transfer.json", quality)
+    write_json(paths.timing_file("evaluate"), {"wall_clock_s": round(time.perf_counter() - start,
+                                                                       2)})
     plot_learning_curves(curves, paths.PLOTS / "learning_curves.png")
     scenarios.build(params).plot_weights(demos, traj_w, paths.PLOTS / "weights.png")
     for method, r in results.items():

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from oodil import paths
-from oodil.data import atomic_path, read_demos, read_weights
+from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.imitation import ImitateJob, aligned_transitions
-from oodil.jobs import cost_entry, run_job
+from oodil.jobs import cost_entry, run_job, timing_entry
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
@@ -44,14 +44,15 @@ def main() -> None:
               f"{p.steps} steps on {executor.describe()}", flush=True)
         start = time.perf_counter()
         results = list(run_jobs(run_job, jobs, executor))
-        cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
-                "workers": executor.n_workers, "executor": executor.kind,
-                "env_steps": sum(r.env_steps for r in results),
-                "jobs": [cost_entry(r) for r in results]}
+        cost = {"env_steps": sum(r.env_steps for r in results),
+                "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
+        timing = {"wall_clock_s": round(time.perf_counter() - start, 2),
+                  "workers": executor.n_workers, "executor": executor.kind,
+                  "jobs": [timing_entry(r) for r in results]}
         with open(models / "curves.csv", "w", newline="") as f:
-            writer = csv.DictWriter(f, ["method", "seed", "step", "seconds", "return_mean",
-                                        "success_rate"])
+            writer = csv.DictWriter(f, ["method", "seed", "step", "return_mean",
+                                        "success_rate"], extrasaction="ignore")
             writer.writeheader()
             for r in sorted(results, key=lambda r: (r.method, r.seed)):
                 for row in r.curve:
@@ -60,7 +61,8 @@ def main() -> None:
         curves.mkdir()
         for method in methods:
             write_curve(curves / f"{method}.csv", [r for r in results if r.method == method])
-    print(f"imitate: done in {cost['wall_clock_s']:.0f} s -> {paths.POLICY_MODELS}/")
+    write_json(paths.timing_file("imitate"), timing)
+    print(f"imitate: done in {timing['wall_clock_s']:.0f} s -> {paths.POLICY_MODELS}/")
 
 
 def write_curve(path: Path, results: list) -> None:

@@ -5,9 +5,9 @@ import sys
 import time
 
 from oodil import paths
-from oodil.data import atomic_path, read_demos, write_weights
+from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
-from oodil.jobs import cost_entry
+from oodil.jobs import cost_entry, timing_entry
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
 from oodil.stage import run_stage
@@ -29,7 +29,7 @@ def main() -> None:
     start = time.perf_counter()
 
     def done(res) -> None:
-        row = cost_entry(res)
+        row = {**cost_entry(res), **timing_entry(res)}
         part = " ".join(f"{k} {v}" for k, v in row.items()
                         if k not in ("method", "env_steps", "seconds"))
         print(f"transfer: {row['method']} {part}: {row['env_steps']} steps in "
@@ -40,17 +40,19 @@ def main() -> None:
         models.mkdir()
         weights, results = method_weights(demos, methods, labels, env, weight_settings, models,
                                           executor, done)
-        cost = {"wall_clock_s": round(time.perf_counter() - start, 2),
-                "workers": executor.n_workers, "executor": executor.kind,
-                "env_steps": sum(r.env_steps for r in results),
-                "jobs": [cost_entry(r) for r in results]}
+        cost = {"env_steps": sum(r.env_steps for r in results),
+                "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
+        timing = {"wall_clock_s": round(time.perf_counter() - start, 2),
+                  "workers": executor.n_workers, "executor": executor.kind,
+                  "jobs": [timing_entry(r) for r in results]}
     with atomic_path(paths.WEIGHTS) as out:
         out.mkdir()
         for method in methods:
             write_weights(out / f"{method}.parquet", weights[method],
                           trajectory_path=out / f"{method}_trajectories.parquet")
-    print(f"transfer: done in {cost['wall_clock_s']:.0f} s -> {paths.WEIGHTS}/")
+    write_json(paths.timing_file("transfer"), timing)
+    print(f"transfer: done in {timing['wall_clock_s']:.0f} s -> {paths.WEIGHTS}/")
 
 
 if __name__ == "__main__":

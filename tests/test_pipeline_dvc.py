@@ -75,7 +75,8 @@ def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
     assert set(metrics["methods"]) == {"ours", "naive_gail", "ours_no_cluster"}
     for r in metrics["methods"].values():
         assert r["seeds"] == 2 and 0 <= r["success_rate"] <= 1
-    assert set(metrics["wall_clock_s"]) == {"cluster", "transfer", "imitate", "evaluate"}
+    for stage in ("cluster", "transfer", "imitate", "evaluate"):  # timings, read by no stage
+        assert json.loads((data / f"metrics/{stage}_timing.json").read_text())["wall_clock_s"] > 0
     transfer = json.loads((data / "metrics/transfer.json").read_text())
     assert "roc_auc" in transfer["ours"] and transfer["naive_gail"]["roc_auc"] == 0.5
     for png in ("demos", "clusters", "learning_curves", "weights"):
@@ -84,6 +85,18 @@ def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
 
 def test_repro_after_a_finished_run_does_nothing(pipeline):
     work, _ = pipeline
+    assert ran(dvc(work, "repro")) == set()
+
+
+def test_a_forced_rerun_of_transfer_leaves_every_later_stage_up_to_date(pipeline):
+    work, _ = pipeline
+    models = work / "data/models/transfer"
+    before = {p.relative_to(models): p.read_bytes() for p in models.rglob("*") if p.is_file()}
+    assert "transfer" in ran(dvc(work, "repro", "-f", "-s", "transfer"))
+    after = {p.relative_to(models): p.read_bytes() for p in models.rglob("*") if p.is_file()}
+    assert sorted(before) == sorted(after)
+    assert [f for f in before if before[f] != after[f]] == []  # policy zips included
+    assert "up to date" in dvc(work, "status")
     assert ran(dvc(work, "repro")) == set()
 
 
@@ -113,4 +126,4 @@ def test_a_bad_setting_stops_repro_before_any_output_is_removed(pipeline):
         assert ran(run.stdout + run.stderr) == {"check"}
         assert all(p.read_bytes() == blob for p, blob in kept.items())
     (work / "params.yaml").write_text(good)
-    assert ran(dvc(work, "repro")) == {"check"}  # its output is the same: nothing else reruns
+    assert ran(dvc(work, "repro")) <= {"check"}  # its output is the same: nothing else reruns

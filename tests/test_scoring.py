@@ -137,6 +137,13 @@ def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(train
         new.n_transitions
     after = {p: p.stat().st_mtime_ns for p in (work / "data/models/transfer").rglob("*.pt")}
     assert before == after  # the discriminators were read, not retrained
+    from stable_baselines3 import PPO
+
+    from oodil.model_files import load_sb3
+
+    start = load_sb3(PPO, work / "data/models/policy/ours/seed_0.zip").policy.state_dict()
+    tuned = load_sb3(PPO, work / "data/finetune/policy/ours/seed_0.zip").policy.state_dict()
+    assert any(not np.allclose(start[k], tuned[k]) for k in start)  # it did learn
 
 
 def faster_copies(demos, first_id: int):

@@ -20,6 +20,7 @@ from gymnasium.vector import VectorEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.utils import FloatSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from oodil.adversarial.discriminator import (
@@ -30,6 +31,7 @@ from oodil.adversarial.discriminator import (
 )
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
+from oodil.model_files import save_sb3
 from oodil.progress import silence_sb3
 from oodil.settings import GAILConfig
 from oodil.standardise import mean_and_std
@@ -50,12 +52,12 @@ class GAILResult:
 def save_gail(result: GAILResult, policy: Path, discriminator: Path, description: Path,
               facts: dict) -> None:
     """Save a trained GAIL: the policy (SB3 zip), its discriminator and a JSON description
-    (``facts``, then its env steps and seconds). Every GAIL job ends this way."""
+    (``facts``, then its env steps; no timings). Every GAIL job ends this way."""
     policy.parent.mkdir(parents=True, exist_ok=True)
-    result.model.save(policy)
+    save_sb3(result.model, policy)
     save_discriminator(str(discriminator), result.discriminator)
-    description.write_text(json.dumps({**facts, "env_steps": result.env_steps,
-                                       "seconds": round(result.seconds, 2)}, indent=2) + "\n")
+    description.write_text(json.dumps({**facts, "env_steps": result.env_steps}, indent=2)
+                           + "\n")
 
 
 class StandardisedInput(BaseFeaturesExtractor):
@@ -258,9 +260,13 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                                                         "std": std.tolist()})
     if init_policy is None:
         model = make_ppo(cfg, learner_env, seed, policy_kwargs)
-    else:
+    else:  # continue training at these settings' schedules (a loaded zip keeps none)
         model = init_policy
         model.set_env(learner_env)
+        model.learning_rate = (_linear(cfg.learning_rate) if cfg.anneal_lr
+                               else cfg.learning_rate)
+        model._setup_lr_schedule()
+        model.clip_range = FloatSchedule(cfg.clip_range)
         silence_sb3(model)
     callback = _GAILCallback(venv, disc, demo, sampler, cfg, rng, evaluator, eval_every,
                              progress, start)

@@ -34,6 +34,7 @@ from oodil.baselines.tracking import (
 from oodil.data.demos import Demonstrations
 from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
+from oodil.model_files import save_sb3
 from oodil.progress import step_printer
 from oodil.settings import BaselineConfig, GAILConfig
 from oodil.standardise import mean_and_std
@@ -121,11 +122,11 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     weights = np.exp(-distances)
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    model.save(out / "policy.zip")
+    save_sb3(model, out / "policy.zip")
     seconds = time.perf_counter() - start
     (out / "job.json").write_text(json.dumps({
         "method": job.method, "group": job.group, "trajectories": len(job.trajectories),
-        "env_steps": int(model.num_timesteps), "seconds": round(seconds, 2),
+        "env_steps": int(model.num_timesteps),
         "seed": job.seed, "mean_distance": float(distances.mean()),
         "mean_weight": float(weights.mean())}, indent=2) + "\n")
     return FmdpResult(job.method, job.group, job.trajectories, weights,

@@ -219,6 +219,6 @@ def run_id_job(job: IdJob) -> IdResult:
     out.mkdir(parents=True, exist_ok=True)
     (out / "job.json").write_text(json.dumps({
         "method": job.method, "seed": job.seed, "policy": job.policy_path, **info,
-        "env_steps": env_steps, "seconds": round(seconds, 2),
+        "env_steps": env_steps,
         "mean_weight": float(weights.mean())}, indent=2) + "\n")
     return IdResult(job.method, weights.astype(np.float32), env_steps, seconds)

@@ -27,8 +27,8 @@ def cluster_source_table(cluster: np.ndarray, source: np.ndarray,
     return rows
 
 
-def cluster_metrics(demos: Demonstrations, assignment: Assignment, model: ClusterModel,
-                    seconds: float) -> dict:
+def cluster_metrics(demos: Demonstrations, assignment: Assignment, model: ClusterModel
+                    ) -> dict:
     cluster = assignment.cluster
     cfg = model.config
     iterations = cfg.pretrain_iters + cfg.joint_iters if cfg.method == "contrastive" else 0
@@ -45,8 +45,5 @@ def cluster_metrics(demos: Demonstrations, assignment: Assignment, model: Cluste
         out["purity_transferable"] = round(purity(cluster, demos.transferable), 4)
     out["clusters"] = cluster_source_table(cluster, demos.source, demos.transferable)
     out["far_threshold"] = round(model.far_threshold, 6)
-    out["wall_clock_s"] = round(seconds, 2)
     out["iterations"] = iterations
-    if iterations:
-        out["iterations_per_s"] = round(iterations / seconds, 1)
     return out

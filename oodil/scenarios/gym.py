@@ -13,7 +13,6 @@ the reset-to-state baselines run; elsewhere it has none and they are refused by 
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +24,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
-from oodil.model_files import load_sb3
+from oodil.model_files import load_sb3, save_sb3
 from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
@@ -218,19 +217,17 @@ class GymScenario:
         """The source's algorithm on its own reward (``cfg``, TRPO's settings, is not read),
         saved as ``model.zip`` and evaluated on its own env."""
         source = self.source(name)
-        start = time.perf_counter()
         env = source.env.make(self.max_episode_steps)
         model = algorithm(source.algo)("MlpPolicy", env, seed=seed, verbose=0, device="cpu",
                                        **dict(source.expert_kwargs))
         model.learn(total_timesteps=source.expert_steps)
-        model.save(out / MODEL_FILE)
+        save_sb3(model, out / MODEL_FILE)
         env.close()
         part, returns = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed, 0)
         from oodil.experts import return_summary
 
         return {"source": name, "kind": source.algo, **source.dynamics, "seed": seed,
                 "env_steps": source.expert_steps,
-                "seconds": round(time.perf_counter() - start, 1),
                 "evaluation": return_summary(returns, part.lengths - 1)}
 
     def _rollouts(self, source: GymSource, model: Any, episodes: int, seed: int,

@@ -7,7 +7,6 @@ friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -169,7 +168,6 @@ class MujocoScenario:
         source = self.source(name)
         if source.expert_seed is not None:
             seed = source.expert_seed
-        start = time.perf_counter()
         report = step_printer(f"experts {name}", cfg.steps, every=0.1)
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
                                    progress=lambda n: report(n, {}))
@@ -178,7 +176,7 @@ class MujocoScenario:
                                        cfg.eval_episodes, EVAL_SEED + seed, name,
                                        steps=self.max_episode_steps)
         return {"source": name, "kind": "trpo", **source.dynamics, "seed": seed,
-                "env_steps": cfg.steps, "seconds": round(time.perf_counter() - start, 1),
+                "env_steps": cfg.steps,
                 "evaluation": return_summary(returns, demos.lengths - 1)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
