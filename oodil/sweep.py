@@ -35,7 +35,7 @@ from oodil.data.atomic import atomic_path
 from oodil.jobs import DeclaresFiles
 from oodil.methods import check_methods
 from oodil.parallel import run_jobs_settled
-from oodil.settings import Executor, ParamsError
+from oodil.settings import Executor, ParamsError, check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
 DONE = "run.json"
@@ -72,7 +72,10 @@ class Grid:
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"no sweep file {path}")
-        spec = yaml.safe_load(path.read_text()) or {}
+        try:
+            spec = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as exc:
+            raise ParamsError(f"{path} is not valid YAML: {exc}") from exc
         if not isinstance(spec, dict):
             raise ParamsError(f"{path} must hold a mapping (scenario, compositions, ...)")
         unknown = set(spec) - {"scenario", "compositions", "methods", "seeds", "overrides",
@@ -111,6 +114,7 @@ class Grid:
                                      conf_dir=conf_dir)
                     params["n_workers"] = workers_per_run  # the cores its job reserves
                     params["executor"] = {"kind": "local", "address": None, "cpus_per_job": 1}
+                    check_params(params)  # every run's settings, before any run starts
                     runs.append(SweepRun(name, params, str(out / name),
                                          str(Path(self.experts).resolve())
                                          if self.experts else None))
@@ -194,6 +198,11 @@ def run_sweep_job(run: SweepRun) -> dict:
                     shutil.copytree(work / "data" / part, out / part)
         return {"name": run.name, "seconds": round(time.perf_counter() - start, 2),
                 "stage_seconds": seconds, "host": os.uname().nodename}
+    except BaseException:  # the failed run's stage logs stay where the message points
+        if (work / "data" / "logs").is_dir():
+            shutil.copytree(work / "data" / "logs", Path(run.out_dir) / "logs",
+                            dirs_exist_ok=True)
+        raise
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -17,7 +17,7 @@ TINY = ["demos.fraction=0.002", "transfer.steps=2048", "imitate.steps=2048",
 
 def test_the_sweep_runs_the_stages_of_dvc_yaml_in_order():
     stages = list(yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"])
-    assert stages[0] == "experts"
+    assert stages[:2] == ["check", "experts"]  # Grid.runs checks the settings itself
     assert [s for s in stages if s in PIPELINE] == list(PIPELINE)
 
 
@@ -47,7 +47,7 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     spec = tmp_path / "grid.yaml"
     spec.write_text(yaml.safe_dump({
         "scenario": "driving", "methods": ["ours"], "seeds": [0], "overrides": TINY,
-        "compositions": {"paper": [], "broken": ["cluster.method=bogus"]}}))
+        "compositions": {"paper": [], "broken": ["demos.path=/nonexistent/demos.parquet"]}}))
     out = tmp_path / "sweep"
     args = ["sweep", str(spec), "-o", str(out), "--executor", "local", "--workers", "2"]
     assert main(args) == 1
@@ -55,8 +55,9 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     assert "driving_broken_seed0" in err and "again" in err
     failed = json.loads((out / "failed.json").read_text())
     assert list(failed) == ["driving_broken_seed0"]
-    assert "cluster" in failed["driving_broken_seed0"]
-    assert not (out / "driving_broken_seed0").exists()
+    assert "demos" in failed["driving_broken_seed0"]
+    broken = out / "driving_broken_seed0"  # its logs are kept, it is not marked finished
+    assert (broken / "logs/demos.log").exists() and not (broken / "run.json").exists()
     good = out / "driving_paper_seed0"
     assert (good / "run.json").exists() and (good / "metrics/evaluate.json").exists()
     assert (good / "logs/transfer.log").exists()
@@ -69,6 +70,18 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     assert main(["report", str(out), "-o", str(tmp_path / "report")]) == 0
     table = capsys.readouterr().out
     assert "ours" in table and "driving" in table
+
+
+def test_a_bad_setting_or_bad_yaml_refuses_the_sweep_before_any_run(tmp_path, capsys):
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(yaml.safe_dump({"scenario": "driving", "methods": ["ours"],
+                                    "compositions": {"broken": ["cluster.n_clusters=0"]}}))
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(spec), "-o", str(out), "--executor", "local"]) == 2
+    assert "cluster.n_clusters" in capsys.readouterr().err and not out.exists()
+    spec.write_text("scenario: driving\nmethods: [ours\n")
+    assert main(["sweep", str(spec), "-o", str(out), "--executor", "local"]) == 2
+    assert "not valid YAML" in capsys.readouterr().err and not out.exists()
 
 
 def test_scratch_folders_of_killed_workers_are_removed(tmp_path, monkeypatch):
