@@ -136,6 +136,7 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
+      - oodil/job_cache.py
       - oodil/jobs.py
       - oodil/methods.py
       - oodil/model_files.py
@@ -185,6 +186,7 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/imitation.py
+      - oodil/job_cache.py
       - oodil/jobs.py
       - oodil/methods.py
       - oodil/model_files.py
@@ -275,6 +277,7 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/imitation.py
+      - oodil/job_cache.py
       - oodil/jobs.py
       - oodil/methods.py
       - oodil/model_files.py

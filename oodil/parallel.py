@@ -27,13 +27,16 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import torch
 
 from oodil.jobs import input_paths, output_root, relocated
 from oodil.settings import Executor, ExecutorError
 from oodil.threads import one_torch_thread
+
+if TYPE_CHECKING:
+    from oodil.job_cache import JobCache
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -68,12 +71,23 @@ def as_executor(executor: Executor | int) -> Executor:
     return executor if isinstance(executor, Executor) else Executor(n_workers=int(executor))
 
 
-def run_jobs(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor | int) -> Iterator[R]:
+def run_jobs(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor | int,
+             cache: JobCache | None = None) -> Iterator[R]:
     """Yield ``fn(job)`` for every job, as each finishes (order not kept when parallel); the
-    first job that fails raises, as a stage should."""
-    for _, outcome in run_jobs_settled(fn, jobs, executor):
+    first job that fails raises, as a stage should. With a ``cache``, jobs it kept from an
+    interrupted run are restored, not run, and every job that finishes is kept."""
+    todo = []
+    for job in jobs:
+        kept = cache.restore(job) if cache is not None else None
+        if kept is None:
+            todo.append(job)
+        else:
+            yield kept
+    for job, outcome in run_jobs_settled(fn, todo, executor):
         if isinstance(outcome, BaseException):
             raise outcome
+        if cache is not None:
+            cache.store(job, outcome)
         yield outcome
 
 

@@ -24,6 +24,7 @@ from oodil.clustering import ClusterModel, fit_clusters
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
+from oodil.job_cache import JobCache
 from oodil.jobs import run_job
 from oodil.methods import METHODS
 from oodil.parallel import run_jobs
@@ -241,10 +242,11 @@ def with_needs(methods: list[str]) -> list[str]:
 def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np.ndarray,
                    target: TargetEnv, s: WeightSettings, models_dir: Path,
                    executor: Executor | int,
-                   on_done: Callable[[Any], None] | None = None
-                   ) -> tuple[dict[str, Weights], list]:
+                   on_done: Callable[[Any], None] | None = None,
+                   cache: JobCache | None = None) -> tuple[dict[str, Weights], list]:
     """Weights for every method in ``methods`` and every job's result. Jobs run in rounds: a
-    method's jobs go into the first round whose results it does not need."""
+    method's jobs go into the first round whose results it does not need; ``cache`` restores
+    the jobs an interrupted run finished."""
     for m in methods:
         WEIGHT_METHODS[m].check(demos)
     run = WeightRun(demos, np.asarray(cluster_labels), target, s, models_dir)
@@ -257,7 +259,7 @@ def method_weights(demos: Demonstrations, methods: list[str], cluster_labels: np
         for m in ready:
             done[m] = []
             todo.remove(m)
-        for res in run_jobs(run_job, jobs, executor):
+        for res in run_jobs(run_job, jobs, executor, cache):
             done[res.method].append(res)
             results.append(res)
             if on_done is not None:

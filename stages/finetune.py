@@ -12,6 +12,7 @@ from oodil.adaptation import adapt
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
+from oodil.job_cache import JobCache
 from oodil.jobs import run_job
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
@@ -75,7 +76,8 @@ def main() -> None:
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p.steps} steps", flush=True)
-        results = list(run_jobs(run_job, jobs, settings.executor))
+        cache = JobCache("finetune")
+        results = list(run_jobs(run_job, jobs, settings.executor, cache))
         per_seed = [{"seed": seed, "before": returns(trained(seed)),
                      "after": returns(str(paths.policy_file(method, seed, out / "policy")))}
                     for seed in seeds]
@@ -95,6 +97,7 @@ def main() -> None:
         "return_after": round(float(np.mean([r["after"]["return_mean"] for r in per_seed])), 2),
         "per_seed": per_seed}
     write_json(paths.METRICS / "finetune.json", metrics)
+    cache.clear()
     print(f"finetune: return {metrics['return_before']:.1f} before, "
           f"{metrics['return_after']:.1f} after; new demos' ROC-AUC {metrics['roc_auc_new']} "
           f"({metrics['roc_auc_new_scored']} before adapting), {metrics['far']} far")

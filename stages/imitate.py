@@ -10,6 +10,7 @@ import numpy as np
 from oodil import paths
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.imitation import ImitateJob, aligned_transitions
+from oodil.job_cache import JobCache
 from oodil.jobs import cost_entry, run_job, timing_entry
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
@@ -43,7 +44,11 @@ def main() -> None:
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
               f"{p.steps} steps on {executor.describe()}", flush=True)
         start = time.perf_counter()
-        results = list(run_jobs(run_job, jobs, executor))
+        cache = JobCache("imitate")
+        results = list(run_jobs(run_job, jobs, executor, cache))
+        if cache.restored:
+            print(f"imitate: {cache.restored} finished jobs restored from {cache.folder}",
+                  flush=True)
         cost = {"env_steps": sum(r.env_steps for r in results),
                 "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
@@ -62,6 +67,7 @@ def main() -> None:
         for method in methods:
             write_curve(curves / f"{method}.csv", [r for r in results if r.method == method])
     write_json(paths.timing_file("imitate"), timing)
+    cache.clear()
     print(f"imitate: done in {timing['wall_clock_s']:.0f} s -> {paths.POLICY_MODELS}/")
 
 

@@ -7,6 +7,7 @@ import time
 from oodil import paths
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
+from oodil.job_cache import JobCache
 from oodil.jobs import cost_entry, timing_entry
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
@@ -27,6 +28,7 @@ def main() -> None:
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)
     start = time.perf_counter()
+    cache = JobCache("transfer")
 
     def done(res) -> None:
         row = {**cost_entry(res), **timing_entry(res)}
@@ -39,7 +41,10 @@ def main() -> None:
     with atomic_path(paths.TRANSFER_MODELS) as models:
         models.mkdir()
         weights, results = method_weights(demos, methods, labels, env, weight_settings, models,
-                                          executor, done)
+                                          executor, done, cache)
+        if cache.restored:
+            print(f"transfer: {cache.restored} finished jobs restored from {cache.folder}",
+                  flush=True)
         cost = {"env_steps": sum(r.env_steps for r in results),
                 "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
@@ -52,6 +57,7 @@ def main() -> None:
             write_weights(out / f"{method}.parquet", weights[method],
                           trajectory_path=out / f"{method}_trajectories.parquet")
     write_json(paths.timing_file("transfer"), timing)
+    cache.clear()
     print(f"transfer: done in {timing['wall_clock_s']:.0f} s -> {paths.WEIGHTS}/")
 
 

@@ -1,0 +1,168 @@
+"""Finished jobs of a stage kept outside its outputs, so a killed stage resumes where it was.
+
+DVC removes a stage's outputs before it runs, so each finished job is also kept in
+``.oodil/jobs/<stage>/<key>/``: its result (arrays in ``arrays.npz``, the rest in
+``result.json``; nothing pickled) and the files it wrote. The key hashes everything the job
+depends on: its class, every field but its output path (arrays by bytes, the files it reads by
+content) and the source of the ``oodil`` package and the stage scripts, so a job whose inputs or
+code changed is run again. A stage that completes clears its cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from oodil.data.atomic import atomic_path
+from oodil.jobs import input_paths
+
+ROOT = Path(".oodil") / "jobs"
+
+
+@functools.cache
+def code_digest() -> str:
+    """The sources of the oodil package and the stage scripts beside it."""
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for folder in (package, package.parent / "stages"):
+        for path in sorted(folder.rglob("*.py")):
+            digest.update(str(path.relative_to(folder)).encode() + path.read_bytes())
+    return digest.hexdigest()
+
+
+def _feed(digest: Any, value: Any) -> None:
+    if isinstance(value, np.ndarray):
+        digest.update(f"array{value.dtype}{value.shape}".encode())
+        digest.update(np.ascontiguousarray(value).tobytes())
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        digest.update(type(value).__qualname__.encode())
+        for f in dataclasses.fields(value):
+            digest.update(f.name.encode())
+            _feed(digest, getattr(value, f.name))
+    elif isinstance(value, dict):
+        for k in sorted(value, key=str):
+            digest.update(repr(k).encode())
+            _feed(digest, value[k])
+    elif isinstance(value, list | tuple):
+        digest.update(f"{type(value).__name__}{len(value)}".encode())
+        for v in value:
+            _feed(digest, v)
+    else:
+        digest.update(repr(value).encode())
+
+
+def _file_digest(path: Path) -> str:
+    digest = hashlib.sha256()
+    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+    for f in files:
+        digest.update(str(f.relative_to(path) if f != path else f.name).encode())
+        digest.update(f.read_bytes())
+    return digest.hexdigest()
+
+
+def job_key(job: Any) -> str:
+    """What the job's result depends on, as a hex digest."""
+    digest = hashlib.sha256(code_digest().encode())
+    digest.update(type(job).__qualname__.encode())
+    output = getattr(type(job), "OUTPUT", None)
+    inputs = input_paths(job)
+    for f in dataclasses.fields(job):
+        if output is not None and f.name == output[0]:
+            continue
+        digest.update(f.name.encode())
+        if f.name in inputs and Path(inputs[f.name]).exists():
+            digest.update(_file_digest(Path(inputs[f.name])).encode())
+        else:
+            _feed(digest, getattr(job, f.name))
+    return digest.hexdigest()
+
+
+def _job_files(job: Any) -> tuple[Path, list[Path]] | None:
+    """The folder the job writes to and its files there (a file output: the files named after
+    it, e.g. seed_0.zip, seed_0_discriminator.pt, seed_0.json)."""
+    output = getattr(type(job), "OUTPUT", None)
+    if output is None:
+        return None
+    name, kind = output
+    path = Path(getattr(job, name))
+    if kind == "folder":
+        return path, [path]
+    return path.parent, [p for p in path.parent.glob(f"{path.stem}*")
+                         if p.stem == path.stem or p.name.startswith(path.stem + "_")]
+
+
+class JobCache:
+    """The finished jobs of one stage (``.oodil/jobs/<stage>``)."""
+
+    def __init__(self, stage: str, root: str | Path = ROOT) -> None:
+        self.folder = Path(root) / stage
+        self.restored = 0  # jobs restored so far
+
+    def restore(self, job: Any) -> Any | None:
+        """The job's result, its files put back where it writes them; None if not kept."""
+        entry = self.folder / job_key(job)
+        if not (entry / "result.json").exists():
+            return None
+        meta = json.loads((entry / "result.json").read_text())
+        files = _job_files(job)
+        if files is not None:
+            parent, _ = files
+            parent.mkdir(parents=True, exist_ok=True)
+            output = type(job).OUTPUT
+            for kept in sorted((entry / "files").iterdir()):
+                target = (Path(getattr(job, output[0])) if output[1] == "folder"
+                          else parent / kept.name)
+                if kept.is_dir():
+                    shutil.copytree(kept, target, dirs_exist_ok=True)
+                else:
+                    shutil.copy2(kept, target)
+        with np.load(entry / "arrays.npz", allow_pickle=False) as arrays:
+            fields = {**meta["fields"], **{k: arrays[k] for k in arrays.files}}
+        self.restored += 1
+        return _result_class(meta["class"])(**fields)
+
+    def store(self, job: Any, result: Any) -> None:
+        """Keep a finished job's result and files (atomically: a kill leaves no half entry)."""
+        with atomic_path(self.folder / job_key(job)) as tmp:
+            (tmp / "files").mkdir(parents=True)
+            files = _job_files(job)
+            if files is not None:
+                _, paths = files
+                for p in paths:
+                    if p.is_dir():
+                        shutil.copytree(p, tmp / "files" / p.name)
+                    elif p.exists():
+                        shutil.copy2(p, tmp / "files" / p.name)
+            arrays, plain = {}, {}
+            for f in dataclasses.fields(result):
+                value = getattr(result, f.name)
+                (arrays if isinstance(value, np.ndarray) else plain)[f.name] = value
+            np.savez(tmp / "arrays.npz", **arrays)
+            cls = type(result)
+            (tmp / "result.json").write_text(json.dumps(
+                {"class": f"{cls.__module__}.{cls.__qualname__}", "fields": plain}))
+
+    def clear(self) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+RESULT_CLASSES = ("oodil.transfer.TransferResult", "oodil.imitation.ImitateResult",
+                  "oodil.baselines.fmdp.FmdpResult",
+                  "oodil.baselines.inverse_dynamics.IdResult")
+
+
+def _result_class(name: str) -> type:
+    """A job result class by its dotted name, from the known ones only."""
+    import importlib
+
+    if name not in RESULT_CLASSES:
+        raise ValueError(f"the job cache holds a result of class {name}, not one oodil keeps")
+    module, _, cls = name.rpartition(".")
+    return getattr(importlib.import_module(module), cls)
