@@ -10,6 +10,7 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -34,6 +35,7 @@ stages:
         - oodil/data
         - oodil/envs
         - oodil/experts.py
+        - oodil/extras.py
         - oodil/methods.py
         - oodil/model_files.py
         - oodil/paths.py
@@ -62,6 +64,7 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -97,6 +100,7 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -136,6 +140,7 @@ stages:
       - oodil/data
       - oodil/envs
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/job_cache.py
       - oodil/jobs.py
       - oodil/methods.py
@@ -185,6 +190,7 @@ stages:
       - oodil/envs
       - oodil/evaluation.py
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/imitation.py
       - oodil/job_cache.py
       - oodil/jobs.py
@@ -230,6 +236,7 @@ stages:
       - oodil/envs
       - oodil/evaluation.py
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -276,6 +283,7 @@ stages:
       - oodil/envs
       - oodil/evaluation.py
       - oodil/experts.py
+      - oodil/extras.py
       - oodil/imitation.py
       - oodil/job_cache.py
       - oodil/jobs.py

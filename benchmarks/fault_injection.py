@@ -1,6 +1,7 @@
 """Kill a stage at random points and check that every rerun ends as an uninterrupted run does.
 
     python benchmarks/fault_injection.py [--kills 20] [--stage transfer] [--seed 0]
+        [--steps 32768]
 
 On a tiny Driving pool (demos and cluster run once), the stage first runs uninterrupted: its
 outputs are the reference and its wall-clock T. Then, ``--kills`` times: the stage starts from
@@ -33,12 +34,12 @@ COST = {"transfer": "data/models/transfer/cost.json", "imitate": "data/models/po
 BEFORE = {"transfer": ("demos", "cluster"), "imitate": ("demos", "cluster", "transfer")}
 
 
-def tiny_params() -> dict:
+def tiny_params(steps: int) -> dict:
     params = yaml.safe_load((REPO / "params.yaml").read_text())
     params["demos"]["fraction"] = 0.002
     params["cluster"].update(hidden=32, batch_size=32, pretrain_iters=10, joint_iters=20,
                              n_clusters=6)
-    params["transfer"].update(steps=8192, gail={})
+    params["transfer"].update(steps=steps, gail={})
     params["gail"].update(n_envs=8, n_steps=64, batch_size=256, n_epochs=1)
     params["imitate"].update(steps=4096, seeds=[0, 1], eval_every=0)
     params.update(n_workers=1, methods=["ours", "naive_gail"])
@@ -60,13 +61,15 @@ def main() -> None:
     parser.add_argument("--kills", type=int, default=20)
     parser.add_argument("--stage", choices=list(OUTPUTS), default="transfer")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--steps", type=int, default=32_768,
+                        help="transfer.steps per job: the jobs' share of the stage's time")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     root = Path(tempfile.mkdtemp(prefix="oodil-faults-"))
     try:
         base = root / "base"
         base.mkdir()
-        params = tiny_params()
+        params = tiny_params(args.steps)
         (base / "params.yaml").write_text(yaml.safe_dump(params))
         for source in params["source_names"]:  # the rule demonstrators' reports
             stage(base, "experts", source).check_returncode()

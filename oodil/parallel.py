@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import torch
 
+from oodil.extras import import_extra
 from oodil.jobs import input_paths, output_root, relocated
 from oodil.settings import Executor, ExecutorError
 from oodil.threads import one_torch_thread
@@ -123,12 +124,9 @@ def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor
 # --- Ray -------------------------------------------------------------------------------------
 
 def import_ray() -> Any:
-    try:
-        import ray
-    except ImportError as exc:
-        raise ExecutorError("executor 'ray' needs Ray: pip install 'oodil[ray]' (or "
-                            "pip install ray==2.60.0) on this machine and every node") from exc
-    return ray
+    return import_extra("ray", "executor 'ray' needs Ray: pip install 'oodil[ray]' (or "
+                               "pip install ray==2.60.0) on this machine and every node",
+                        ExecutorError)
 
 
 def start_ray(ex: Executor, code_root: Path | None = None) -> Any:

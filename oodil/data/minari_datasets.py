@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from oodil.data.demos import DataError, Demonstrations, validate_table
+from oodil.extras import import_extra
 
 DATA_FORMAT = "arrow"  # the storage that fits our pyarrow stack (hdf5 would need h5py)
 DATASET_ID = re.compile(r"([\w.-]+/)*[\w.-]+-v\d+")
@@ -29,12 +30,8 @@ PREFIX = "minari:"  # demos.path = minari:<dataset id> names a dataset in the lo
 
 
 def _minari() -> Any:
-    try:
-        import minari
-    except ImportError as exc:
-        raise ValueError("Minari datasets need the minari package: "
-                         "pip install 'oodil[minari]'") from exc
-    return minari
+    return import_extra("minari", "Minari datasets need the minari package: "
+                                  "pip install 'oodil[minari]'")
 
 
 def is_minari_dataset(path: str | os.PathLike) -> bool:
