@@ -150,6 +150,7 @@ stages:
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
+      - oodil/provenance.py
       - oodil/report.py
       - oodil/scenarios
       - oodil/scoring.py
@@ -200,6 +201,7 @@ stages:
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
+      - oodil/provenance.py
       - oodil/report.py
       - oodil/scenarios
       - oodil/settings.py
@@ -242,6 +244,7 @@ stages:
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
+      - oodil/provenance.py
       - oodil/report.py
       - oodil/scenarios
       - oodil/settings.py
@@ -294,6 +297,7 @@ stages:
       - oodil/paths.py
       - oodil/plots.py
       - oodil/progress.py
+      - oodil/provenance.py
       - oodil/report.py
       - oodil/scenarios
       - oodil/scoring.py

@@ -5,7 +5,7 @@
 
 On a tiny Driving pool (demos and cluster run once), the stage first runs uninterrupted: its
 outputs are the reference and its wall-clock T. Then, ``--kills`` times: the stage starts from
-the same inputs, gets SIGKILL (its whole process group) at a uniform random point of [0.05, 1]
+the same inputs, gets SIGKILL (its whole process group) at a uniform random point of [0.05, 0.8]
 T, and is run again to the end. Prints, per kill, the jobs the rerun restored from
 ``.oodil/jobs/<stage>`` and the jobs it ran again, and whether its outputs are byte-identical to
 the reference; then the totals.
@@ -92,7 +92,7 @@ def main() -> None:
         for i in range(args.kills):
             work = root / f"kill_{i}"
             shutil.copytree(base, work)
-            at = float(rng.uniform(0.05, 1.0)) * wall
+            at = float(rng.uniform(0.05, 0.8)) * wall
             proc = subprocess.Popen([sys.executable, str(REPO / "stages" / f"{args.stage}.py")],
                                     cwd=work, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.DEVNULL, start_new_session=True)

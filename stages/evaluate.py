@@ -5,7 +5,7 @@ import json
 import time
 from pathlib import Path
 
-from oodil import paths, scenarios
+from oodil import paths, provenance, scenarios
 from oodil.data import read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.plots import plot_learning_curves
@@ -21,6 +21,8 @@ def read_json(path: Path) -> dict:
 def main() -> None:
     start = time.perf_counter()
     settings = load_settings()
+    provenance.check(paths.WEIGHTS, "transfer", settings.params)
+    provenance.check(paths.POLICY_MODELS, "imitate", settings.params)
     params = settings.params
     methods = list(settings.methods)
     demos = read_demos(paths.DEMOS)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil import paths
+from oodil import paths, provenance
 from oodil.adaptation import adapt
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.evaluation import evaluate_policy, evaluation_seed
@@ -33,6 +33,8 @@ def main() -> None:
         print("finetune: finetune.path is null, nothing to score")
         return
     method = p.method
+    provenance.check(paths.WEIGHTS, "transfer", settings.params)
+    provenance.check(paths.POLICY_MODELS, "imitate", settings.params)
     old = read_demos(paths.DEMOS)
     scorer = Scorer.load(paths.MODELS, method, pool=old)
     new = read_demos(p.path, obs_dim=scorer.obs_dim)

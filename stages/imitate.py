@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil import paths
+from oodil import paths, provenance
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.imitation import ImitateJob, aligned_transitions
 from oodil.job_cache import JobCache
@@ -23,6 +23,7 @@ CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_st
 
 def main() -> None:
     settings = load_settings()
+    provenance.check(paths.WEIGHTS, "transfer", settings.params)
     methods = list(settings.methods)
     p = settings.imitate
     demos = read_demos(paths.DEMOS)
@@ -31,6 +32,7 @@ def main() -> None:
     jobs = []
     with atomic_path(paths.POLICY_MODELS) as models:
         models.mkdir()
+        provenance.record(models, "imitate", settings.params)
         for method in methods:
             s, s_next, w = aligned_transitions(demos, read_weights(paths.weights_file(method)))
             for seed in p.seeds:

@@ -4,7 +4,7 @@ import json
 import sys
 import time
 
-from oodil import paths
+from oodil import paths, provenance
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
 from oodil.job_cache import JobCache
@@ -53,6 +53,7 @@ def main() -> None:
                   "jobs": [timing_entry(r) for r in results]}
     with atomic_path(paths.WEIGHTS) as out:
         out.mkdir()
+        provenance.record(out, "transfer", settings.params)
         for method in methods:
             write_weights(out / f"{method}.parquet", weights[method],
                           trajectory_path=out / f"{method}_trajectories.parquet")

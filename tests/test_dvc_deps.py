@@ -94,3 +94,15 @@ def test_the_import_walk_follows_lazy_and_submodule_imports():
     assert "oodil/__init__.py" in files
     assert not covered(REPO / "oodil" / "plots.py", ["oodil/clustering", "stages/cluster.py"])
     assert covered(REPO / "oodil" / "clustering" / "model.py", ["oodil/clustering"])
+
+
+def test_the_recorded_settings_are_among_the_params_dvc_tracks_for_that_stage():
+    """A recorded block DVC did not track would make a later stage refuse forever."""
+    import yaml
+
+    from oodil.provenance import STAGE_BLOCKS
+
+    dvc = yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"]
+    for stage, blocks in STAGE_BLOCKS.items():
+        assert set(blocks) <= set(dvc[stage]["params"]), stage
+        assert "${scenario}" in dvc[stage]["params"]

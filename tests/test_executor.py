@@ -61,16 +61,9 @@ def test_returned_files_land_where_the_job_would_have_written_them(tmp_path):
 
 
 def test_ray_missing_is_a_clear_error(monkeypatch):
-    import builtins
+    import sys
 
-    real_import = builtins.__import__
-
-    def no_ray(name, *args, **kwargs):
-        if name == "ray":
-            raise ImportError("No module named 'ray'")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_ray)
+    monkeypatch.setitem(sys.modules, "ray", None)  # what an import of a missing package sees
     with pytest.raises(ExecutorError, match=r"pip install 'oodil\[ray\]'"):
         list(run_jobs(write_square, [FileJob(1, "unused")], Executor(kind="ray")))
 

@@ -62,6 +62,12 @@ def test_a_killed_transfer_redoes_only_its_unfinished_jobs(tmp_path):
     assert f"transfer: {kept} finished jobs restored" in rerun.stdout
     assert outputs(killed) == outputs(base)  # as if it had never been killed
 
+    # params.yaml edited after transfer ran: imitate refuses weights made with other settings
+    edited = {**PARAMS, "transfer": {**PARAMS["transfer"], "steps": 16384}}
+    refused = run_stage(killed, "imitate", edited)
+    assert refused.returncode == 2 and "transfer.steps = 8192 there, 16384" in refused.stderr
+    assert not (killed / "data/models/policy").exists()
+
 
 def test_a_job_is_kept_by_what_it_depends_on_not_by_where_it_writes():
     s = np.zeros((4, 6), np.float32)
