@@ -81,11 +81,13 @@ def test_short_and_unlike_trajectories_are_scored_and_far_ones_flagged(trained):
 @pytest.mark.slow
 def test_oodil_score_writes_both_views(trained, tmp_path, capsys):
     out = tmp_path / "w.parquet"
-    code = main(["score", str(trained / "data/demos/demos.parquet"),
-                 "--models", str(trained / "data/models"), "-o", str(out)])
+    pool = str(trained / "data/demos/demos.parquet")
+    code = main(["score", pool, "--models", str(trained / "data/models"), "--pool", pool,
+                 "-o", str(out)])
     assert code == 0
     per_traj = pq.read_table(tmp_path / "w_trajectories.parquet")
-    assert {"traj_id", "cluster", "mean_weight", "distance", "far"} <= set(per_traj.column_names)
+    assert {"traj_id", "cluster", "mean_weight", "distance", "novelty", "far"} <= \
+        set(per_traj.column_names)
     assert read_weights(out).weight.shape[0] > 0
     assert "ROC-AUC" in capsys.readouterr().out
 
