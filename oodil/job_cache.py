@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from oodil.data.atomic import atomic_path
+from oodil.data.digest import content_sha256
 from oodil.jobs import input_paths
 
 ROOT = Path(".oodil") / "jobs"
@@ -30,11 +31,8 @@ ROOT = Path(".oodil") / "jobs"
 def code_digest() -> str:
     """The sources of the oodil package and the stage scripts beside it."""
     package = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for folder in (package, package.parent / "stages"):
-        for path in sorted(folder.rglob("*.py")):
-            digest.update(str(path.relative_to(folder)).encode() + path.read_bytes())
-    return digest.hexdigest()
+    return "".join(content_sha256(folder, "*.py")
+                   for folder in (package, package.parent / "stages"))
 
 
 def _feed(digest: Any, value: Any) -> None:
@@ -58,15 +56,6 @@ def _feed(digest: Any, value: Any) -> None:
         digest.update(repr(value).encode())
 
 
-def _file_digest(path: Path) -> str:
-    digest = hashlib.sha256()
-    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
-    for f in files:
-        digest.update(str(f.relative_to(path) if f != path else f.name).encode())
-        digest.update(f.read_bytes())
-    return digest.hexdigest()
-
-
 def job_key(job: Any) -> str:
     """What the job's result depends on, as a hex digest."""
     digest = hashlib.sha256(code_digest().encode())
@@ -78,7 +67,7 @@ def job_key(job: Any) -> str:
             continue
         digest.update(f.name.encode())
         if f.name in inputs and Path(inputs[f.name]).exists():
-            digest.update(_file_digest(Path(inputs[f.name])).encode())
+            digest.update(content_sha256(inputs[f.name]).encode())
         else:
             _feed(digest, getattr(job, f.name))
     return digest.hexdigest()
@@ -102,12 +91,25 @@ class JobCache:
     """The finished jobs of one stage (``.oodil/jobs/<stage>``)."""
 
     def __init__(self, stage: str, root: str | Path = ROOT) -> None:
+        self.stage = stage
         self.folder = Path(root) / stage
         self.restored = 0  # jobs restored so far
+        self._keys: dict[int, str] = {}  # job_key by id(job): restore, then store, hash once
+
+    def _key(self, job: Any) -> str:
+        if id(job) not in self._keys:
+            self._keys[id(job)] = job_key(job)
+        return self._keys[id(job)]
+
+    def report(self) -> None:
+        """Say how many jobs were restored, if any."""
+        if self.restored:
+            print(f"{self.stage}: {self.restored} finished jobs restored from {self.folder}",
+                  flush=True)
 
     def restore(self, job: Any) -> Any | None:
         """The job's result, its files put back where it writes them; None if not kept."""
-        entry = self.folder / job_key(job)
+        entry = self.folder / self._key(job)
         if not (entry / "result.json").exists():
             return None
         meta = json.loads((entry / "result.json").read_text())
@@ -130,7 +132,7 @@ class JobCache:
 
     def store(self, job: Any, result: Any) -> None:
         """Keep a finished job's result and files (atomically: a kill leaves no half entry)."""
-        with atomic_path(self.folder / job_key(job)) as tmp:
+        with atomic_path(self.folder / self._key(job)) as tmp:
             (tmp / "files").mkdir(parents=True)
             files = _job_files(job)
             if files is not None:

@@ -9,6 +9,7 @@ A job that declares neither reads and writes nothing an executor must ship.
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -58,6 +59,15 @@ def cost_entry(result: Any) -> dict:
 def timing_entry(result: Any) -> dict:
     """One row of a stage's timing file (``paths.timing_file``, which no stage reads)."""
     return {"method": result.method, **result.part, "seconds": round(result.seconds, 2)}
+
+
+def cost_and_timing(results: list, executor: Any, seconds: float) -> tuple[dict, dict]:
+    """A stage's cost.json (env steps, jobs in a fixed order) and its timing file."""
+    cost = {"env_steps": sum(r.env_steps for r in results),
+            "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
+    timing = {"wall_clock_s": round(seconds, 2), "workers": executor.n_workers,
+              "executor": executor.kind, "jobs": [timing_entry(r) for r in results]}
+    return cost, timing
 
 
 def run_job(job: Any) -> Any:

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from oodil import paths
 from oodil.settings import ParamsError
 
 FILE = "settings.json"
@@ -15,6 +16,7 @@ FILE = "settings.json"
 STAGE_BLOCKS = {"transfer": ("seed", "scenario", "methods", "cluster", "transfer", "gail",
                              "baselines"),
                 "imitate": ("scenario", "methods", "gail", "imitate")}
+STAGE_OUTPUT = {"transfer": paths.WEIGHTS, "imitate": paths.POLICY_MODELS}  # holds settings.json
 
 
 def _flat(value: Any, prefix: str) -> dict[str, Any]:
@@ -42,8 +44,13 @@ def record(out_dir: str | Path, stage: str, params: dict) -> None:
                                               sort_keys=True) + "\n")
 
 
-def check(out_dir: str | Path, stage: str, params: dict) -> None:
-    """Refuse outputs of ``stage`` made with other settings than ``params`` holds now."""
+def check(params: dict, *stages: str) -> None:
+    """Refuse the outputs of each of ``stages`` made with other settings than ``params``."""
+    for stage in stages:
+        _check(STAGE_OUTPUT[stage], stage, params)
+
+
+def _check(out_dir: Path, stage: str, params: dict) -> None:
     path = Path(out_dir, FILE)
     if not path.exists():
         raise ParamsError(f"{path} is missing: {out_dir} was not made by this version of the "

@@ -21,8 +21,7 @@ def read_json(path: Path) -> dict:
 def main() -> None:
     start = time.perf_counter()
     settings = load_settings()
-    provenance.check(paths.WEIGHTS, "transfer", settings.params)
-    provenance.check(paths.POLICY_MODELS, "imitate", settings.params)
+    provenance.check(settings.params, "transfer", "imitate")
     params = settings.params
     methods = list(settings.methods)
     demos = read_demos(paths.DEMOS)

@@ -1,15 +1,14 @@
 """DVC stage `finetune`: score extra demonstrations with the trained models (no re-clustering,
 no new transfer GAILs) and fine-tune the final policies on old + new, sampled ∝ weight."""
 
-import hashlib
 import time
-from pathlib import Path
 
 import numpy as np
 
 from oodil import paths, provenance
 from oodil.adaptation import adapt
 from oodil.data import atomic_path, read_demos, read_weights, write_json
+from oodil.data.digest import content_sha256
 from oodil.evaluation import evaluate_policy, evaluation_seed
 from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
 from oodil.job_cache import JobCache
@@ -33,8 +32,7 @@ def main() -> None:
         print("finetune: finetune.path is null, nothing to score")
         return
     method = p.method
-    provenance.check(paths.WEIGHTS, "transfer", settings.params)
-    provenance.check(paths.POLICY_MODELS, "imitate", settings.params)
+    provenance.check(settings.params, "transfer", "imitate")
     old = read_demos(paths.DEMOS)
     scorer = Scorer.load(paths.MODELS, method, pool=old)
     new = read_demos(p.path, obs_dim=scorer.obs_dim)
@@ -85,7 +83,7 @@ def main() -> None:
                     for seed in seeds]
     traj_w = scored.trajectory_weights
     metrics = {
-        "path": p.path, "sha256": hashlib.sha256(Path(p.path).read_bytes()).hexdigest(),
+        "path": p.path, "sha256": content_sha256(p.path),
         "method": method, "new_trajectories": new.n_trajectories,
         "new_transitions": new.n_transitions, "far": int(scored.far.sum()),
         "score_seconds": round(score_s, 3),

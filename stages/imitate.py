@@ -11,7 +11,7 @@ from oodil import paths, provenance
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.imitation import ImitateJob, aligned_transitions
 from oodil.job_cache import JobCache
-from oodil.jobs import cost_entry, run_job, timing_entry
+from oodil.jobs import cost_and_timing, run_job
 from oodil.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
@@ -23,7 +23,7 @@ CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_st
 
 def main() -> None:
     settings = load_settings()
-    provenance.check(paths.WEIGHTS, "transfer", settings.params)
+    provenance.check(settings.params, "transfer")
     methods = list(settings.methods)
     p = settings.imitate
     demos = read_demos(paths.DEMOS)
@@ -48,15 +48,9 @@ def main() -> None:
         start = time.perf_counter()
         cache = JobCache("imitate")
         results = list(run_jobs(run_job, jobs, executor, cache))
-        if cache.restored:
-            print(f"imitate: {cache.restored} finished jobs restored from {cache.folder}",
-                  flush=True)
-        cost = {"env_steps": sum(r.env_steps for r in results),
-                "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
+        cache.report()
+        cost, timing = cost_and_timing(results, executor, time.perf_counter() - start)
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
-        timing = {"wall_clock_s": round(time.perf_counter() - start, 2),
-                  "workers": executor.n_workers, "executor": executor.kind,
-                  "jobs": [timing_entry(r) for r in results]}
         with open(models / "curves.csv", "w", newline="") as f:
             writer = csv.DictWriter(f, ["method", "seed", "step", "return_mean",
                                         "success_rate"], extrasaction="ignore")

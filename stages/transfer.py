@@ -8,7 +8,7 @@ from oodil import paths, provenance
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
 from oodil.job_cache import JobCache
-from oodil.jobs import cost_entry, timing_entry
+from oodil.jobs import cost_and_timing, cost_entry, timing_entry
 from oodil.scenarios import target_env
 from oodil.settings import load_settings
 from oodil.stage import run_stage
@@ -42,15 +42,9 @@ def main() -> None:
         models.mkdir()
         weights, results = method_weights(demos, methods, labels, env, weight_settings, models,
                                           executor, done, cache)
-        if cache.restored:
-            print(f"transfer: {cache.restored} finished jobs restored from {cache.folder}",
-                  flush=True)
-        cost = {"env_steps": sum(r.env_steps for r in results),
-                "jobs": sorted((cost_entry(r) for r in results), key=json.dumps)}
+        cache.report()
+        cost, timing = cost_and_timing(results, executor, time.perf_counter() - start)
         (models / "cost.json").write_text(json.dumps(cost, indent=2) + "\n")
-        timing = {"wall_clock_s": round(time.perf_counter() - start, 2),
-                  "workers": executor.n_workers, "executor": executor.kind,
-                  "jobs": [timing_entry(r) for r in results]}
     with atomic_path(paths.WEIGHTS) as out:
         out.mkdir()
         provenance.record(out, "transfer", settings.params)

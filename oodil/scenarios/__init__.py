@@ -10,7 +10,6 @@ env with an SB3 expert per source. The functions below are what the stages call.
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import pkgutil
 from collections.abc import Callable
@@ -93,20 +92,14 @@ def read_user_demos(path: str, obs_dim: int, min_length: int) -> Demonstrations:
     return read_demos(path, obs_dim=obs_dim, min_length=min_length)
 
 
-def content_sha256(path: str) -> str:
-    """The SHA-256 of a file, or of a folder's files (relative names and bytes, in name
-    order), or of a Minari id's dataset folder."""
+def user_demos_sha256(path: str) -> str:
+    """The content digest of ``demos.path``: its file or folder, or a Minari id's dataset."""
+    from oodil.data.digest import content_sha256
     from oodil.data.minari_datasets import PREFIX, open_dataset
 
-    root = Path(path)
     if path.startswith(PREFIX):
-        root = Path(open_dataset(path).storage.data_path)
-    if root.is_file():
-        return hashlib.sha256(root.read_bytes()).hexdigest()
-    digest = hashlib.sha256()
-    for f in sorted(q for q in root.rglob("*") if q.is_file()):
-        digest.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes())
-    return digest.hexdigest()
+        return content_sha256(open_dataset(path).storage.data_path)
+    return content_sha256(path)
 
 
 def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
@@ -123,7 +116,7 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
         demos = read_user_demos(str(user_path), scenario.obs_dim, min_length)
         demos.metadata.setdefault("oodil.scenario", name)
         dynamics: dict = {}
-        origin = {"imported_from": str(user_path), "sha256": content_sha256(str(user_path))}
+        origin = {"imported_from": str(user_path), "sha256": user_demos_sha256(str(user_path))}
     else:
         demos, description = scenario.generate(int(params["seed"]), Path(experts_dir),
                                                on_steps=on_steps)
