@@ -102,6 +102,9 @@ imitate:
   eval_every: 131072
   eval_episodes: 30
   eval_seed: 5000
+  select: last
+  checkpoint_every: 0
+  holdout: 0.1
 evaluate:
   episodes: 100
   seed: 10000

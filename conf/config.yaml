@@ -122,6 +122,11 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
   eval_every: 150000     # learning-curve point every this many steps (true reward, plot only)
   eval_episodes: 30
   eval_seed: 5000
+  select: last           # the policy kept: last | least_distinguishable (the checkpoint whose
+                         # own rollouts a fresh classifier tells apart least well from held-out
+                         # demonstrations; no reward, no labels: oodil/adversarial/selection.py)
+  checkpoint_every: 0    # least_distinguishable: env steps between the checkpoints judged
+  holdout: 0.1           # least_distinguishable: share of demonstration trajectories held out
 
 evaluate:
   episodes: 100          # evaluation episodes per policy, deterministic actions

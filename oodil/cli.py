@@ -172,6 +172,24 @@ def _report(args: argparse.Namespace) -> int:
         write_report,
     )
 
+    if args.document:
+        from oodil.document import rebuild
+
+        if args.paths or args.dvc_exps:
+            raise ValueError("--document takes its run folders from the document's blocks; "
+                             "drop the paths and --dvc-exps")
+        unchanged = rebuild(args.document, check=args.check)
+        if args.check:
+            if not unchanged:
+                print(f"error: {args.document} is not what its blocks' run summaries give; "
+                      f"run oodil report --document {args.document}", file=sys.stderr)
+                return 1
+            print(f"{args.document}: up to date")
+        else:
+            print(f"{args.document}: " + ("unchanged" if unchanged else "rebuilt"))
+        return 0
+    if args.check:
+        raise ValueError("--check goes with --document")
     runs = runs_from_dvc_exps(args.repo) if args.dvc_exps else []
     if args.paths or not args.dvc_exps:
         runs += runs_from_paths(args.paths or ["data/metrics"])
@@ -268,6 +286,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--repo", default=".", help="the DVC repository for --dvc-exps")
     r.add_argument("-o", "--output", default="data/report",
                    help="folder for report.md, report.csv, report.png")
+    r.add_argument("--document", default=None,
+                   help="rebuild the '<!-- oodil report PATH -->' blocks of a Markdown file "
+                        "(e.g. docs/results.md) and its figures/ from the runs under each PATH")
+    r.add_argument("--check", action="store_true",
+                   help="with --document: exit 1 if rebuilding would change the file")
     r.set_defaults(func=_report)
 
     sw = sub.add_parser("sweep", help="run a grid (compositions x methods x seeds) as Ray jobs, "

@@ -2,7 +2,9 @@
 
 One job per (method, seed). The learning curve evaluates the deterministic policy on the
 target's true reward at fixed steps and fixed seeds: for plotting only, never for choosing what
-is kept (the policy saved is the one at the end of training).
+is kept. The policy saved is the one at the end of training, or with ``imitate.select:
+least_distinguishable`` the checkpoint chosen from held-out demonstrations alone
+(``oodil.adversarial.selection``).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from stable_baselines3 import PPO
 
 from oodil.adversarial.discriminator import load_discriminator
 from oodil.adversarial.gail import save_gail, train_gail
+from oodil.adversarial.selection import Checkpoints
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
@@ -44,6 +47,8 @@ class ImitateJob(DeclaresFiles):
     init_policy: str | None = None  # an SB3 zip to fine-tune instead of starting afresh
     init_discriminator: str | None = None  # and the discriminator trained with it
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
+    holdout: np.ndarray | None = None  # per transition: held out to choose the checkpoint kept
+    checkpoint_every: int = 0  # env steps between the checkpoints judged (with holdout)
 
     def run(self) -> ImitateResult:
         return run_imitate_job(self)
@@ -56,6 +61,7 @@ class ImitateResult:
     curve: list[dict]
     env_steps: int
     seconds: float
+    selection: dict | None = None
 
     @property
     def part(self) -> dict:
@@ -88,16 +94,25 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
         s = r.summary()
         return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
 
+    weights, checkpoints = job.weights, None
+    if job.holdout is not None:
+        held = np.asarray(job.holdout, dtype=bool)
+        checkpoints = Checkpoints.from_holdout(job.s[held], job.s_next[held], job.weights[held],
+                                               job.checkpoint_every, job.steps, job.seed)
+        weights = np.where(held, 0.0, job.weights)
+        if not weights.sum() > 0:
+            raise ValueError(f"{job.method}: every demonstration it weighs is held out")
     init = load_sb3(PPO, job.init_policy) if job.init_policy else None
     disc = (load_discriminator(job.init_discriminator)
             if job.init_discriminator and Path(job.init_discriminator).exists() else None)
-    result = train_gail(job.env.make, job.s, job.s_next, job.weights, job.gail, job.steps,
+    result = train_gail(job.env.make, job.s, job.s_next, weights, job.gail, job.steps,
                         job.seed, evaluator=evaluator if job.eval_every else None,
                         eval_every=job.eval_every, init_policy=init, init_discriminator=disc,
-                        demo_terminal=job.terminal,
+                        demo_terminal=job.terminal, checkpoints=checkpoints,
                         progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
                                               every=0.2))
     out = Path(job.out_path)
     save_gail(result, out, discriminator_path(out), out.with_suffix(".json"),
               {"method": job.method, "seed": job.seed})
-    return ImitateResult(job.method, job.seed, result.curve, result.env_steps, result.seconds)
+    return ImitateResult(job.method, job.seed, result.curve, result.env_steps, result.seconds,
+                         result.selection)

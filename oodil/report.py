@@ -29,13 +29,14 @@ import numpy as np
 from oodil.data.demos import Demonstrations
 from oodil.statistics import improvement_with_ci, iqm_with_ci
 
-EVALUATE, TRANSFER = "evaluate.json", "transfer.json"
+EVALUATE, TRANSFER, RUN = "evaluate.json", "transfer.json", "run.json"
 REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
 SCORES = {"return": "return_mean", "success": "success_rate"}
 SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high")
 FIELDS = ["scenario", "composition", "method", "n",
           *(f"{name}_{part}" for name in SCORES for part in SCORE_PARTS),
-          "roc_auc", "weight_env_steps", "final_seeds", "paper_mean", "paper_std"]
+          "roc_auc", "weight_env_steps", "final_env_steps", "final_seeds", "run_seconds",
+          "paper_mean", "paper_std"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class Run:
     name: str
     evaluate: dict
     transfer: dict
+    seconds: float | None = None  # the whole run's wall-clock (a sweep's run.json)
 
     @property
     def scenario(self) -> str:
@@ -71,8 +73,11 @@ def runs_from_paths(paths: list[str | Path]) -> list[Run]:
         files = [p] if p.is_file() else sorted(p.rglob(EVALUATE))
         for f in files:
             transfer = f.with_name(TRANSFER)
+            sweep_run = f.parent.parent / RUN  # a sweep's <run>/metrics/evaluate.json
             runs.append(Run(str(f.parent), json.loads(f.read_text()),
-                            json.loads(transfer.read_text()) if transfer.exists() else {}))
+                            json.loads(transfer.read_text()) if transfer.exists() else {},
+                            json.loads(sweep_run.read_text()).get("seconds")
+                            if sweep_run.is_file() else None))
     if not runs:
         raise FileNotFoundError(f"no {EVALUATE} under {', '.join(map(str, paths))}")
     return runs
@@ -135,11 +140,16 @@ def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
         aucs = [a for a in (run.transfer.get(method, {}).get("roc_auc") for run, _ in members)
                 if a is not None]
         steps = [r["env_steps_transfer"] for r in results if "env_steps_transfer" in r]
+        final = [r["env_steps_imitate_per_seed"] for r in results
+                 if "env_steps_imitate_per_seed" in r]
+        seconds = [run.seconds for run, _ in members if run.seconds is not None]
         paper = paper_cell(scenario, comp, method)
         rows.append({**row,
                      "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
                      "weight_env_steps": int(np.mean(steps)) if steps else None,
+                     "final_env_steps": int(np.mean(final)) if final else None,
                      "final_seeds": int(sum(int(r.get("seeds", 1)) for r in results)),
+                     "run_seconds": round(float(np.median(seconds)), 1) if seconds else None,
                      "paper_mean": None if paper is None else paper[0],
                      "paper_std": None if paper is None else paper[1]})
     return sorted(rows, key=lambda r: (r["scenario"], _comp_key(r["composition"]), r["method"]))
@@ -180,7 +190,7 @@ def _comp_key(label: str) -> tuple:
         return (float("inf"),)
 
 
-def to_markdown(rows: list[dict]) -> str:
+def to_markdown(rows: list[dict], level: int = 2) -> str:
     """One table per (scenario, composition), a row per method (``ours`` first): n, return and
     success (IQM [95 % CI] and mean ± std over replicates), the probability that ``ours``
     improves on the method, the weights' ROC-AUC against ``transferable`` at the env steps
@@ -198,7 +208,7 @@ def to_markdown(rows: list[dict]) -> str:
         if success:
             head += [f"P({REFERENCE} > method): success"]
         head += ["ROC-AUC @ env steps of the weights"] + (["paper"] if paper else [])
-        out.write(f"## {scenario}, composition {comp}\n\n| " + " | ".join(head) + " |\n|"
+        out.write(f"{'#' * level} {scenario}, composition {comp}\n\n| " + " | ".join(head) + " |\n|"
                   + "---|" * len(head) + "\n")
         for r in mine:
             cells = [f"`{r['method']}`", str(r["n"]), *score_texts(r, "return")]
@@ -302,6 +312,25 @@ PAPER = {
 
 def paper_cell(scenario: str, composition: str, method: str) -> tuple[float, float] | None:
     return PAPER.get(scenario, {}).get(composition, {}).get(method)
+
+
+# Where the paper gives curves, not a table: its claim, in words.
+PAPER_CURVES = {
+    "driving": "its Driving figure (curves, no table): `ours` above every baseline at the "
+               "end; GAIL and f-MDP lower",
+    "panda": "its Franka Panda figure (curves, no table): `ours` above every baseline by a "
+             "large margin; GAIL low",
+}
+
+
+def paper_claim(scenario: str, composition: str) -> str | None:
+    """The paper's result for a cell in words: its table's `ours` and GAIL, or its figure."""
+    cells = PAPER.get(scenario, {}).get(composition)
+    if cells:
+        ours, gail = cells["ours"], cells["naive_gail"]
+        return (f"`ours` {ours[0]:.0f} ± {ours[1]:.0f}, GAIL {gail[0]:.0f} ± {gail[1]:.0f} "
+                f"(return over its seeds)")
+    return PAPER_CURVES.get(scenario)
 
 
 def demo_summary(demos: Demonstrations) -> list[dict]:

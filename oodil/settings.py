@@ -323,16 +323,24 @@ class TransferSettings:
         check_transfer_score(self.score)
 
 
+SELECT_RULES = ("last", "least_distinguishable")  # imitate.select: adversarial/selection.py
+
+
 @dataclass(frozen=True)
 class ImitateSettings:
-    """The final GAIL (``imitate``): env steps per method and seed, its seeds, and the
-    evaluations of its learning curve (every ``eval_every`` steps; 0 = at the end only)."""
+    """The final GAIL (``imitate``): env steps per method and seed, its seeds, the evaluations
+    of its learning curve (every ``eval_every`` steps; 0 = at the end only), and which policy
+    is kept (``select``: the last, or the checkpoint every ``checkpoint_every`` steps least
+    distinguishable from the held-out share ``holdout`` of the demonstrations)."""
 
     steps: int = 786_432
     seeds: tuple[int, ...] = (0,)
     eval_every: int = 0
     eval_episodes: int = 10
     eval_seed: int = 5000
+    select: str = "last"
+    checkpoint_every: int = 0
+    holdout: float = 0.1
 
     def __post_init__(self) -> None:
         require_at_least_one("imitate", self, "steps")
@@ -340,6 +348,14 @@ class ImitateSettings:
             raise ValueError("imitate.seeds lists no seed")
         if self.eval_every < 0 or self.eval_episodes < 1:
             raise ValueError("imitate.eval_every must be >= 0 and imitate.eval_episodes >= 1")
+        if self.select not in SELECT_RULES:
+            raise ValueError(f"imitate.select must be one of {', '.join(SELECT_RULES)}, not "
+                             f"{self.select!r}")
+        if self.select != "last" and self.checkpoint_every < 1:
+            raise ValueError("imitate.checkpoint_every must be >= 1 with imitate.select "
+                             f"{self.select}")
+        if not 0 < self.holdout <= 0.5:
+            raise ValueError(f"imitate.holdout must be in (0, 0.5], not {self.holdout}")
 
 
 @dataclass(frozen=True)

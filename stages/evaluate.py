@@ -18,6 +18,13 @@ def read_json(path: Path) -> dict:
     return json.loads(Path(path).read_text())
 
 
+def kept_step(policy: Path) -> dict:
+    """``{"kept_step": N}`` where imitate kept a checkpoint, not the last policy."""
+    description = policy.with_suffix(".json")
+    selection = read_json(description).get("selection") if description.exists() else None
+    return {"kept_step": selection["kept_step"]} if selection else {}
+
+
 def main() -> None:
     start = time.perf_counter()
     settings = load_settings()
@@ -35,7 +42,8 @@ def main() -> None:
             r = evaluate_policy(paths.policy_file(method, seed), env.make,
                                 settings.evaluate.episodes, evaluation_seed(params))
             per_seed.append({"seed": int(seed), **{k: round(v, 4) if isinstance(v, float) else v
-                                                   for k, v in r.summary().items()}})
+                                                   for k, v in r.summary().items()},
+                             **kept_step(paths.policy_file(method, seed))})
         transfer_steps = sum(j["env_steps"] for j in transfer_cost["jobs"]
                              if j["method"] == method)
         imitate_steps = [j["env_steps"] for j in imitate_cost["jobs"] if j["method"] == method]
@@ -48,7 +56,7 @@ def main() -> None:
         with open(paths.learning_curve_file(method)) as f:
             curves[method] = list(csv.DictReader(f))
     write_json(paths.METRICS / "evaluate.json",
-               {"scenario": settings.scenario, "composition": scenarios.composition(params),
+               {"scenario": scenarios.label(params), "composition": scenarios.composition(params),
                 "methods": results,
                 "episodes": settings.evaluate.episodes, "eval_seed": evaluation_seed(params)})
     write_json(paths.METRICS / "transfer.json", quality)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from oodil import paths, provenance
+from oodil.adversarial.selection import holdout_mask
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.imitation import ImitateJob, aligned_transitions
 from oodil.job_cache import JobCache
@@ -29,6 +30,8 @@ def main() -> None:
     demos = read_demos(paths.DEMOS)
     env = target_env(settings.params)
     terminal = demos.terminal_transitions(env.max_episode_steps)
+    _, traj = demos.transition_index()
+    select = p.select != "last"
     jobs = []
     with atomic_path(paths.POLICY_MODELS) as models:
         models.mkdir()
@@ -36,12 +39,14 @@ def main() -> None:
         for method in methods:
             s, s_next, w = aligned_transitions(demos, read_weights(paths.weights_file(method)))
             for seed in p.seeds:
+                held = holdout_mask(traj, p.holdout, seed) if select else None
                 jobs.append(ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w,
                                        env=env, gail=settings.gail, steps=p.steps,
                                        eval_every=p.eval_every, eval_episodes=p.eval_episodes,
                                        eval_seed=p.eval_seed,
                                        out_path=str(paths.policy_file(method, seed, models)),
-                                       terminal=terminal))
+                                       terminal=terminal, holdout=held,
+                                       checkpoint_every=p.checkpoint_every))
         executor = settings.executor
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
               f"{p.steps} steps on {executor.describe()}", flush=True)

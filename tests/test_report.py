@@ -106,3 +106,53 @@ def test_dvc_experiments_are_read_once_each():
 def test_report_without_runs_is_refused(tmp_path, capsys):
     assert main(["report", str(tmp_path), "-o", str(tmp_path / "out")]) == 2
     assert "no evaluate.json" in capsys.readouterr().err
+
+
+def _document_runs(root, ours, naive, seconds=600.0):
+    """Sweep-style runs (<run>/metrics/evaluate.json beside <run>/run.json)."""
+    for i, (o, g) in enumerate(zip(ours, naive, strict=True)):
+        run = root / f"hopper_seed{i}"
+        _write_run(run / "metrics", _evaluate([10, 10, 250, 250], {"ours": [o],
+                                                                   "naive_gail": [g]}),
+                   {"ours": 0.9, "naive_gail": 0.5})
+        (run / "run.json").write_text(json.dumps({"seconds": seconds + i}))
+
+
+def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys):
+    import pytest
+
+    from oodil.document import DocumentError, render_document
+
+    _document_runs(tmp_path / "sweep", [3000, 3200, 2800, 3400], [1000, 1200, 900, 1100])
+    doc = tmp_path / "docs" / "results.md"
+    doc.parent.mkdir()
+    prose = "# Results\n\nWritten by hand.\n\n"
+    doc.write_text(prose + f"<!-- oodil report {tmp_path / 'sweep'} -->\nstale\n"
+                   "<!-- end oodil report -->\n\nAfter.\n")
+    assert main(["report", "--document", str(doc), "--check"]) == 1
+    assert "is not what its blocks" in capsys.readouterr().err
+    assert main(["report", "--document", str(doc)]) == 0
+    text = doc.read_text()
+    assert text.startswith(prose) and text.endswith("<!-- end oodil report -->\n\nAfter.\n")
+    assert "stale" not in text and "### hopper, composition 1:1:25:25" in text
+    assert "`ours` 3113 ± 413, GAIL 1083 ± 244" in text  # the paper's Table 2 cell
+    # ours beats naive_gail in all 16 pairs: the interval lies above 0.5
+    assert "P(ours > naive_gail) = 1.00 [1.00, 1.00]: **better, beyond noise**" in text
+    assert "median 10 min (10–10) over 4 runs" in text
+    assert (doc.parent / "figures" / "sweep.png").stat().st_size > 5_000
+    assert main(["report", "--document", str(doc), "--check"]) == 0  # byte for byte
+    figure = doc.parent / "figures" / "sweep.png"
+    figure.write_bytes(b"edited")
+    assert main(["report", "--document", str(doc), "--check"]) == 1  # figures are checked too
+    with pytest.raises(DocumentError, match="no '<!-- end oodil report -->'"):
+        render_document("<!-- oodil report x -->\n", tmp_path)
+    with pytest.raises(DocumentError, match="without its begin"):
+        render_document("<!-- end oodil report -->\n", tmp_path)
+
+
+def test_mixed_results_are_called_within_noise():
+    from oodil.document import verdict
+
+    assert verdict(0.55, 0.9) == "better, beyond noise"
+    assert verdict(0.1, 0.45) == "worse, beyond noise"
+    assert verdict(0.3, 0.8) == "within noise"

@@ -33,5 +33,9 @@ gail: {n_envs: 16, n_steps: 256, terminal: bootstrap, disc_updates: 2}
                          # pool, did no better on the validation pool (seed 101; 0.0 and 0.1
                          # success against 0.8 and 0.0, 600k steps; docs/protocol.md)
 transfer: {steps: 300000}
-imitate: {steps: 1000000, seeds: [0, 1], eval_every: 100000, eval_episodes: 10}
+imitate: {steps: 1000000, seeds: [0, 1], eval_every: 100000, eval_episodes: 10,
+          select: least_distinguishable, checkpoint_every: 100000}
+                         # Panda's GAIL swings between success 0 and 1 from one 200k-step
+                         # check to the next, so the last policy is a coin toss; the checkpoint
+                         # kept is chosen without reward or labels (docs/protocol.md)
 evaluate: {episodes: 50}

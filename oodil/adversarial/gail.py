@@ -30,6 +30,7 @@ from oodil.adversarial.discriminator import (
     save_discriminator,
 )
 from oodil.adversarial.sampler import WeightedTransitionSampler
+from oodil.adversarial.selection import Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.model_files import save_sb3
 from oodil.progress import silence_sb3
@@ -47,6 +48,7 @@ class GAILResult:
     curve: list[dict] = field(default_factory=list)  # evaluations during training
     env_steps: int = 0
     seconds: float = 0.0
+    selection: dict | None = None  # which checkpoint was kept and why (selection.py)
 
 
 def save_gail(result: GAILResult, policy: Path, discriminator: Path, description: Path,
@@ -56,8 +58,9 @@ def save_gail(result: GAILResult, policy: Path, discriminator: Path, description
     policy.parent.mkdir(parents=True, exist_ok=True)
     save_sb3(result.model, policy)
     save_discriminator(str(discriminator), result.discriminator)
-    description.write_text(json.dumps({**facts, "env_steps": result.env_steps}, indent=2)
-                           + "\n")
+    extra = {"selection": result.selection} if result.selection else {}
+    description.write_text(json.dumps({**facts, "env_steps": result.env_steps, **extra},
+                                      indent=2) + "\n")
 
 
 class StandardisedInput(BaseFeaturesExtractor):
@@ -86,8 +89,10 @@ class _GAILCallback(BaseCallback):
                  demo: tuple[torch.Tensor, ...],
                  sampler: WeightedTransitionSampler, cfg: GAILConfig, rng: np.random.Generator,
                  evaluator: Evaluator | None, eval_every: int,
-                 progress: Callable[[int, dict], None] | None, start: float) -> None:
+                 progress: Callable[[int, dict], None] | None, start: float,
+                 checkpoints: Checkpoints | None = None) -> None:
         super().__init__()
+        self.checkpoints = checkpoints
         self.start, self.eval_seconds = start, 0.0
         self.venv, self.disc, self.cfg, self.rng = venv, disc, cfg, rng
         self.demo, self.sampler = demo, sampler  # (s, s') or (s, s', absorbed, next_absorbed)
@@ -122,6 +127,8 @@ class _GAILCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         s, s_next = self.venv.pop_transitions()
+        if self.checkpoints is not None and self.checkpoints.due(int(self.num_timesteps)):
+            self.checkpoints.record(int(self.num_timesteps), self.model.policy, s, s_next)
         policy = (torch.from_numpy(s), torch.from_numpy(s_next))
         if self.disc.absorbing:
             policy = with_absorbing_ends(*policy, torch.from_numpy(self.venv.pop_terminal_states()))
@@ -195,7 +202,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                progress: Callable[[int, dict], None] | None = None,
                init_policy: PPO | None = None,
                init_discriminator: TransitionDiscriminator | None = None,
-               demo_terminal: np.ndarray | None = None) -> GAILResult:
+               demo_terminal: np.ndarray | None = None,
+               checkpoints: Checkpoints | None = None) -> GAILResult:
     """GAIL in ``make_env``'s environment imitating the weighted demonstration transitions.
 
     ``weights`` None means uniform (plain GAIL). The environment's reward never reaches PPO:
@@ -203,7 +211,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     policy and discriminator: a fresh discriminator would reward noise and knock a converged
     policy off course before it learns anything. ``demo_terminal`` (one bool per transition:
     its s' ended a trajectory by termination, see ``Demonstrations.terminal_transitions``) is
-    what ``terminal: absorbing`` learns the reward of ending from.
+    what ``terminal: absorbing`` learns the reward of ending from. With ``checkpoints`` the
+    policy kept is the checkpoint they choose (``selection.py``), not the last one.
     """
     absorbing = cfg.terminal == "absorbing"
     if absorbing and demo_terminal is None:
@@ -269,11 +278,18 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         model.clip_range = FloatSchedule(cfg.clip_range)
         silence_sb3(model)
     callback = _GAILCallback(venv, disc, demo, sampler, cfg, rng, evaluator, eval_every,
-                             progress, start)
+                             progress, start, checkpoints)
     model.learn(total_timesteps=total_steps, callback=callback,
                 reset_num_timesteps=init_policy is None)
     if eval_every and (not callback.curve or callback.curve[-1]["step"] != model.num_timesteps):
         callback._evaluate()  # the end of training, unless the last rollout just evaluated it
     disc.eval()
+    selection = None
+    if checkpoints is not None:
+        kept, scores = checkpoints.choose()
+        model.policy.load_state_dict(checkpoints.states[kept])
+        selection = {"rule": "least_distinguishable", "kept_step": checkpoints.steps[kept],
+                     "checkpoints": scores}
     return GAILResult(model=model, discriminator=disc, curve=callback.curve,
-                      env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start)
+                      env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start,
+                      selection=selection)

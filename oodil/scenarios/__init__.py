@@ -68,6 +68,14 @@ def composition(params: dict) -> dict[str, float] | None:
     return build(params, fraction=1.0).composition()
 
 
+def label(params: dict) -> str:
+    """The scenario's name in reports: ``<scenario>/<variant>`` for a variant of the paper's
+    setting (its block's ``variant``), else the scenario."""
+    name = params["scenario"]
+    variant = (params.get(name) or {}).get("variant")
+    return f"{name}/{variant}" if variant else name
+
+
 def source_names(params: dict) -> list[str]:
     return [s.name for s in build(params).sources]
 

@@ -2,7 +2,10 @@
 
 ``transferable`` follows the paper's definition: the demonstrations of the two sources whose
 dynamics lie nearest the target's (Hopper: gravity 15 and 9.8 for a target of 12; Walker2d:
-friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)).
+friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)), unless a source
+states its own (``transferable: true|false``, e.g. from a replay, ``oodil.replay``). A
+``variant`` names a setting that is not the paper's: reports show ``<scenario>/<variant>`` and
+put no paper figure beside it.
 """
 
 from __future__ import annotations
@@ -77,6 +80,7 @@ class MujocoScenario:
     demo_steps: int
     include_x: bool
     max_episode_steps: int = 1000
+    variant: str | None = None  # a setting that is not the paper's (its conf file says which)
 
     @classmethod
     def from_params(cls, scenario: str, p: dict, fraction: float = 1.0) -> MujocoScenario:
@@ -85,7 +89,7 @@ class MujocoScenario:
             raise ValueError(f"'{scenario}' is not a MuJoCo scenario")
         check_fraction(fraction)
         check_keys(p, {"target", "sources", "trajectories", "demo_steps", "include_x",
-                       "max_episode_steps"}, scenario)
+                       "max_episode_steps", "variant"}, scenario)
         target = _dynamics_only(dict(p["target"]))
         t_vec = dynamics_vector(scenario, target)
         items = list(p["sources"].items())
@@ -96,12 +100,14 @@ class MujocoScenario:
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
-                                     max(1, round(int(counts[name]) * fraction)), i in nearest,
+                                     max(1, round(int(counts[name]) * fraction)),
+                                     bool(s["transferable"]) if s.get("transferable") is not None
+                                     else i in nearest,
                                      None if s.get("expert_seed") is None
                                      else int(s["expert_seed"]))
                         for i, (name, s) in enumerate(items))
         return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]),
-                   int(p["max_episode_steps"]))
+                   int(p["max_episode_steps"]), p.get("variant"))
 
     @property
     def name(self) -> str:
@@ -155,7 +161,7 @@ class MujocoScenario:
         return demos, description
 
     def describe(self) -> dict:
-        return {"target": self.target,
+        return {**({"variant": self.variant} if self.variant else {}), "target": self.target,
                 "sources": {s.name: {**s.dynamics, "requested_trajectories": s.demos,
                                      "transferable": s.transferable} for s in self.sources}}
 

@@ -1,0 +1,105 @@
+"""Which policy of a GAIL run is kept, without the true reward or any label.
+
+``imitate.select: last`` keeps the policy at the end of training. ``least_distinguishable``
+keeps the checkpoint whose own rollouts a fresh classifier tells apart least well from
+held-out demonstrations (a classifier two-sample test):
+
+- a share ``holdout`` of the demonstration trajectories is held out of the GAIL's batches;
+- every ``checkpoint_every`` env steps (and at the last rollout) the policy's parameters and a
+  sample of the rollout they just collected (the training rollout: no extra env steps) are kept;
+- at the end, per checkpoint, a gradient-boosted classifier is fitted on half of (held-out
+  demonstrations drawn ∝ the method's weights, the checkpoint's transitions), features (s,
+  s' − s), and its ROC-AUC on the other half is the checkpoint's score; the lowest score wins
+  (ties: the later checkpoint).
+
+Each checkpoint gets its own classifier of the same capacity and data size, so scores are
+comparable across checkpoints, unlike the GAIL's own discriminator, which changes as it trains.
+The true reward appears nowhere: only states of the demonstrations and of the rollouts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+SAMPLE = 4096  # transitions per side of each two-sample test
+
+
+def holdout_mask(traj: np.ndarray, share: float, seed: int) -> np.ndarray:
+    """Per transition: its trajectory is among the ``share`` of trajectories held out (at least
+    one, and at least one kept), drawn with ``seed``."""
+    ids = np.unique(traj)
+    if len(ids) < 2:
+        raise ValueError("imitate.select least_distinguishable holds trajectories out and "
+                         "needs at least 2 demonstration trajectories")
+    n = min(len(ids) - 1, max(1, round(share * len(ids))))
+    held = np.random.default_rng(seed).choice(ids, size=n, replace=False)
+    return np.isin(traj, held)
+
+
+def features(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
+    return np.concatenate([s, s_next - s], axis=1).astype(np.float64)
+
+
+def two_sample_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
+    """Held-out ROC-AUC of a classifier told demo (1) from policy (0) rows; 0.5 = alike."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+    from sklearn.metrics import roc_auc_score
+    from sklearn.model_selection import train_test_split
+
+    x = np.concatenate([demo, policy])
+    y = np.concatenate([np.ones(len(demo)), np.zeros(len(policy))])
+    x_fit, x_test, y_fit, y_test = train_test_split(x, y, test_size=0.5, random_state=seed,
+                                                    stratify=y)
+    clf = HistGradientBoostingClassifier(max_iter=100, random_state=seed)
+    clf.fit(x_fit, y_fit)
+    return float(roc_auc_score(y_test, clf.predict_proba(x_test)[:, 1]))
+
+
+@dataclass
+class Checkpoints:
+    """The checkpoints of one GAIL run and the held-out demonstrations that judge them."""
+
+    demo: np.ndarray  # held-out demonstration features, drawn ∝ weight (SAMPLE rows at most)
+    every: int  # env steps between checkpoints
+    total: int  # the run's env steps: the rollout reaching them is the last checkpoint
+    seed: int
+    steps: list[int] = field(default_factory=list)
+    states: list[dict] = field(default_factory=list)
+    samples: list[np.ndarray] = field(default_factory=list)
+    next_step: int = 0
+
+    @classmethod
+    def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
+                     every: int, total: int, seed: int) -> Checkpoints:
+        w = np.asarray(weights, dtype=np.float64)
+        if not w.sum() > 0:
+            raise ValueError("the held-out demonstrations all weigh 0; raise imitate.holdout")
+        rng = np.random.default_rng(seed)
+        idx = rng.choice(len(w), size=min(SAMPLE, len(w)), p=w / w.sum())
+        return cls(features(s[idx], s_next[idx]), every, total, seed)
+
+    def due(self, step: int) -> bool:
+        return step >= self.next_step or step >= self.total
+
+    def record(self, step: int, policy: torch.nn.Module, s: np.ndarray,
+               s_next: np.ndarray) -> None:
+        """Keep the policy's parameters and a sample of the rollout they collected."""
+        rng = np.random.default_rng(self.seed + len(self.steps) + 1)
+        idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
+        self.steps.append(int(step))
+        self.states.append({k: v.detach().clone() for k, v in policy.state_dict().items()})
+        self.samples.append(features(s[idx], s_next[idx]))
+        while self.next_step <= step:
+            self.next_step += self.every
+
+    def choose(self) -> tuple[int, list[dict]]:
+        """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint)."""
+        if not self.steps:
+            raise ValueError("no checkpoint was recorded")
+        scores = [two_sample_auc(self.demo, sample, self.seed) for sample in self.samples]
+        best = min(range(len(scores)), key=lambda i: (scores[i], -i))
+        return best, [{"step": step, "distinguishability": round(score, 4)}
+                      for step, score in zip(self.steps, scores, strict=True)]

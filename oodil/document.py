@@ -1,0 +1,171 @@
+"""`oodil report --document FILE`: the generated blocks of a results document.
+
+A block starts with a line ``<!-- oodil report PATH -->`` (PATH: a folder of run summaries,
+relative to the working directory) and ends with ``<!-- end oodil report -->``. Everything
+between the two is rebuilt from the runs under PATH: per (scenario, composition) the table of
+``oodil report``, each run's budget (env steps and wall-clock), the paper's claim and a verdict
+on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``: what any weighting
+could win), then an interval figure written beside the document (``figures/<name>.png``).
+The prose outside the blocks is kept as written, so the same command rebuilds the document
+byte for byte from the committed summaries; ``--check`` says whether it would change it.
+
+The verdict rule: the headline score is success where the scenario has one, else return;
+P(X > Y) with its 95 % bootstrap interval; "better" if the interval lies above 0.5, "worse" if
+below, else "within noise".
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from oodil.report import (
+    REFERENCE,
+    SCORES,
+    Run,
+    paper_claim,
+    run_scores,
+    runs_from_paths,
+    table_rows,
+    to_markdown,
+)
+from oodil.statistics import improvement_with_ci
+
+BEGIN = re.compile(r"^<!-- oodil report (?P<path>\S+) -->$")
+END = "<!-- end oodil report -->"
+BASELINE = "naive_gail"  # the paper's main comparison: ours against plain GAIL on every demo
+UPPER = "oracle"  # the weights any method could at best give: the labels
+
+
+class DocumentError(ValueError):
+    """A document whose blocks do not parse (a begin without an end, nested blocks)."""
+
+
+def render_document(text: str, figures_dir: Path, link_prefix: str = "figures",
+                    reps: int = 50_000) -> str:
+    """The document with every block rebuilt; figures are written into ``figures_dir``."""
+    lines = text.split("\n")
+    out: list[str] = []
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        match = BEGIN.match(line.strip())
+        if not match:
+            if line.strip() == END:
+                raise DocumentError(f"line {i + 1}: '{END}' without its begin line")
+            out.append(line)
+            i += 1
+            continue
+        end = next((j for j in range(i + 1, len(lines)) if lines[j].strip() == END), None)
+        if end is None:
+            raise DocumentError(f"line {i + 1}: '{line.strip()}' has no '{END}' after it")
+        nested = next((j for j in range(i + 1, end) if BEGIN.match(lines[j].strip())), None)
+        if nested is not None:
+            raise DocumentError(f"line {nested + 1}: a block begins inside the block of line "
+                                f"{i + 1}")
+        path = match.group("path")
+        out += [line, *render_block(path, figures_dir, link_prefix, reps), END]
+        i = end + 1
+    return "\n".join(out)
+
+
+def render_block(path: str, figures_dir: Path, link_prefix: str, reps: int) -> list[str]:
+    """The lines of one block: what the runs under ``path`` show."""
+    from oodil.plots import plot_report
+
+    runs = runs_from_paths([path])
+    rows = table_rows(runs, reps=reps)
+    name = Path(path).name
+    lines = [f"_Built by `oodil report --document` from {len(runs)} run summaries under "
+             f"`{path}/`._", ""]
+    for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
+        mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]
+        cell_runs = [run for run in runs if (run.scenario, run.composition) == (scenario, comp)]
+        lines += to_markdown(mine, level=3).rstrip("\n").split("\n")
+        lines += ["", *budget_lines(cell_runs, mine)]
+        claim = paper_claim(scenario, comp)
+        if claim:
+            lines.append(f"- The paper: {claim}.")
+        lines += verdict_lines(cell_runs, reps)
+        lines.append("")
+    figures_dir.mkdir(parents=True, exist_ok=True)
+    plot_report(rows, figures_dir / f"{name}.png")
+    lines += [f"![IQM and 95 % intervals per method, {name}]({link_prefix}/{name}.png)"]
+    return lines
+
+
+def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
+    """Env steps of each method's weights and final policy, and each run's wall-clock."""
+    parts = []
+    for r in sorted(rows, key=lambda r: r["method"] != REFERENCE):
+        final = r.get("final_env_steps")
+        weights = r.get("weight_env_steps")
+        text = f"`{r['method']}` " + (f"{weights / 1e6:.2f}M (weights) + " if weights else "")
+        parts.append(text + (f"{final / 1e6:.2f}M (final)" if final else "?"))
+    lines = [f"- Env steps per run: {'; '.join(parts)}."]
+    seconds = [run.seconds for run in runs if run.seconds is not None]
+    if seconds:
+        lines.append(f"- Wall-clock per run (every method, one core): median "
+                     f"{np.median(seconds) / 60:.0f} min ({min(seconds) / 60:.0f}–"
+                     f"{max(seconds) / 60:.0f}) over {len(seconds)} runs.")
+    return lines
+
+
+def verdict_lines(runs: list[Run], reps: int) -> list[str]:
+    """``ours`` against ``naive_gail`` and ``oracle`` against ``naive_gail``, by the rule."""
+    methods = runs[0].evaluate["methods"] if runs else {}
+    score = "success" if all(
+        m.get(SCORES["success"]) is not None for run in runs
+        for m in run.evaluate["methods"].values()) else "return"
+    lines = []
+    for x, y in ((REFERENCE, BASELINE), (UPPER, BASELINE)):
+        if x not in methods or y not in methods:
+            continue
+        xs = run_scores([run.evaluate["methods"][x] for run in runs], SCORES[score])
+        ys = run_scores([run.evaluate["methods"][y] for run in runs], SCORES[score])
+        poi, low, high = improvement_with_ci(xs, ys, reps=reps)
+        lines.append(f"- `{x}` against `{y}` ({score}): P({x} > {y}) = {poi:.2f} "
+                     f"[{low:.2f}, {high:.2f}]: **{verdict(low, high)}**.")
+    return lines
+
+
+def verdict(low: float, high: float) -> str:
+    if low > 0.5:
+        return "better, beyond noise"
+    if high < 0.5:
+        return "worse, beyond noise"
+    return "within noise"
+
+
+def rebuild(document: str | os.PathLike, check: bool = False, reps: int = 50_000) -> bool:
+    """Rebuild the document's blocks and figures in place, or with ``check`` only compare;
+    returns whether the document and its figures are (or would stay) unchanged."""
+    import tempfile
+
+    from oodil.data.atomic import atomic_path
+
+    path = Path(document)
+    if not path.is_file():
+        raise FileNotFoundError(f"no document {path}")
+    text = path.read_text()
+    if not any(BEGIN.match(line.strip()) for line in text.split("\n")):
+        raise DocumentError(f"{path} has no '<!-- oodil report PATH -->' block")
+    figures = path.parent / "figures"
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        new = render_document(text, Path(tmp_dir), "figures", reps)
+        made = sorted(Path(tmp_dir).iterdir())
+        same = new == text and all(
+            (figures / f.name).is_file() and (figures / f.name).read_bytes() == f.read_bytes()
+            for f in made)
+        if check or same:
+            return same
+        figures.mkdir(parents=True, exist_ok=True)
+        for f in made:
+            with atomic_path(figures / f.name) as out:
+                out.write_bytes(f.read_bytes())
+    with atomic_path(path) as tmp:
+        tmp.write_text(new)
+    return False

@@ -1,0 +1,151 @@
+"""Which GAIL checkpoint is kept (imitate.select): chosen from held-out demonstrations and the
+policy's own rollouts only, never from the true reward."""
+
+import numpy as np
+import pytest
+import torch
+
+from oodil.adversarial.gail import train_gail
+from oodil.adversarial.selection import Checkpoints, holdout_mask, two_sample_auc
+from oodil.envs import DrivingVectorEnv
+from oodil.imitation import ImitateJob, run_imitate_job
+from oodil.settings import GAILConfig, ImitateSettings
+
+
+def test_holdout_takes_whole_trajectories_in_the_stated_share():
+    traj = np.repeat(np.arange(20), 5)
+    held = holdout_mask(traj, 0.1, seed=0)
+    assert held.sum() == 10  # 2 of 20 trajectories, 5 transitions each
+    for t in np.unique(traj):
+        assert len(np.unique(held[traj == t])) == 1  # a trajectory is in or out, whole
+    assert not np.array_equal(held, holdout_mask(traj, 0.1, seed=1))
+    assert holdout_mask(np.array([0, 0, 1, 1]), 0.5, seed=0).sum() == 2  # one of two
+    with pytest.raises(ValueError, match="at least 2"):
+        holdout_mask(np.zeros(5, int), 0.1, seed=0)
+
+
+def test_two_sample_auc_is_near_half_for_one_distribution_and_near_one_for_two():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=(2000, 4)), rng.normal(size=(2000, 4))
+    assert abs(two_sample_auc(a, b, seed=0) - 0.5) < 0.06
+    assert two_sample_auc(a, b + 1.0, seed=0) > 0.85
+
+
+def test_the_checkpoint_kept_is_the_one_whose_rollouts_match_the_held_out_demos():
+    rng = np.random.default_rng(0)
+    demo_s = rng.normal(size=(3000, 2))
+    demo_next = demo_s + 0.5
+    ckpt = Checkpoints.from_holdout(demo_s, demo_next, np.ones(3000), every=10, total=30,
+                                    seed=0)
+    policy = torch.nn.Linear(2, 1)
+    for step, shift in ((10, 3.0), (20, 0.5), (30, 1.5)):  # the demos move by 0.5
+        torch.nn.init.constant_(policy.weight, float(step))
+        s = rng.normal(size=(3000, 2))
+        ckpt.record(step, policy, s, s + shift)
+    kept, scores = ckpt.choose()
+    assert ckpt.steps[kept] == 20
+    assert [row["step"] for row in scores] == [10, 20, 30]
+    assert scores[1]["distinguishability"] < 0.6 < scores[2]["distinguishability"]
+    assert float(ckpt.states[kept]["weight"][0, 0]) == 20.0  # its own parameters, copied
+
+
+def test_weights_shape_the_held_out_sample():
+    """The held-out demonstrations are drawn ∝ the method's weights: with weight only on the
+    mode that moves by +0.5, rollouts moving by +0.5 are the ones that look alike."""
+    rng = np.random.default_rng(1)
+    s = rng.normal(size=(4000, 2))
+    s_next = s + np.where(np.arange(4000)[:, None] < 2000, 0.5, -2.0)
+    w = (np.arange(4000) < 2000).astype(float)
+    ckpt = Checkpoints.from_holdout(s, s_next, w, every=1, total=2, seed=0)
+    policy = torch.nn.Linear(2, 1)
+    for step, shift in ((1, -2.0), (2, 0.5)):
+        p = rng.normal(size=(3000, 2))
+        ckpt.record(step, policy, p, p + shift)
+    assert ckpt.steps[ckpt.choose()[0]] == 2
+    with pytest.raises(ValueError, match="weigh 0"):
+        Checkpoints.from_holdout(s, s_next, np.zeros(4000), every=1, total=2, seed=0)
+
+
+def test_the_kept_checkpoint_does_not_depend_on_the_true_reward():
+    """Two runs whose evaluators (the only path of the true reward) report opposite returns keep
+    the same checkpoint and the same policy: the rule never reads them."""
+    cfg = GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=1, disc_batch=32)
+    rng = np.random.default_rng(0)
+    demo = rng.normal(size=(400, 6)).astype(np.float32)
+    kept = []
+    for sign in (1.0, -1.0):
+        def evaluator(model, disc, sign=sign) -> dict:
+            return {"return_mean": sign * model.num_timesteps, "success_rate": None}
+
+        ckpt = Checkpoints.from_holdout(demo[:80], demo[:80] + 0.1, np.ones(80), every=64,
+                                        total=256, seed=0)
+        result = train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=50), demo[80:],
+                            demo[80:] + 0.1, None, cfg, 256, seed=0, evaluator=evaluator,
+                            eval_every=64, checkpoints=ckpt)
+        kept.append((result.selection, [p.detach().clone() for p in
+                                        result.model.policy.parameters()]))
+    assert kept[0][0] == kept[1][0]
+    assert [c["step"] for c in kept[0][0]["checkpoints"]] == [64, 128, 192, 256]
+    assert all(torch.equal(a, b) for a, b in zip(kept[0][1], kept[1][1], strict=True))
+
+
+def test_an_imitate_job_with_holdout_never_trains_on_the_held_out_demos(monkeypatch, tmp_path):
+    from types import SimpleNamespace
+
+    import oodil.imitation as imitation
+
+    seen = {}
+
+    def fake_train(make_env, s, s_next, weights, cfg, steps, seed, **kw):
+        seen.update(weights=weights, checkpoints=kw["checkpoints"])
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(imitation, "train_gail", fake_train)
+    s = np.random.default_rng(0).normal(size=(100, 6)).astype(np.float32)
+    held = np.arange(100) < 10
+    job = ImitateJob(method="ours", seed=0, s=s, s_next=s + 0.1, weights=np.ones(100),
+                     env=SimpleNamespace(make=None), gail=GAILConfig(), steps=100,
+                     eval_every=0, eval_episodes=1, eval_seed=0,
+                     out_path=str(tmp_path / "p.zip"), holdout=held, checkpoint_every=50)
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_imitate_job(job)
+    assert (seen["weights"][held] == 0).all() and (seen["weights"][~held] == 1).all()
+    assert len(seen["checkpoints"].demo) == 10
+
+
+def test_imitate_settings_refuse_a_selection_they_cannot_run():
+    with pytest.raises(ValueError, match=r"imitate\.select"):
+        ImitateSettings(select="best_return")
+    with pytest.raises(ValueError, match=r"imitate\.checkpoint_every"):
+        ImitateSettings(select="least_distinguishable")
+    with pytest.raises(ValueError, match=r"imitate\.holdout"):
+        ImitateSettings(select="least_distinguishable", checkpoint_every=10, holdout=0.9)
+    assert ImitateSettings(select="least_distinguishable", checkpoint_every=10).holdout == 0.1
+
+
+@pytest.mark.slow
+def test_the_pipeline_keeps_the_chosen_checkpoint_and_says_which(tmp_path):
+    """imitate with least_distinguishable: every policy's description names its checkpoints
+    and the one kept, and evaluate.json records the kept step per seed."""
+    import json
+
+    from conftest import run_stage, tiny_params
+
+    params = tiny_params(**{
+        "transfer.steps": 4096, "gail.n_envs": 8, "gail.n_steps": 64, "gail.batch_size": 256,
+        "gail.n_epochs": 1, "n_workers": 1, "methods": ["ours", "naive_gail"],
+        "imitate.steps": 4096, "imitate.eval_every": 0, "imitate.select":
+        "least_distinguishable", "imitate.checkpoint_every": 1024, "evaluate.episodes": 2})
+    for stage in ("demos", "cluster", "transfer", "imitate", "evaluate"):
+        done = run_stage(tmp_path, stage, params)
+        assert done.returncode == 0, done.stderr
+    seed = params["imitate"]["seeds"][0]
+    evaluation = json.loads((tmp_path / "data/metrics/evaluate.json").read_text())
+    for method in ("ours", "naive_gail"):
+        description = json.loads((tmp_path / f"data/models/policy/{method}/seed_{seed}.json")
+                                 .read_text())
+        selection = description["selection"]
+        steps = [c["step"] for c in selection["checkpoints"]]
+        assert steps == [512, 1024, 2048, 3072, 4096]  # the first rollout, every 1024, the last
+        assert selection["kept_step"] in steps
+        assert evaluation["methods"][method]["per_seed"][0]["kept_step"] == selection["kept_step"]
