@@ -178,15 +178,17 @@ def _report(args: argparse.Namespace) -> int:
         if args.paths or args.dvc_exps:
             raise ValueError("--document takes its run folders from the document's blocks; "
                              "drop the paths and --dvc-exps")
-        unchanged = rebuild(args.document, check=args.check)
-        if args.check:
-            if not unchanged:
-                print(f"error: {args.document} is not what its blocks' run summaries give; "
-                      f"run oodil report --document {args.document}", file=sys.stderr)
-                return 1
-            print(f"{args.document}: up to date")
-        else:
-            print(f"{args.document}: " + ("unchanged" if unchanged else "rebuilt"))
+        stale = []
+        for document in args.document:
+            unchanged = rebuild(document, check=args.check)
+            if args.check and not unchanged:
+                stale.append(document)
+            print(f"{document}: " + ("up to date" if unchanged else
+                                     "out of date" if args.check else "rebuilt"))
+        if stale:
+            print(f"error: {', '.join(stale)} differ from what their blocks' run summaries "
+                  f"give; run oodil report --document {' '.join(stale)}", file=sys.stderr)
+            return 1
         return 0
     if args.check:
         raise ValueError("--check goes with --document")
@@ -286,9 +288,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--repo", default=".", help="the DVC repository for --dvc-exps")
     r.add_argument("-o", "--output", default="data/report",
                    help="folder for report.md, report.csv, report.png")
-    r.add_argument("--document", default=None,
-                   help="rebuild the '<!-- oodil report PATH -->' blocks of a Markdown file "
-                        "(e.g. docs/results.md) and its figures/ from the runs under each PATH")
+    r.add_argument("--document", nargs="+", default=None, metavar="FILE",
+                   help="rebuild the '<!-- oodil report PATH -->' and '<!-- oodil summary "
+                        "PATH ... -->' blocks of Markdown files (docs/results.md, README.md) "
+                        "and their figures/ from the runs under each PATH")
     r.add_argument("--check", action="store_true",
                    help="with --document: exit 1 if rebuilding would change the file")
     r.set_defaults(func=_report)

@@ -6,6 +6,8 @@ between the two is rebuilt from the runs under PATH: per (scenario, composition)
 ``oodil report``, each run's budget (env steps and wall-clock), the paper's claim and a verdict
 on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``: what any weighting
 could win), then an interval figure written beside the document (``figures/<name>.png``).
+``<!-- oodil summary PATH [PATH ...] -->`` (same end line) is one table, a line per (scenario,
+composition) of all of them: the headline table a README quotes.
 The prose outside the blocks is kept as written, so the same command rebuilds the document
 byte for byte from the committed summaries; ``--check`` says whether it would change it.
 
@@ -32,9 +34,9 @@ from oodil.report import (
     table_rows,
     to_markdown,
 )
-from oodil.statistics import improvement_with_ci
+from oodil.statistics import improvement_with_ci, iqm_with_ci
 
-BEGIN = re.compile(r"^<!-- oodil report (?P<path>\S+) -->$")
+BEGIN = re.compile(r"^<!-- oodil (?P<kind>report|summary) (?P<paths>\S+(?: \S+)*) -->$")
 END = "<!-- end oodil report -->"
 BASELINE = "naive_gail"  # the paper's main comparison: ours against plain GAIL on every demo
 UPPER = "oracle"  # the weights any method could at best give: the labels
@@ -66,8 +68,13 @@ def render_document(text: str, figures_dir: Path, link_prefix: str = "figures",
         if nested is not None:
             raise DocumentError(f"line {nested + 1}: a block begins inside the block of line "
                                 f"{i + 1}")
-        path = match.group("path")
-        out += [line, *render_block(path, figures_dir, link_prefix, reps), END]
+        paths = match.group("paths").split()
+        body = (render_block(paths[0], figures_dir, link_prefix, reps)
+                if match.group("kind") == "report" and len(paths) == 1
+                else render_summary(paths, reps) if match.group("kind") == "summary" else None)
+        if body is None:
+            raise DocumentError(f"line {i + 1}: a report block names one folder")
+        out += [line, *body, END]
         i = end + 1
     return "\n".join(out)
 
@@ -97,6 +104,51 @@ def render_block(path: str, figures_dir: Path, link_prefix: str, reps: int) -> l
     return lines
 
 
+def render_summary(paths: list[str], reps: int) -> list[str]:
+    """One line per (scenario, composition) over the runs under ``paths``: n, the headline
+    score's IQM [95 % CI] of ``ours``, ``naive_gail`` and ``oracle``, the verdict on ``ours``
+    against ``naive_gail``, and the paper's result."""
+    head = ["scenario, composition", "n", "score", f"`{REFERENCE}`", f"`{BASELINE}`",
+            f"`{UPPER}`", f"P({REFERENCE} > {BASELINE})", "the paper"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for path in paths:
+        runs = runs_from_paths([path])
+        for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
+            mine = [run for run in runs if (run.scenario, run.composition) == cell]
+            score = headline_score(mine)
+            cells = [f"{cell[0]} {cell[1]}", str(len(mine)), score]
+            for method in (REFERENCE, BASELINE, UPPER):
+                values = scores(mine, method, score)
+                if values is None:
+                    cells.append("–")
+                    continue
+                mid, low, high = iqm_with_ci(values, reps=reps)
+                fmt = ".0f" if score == "return" else ".2f"
+                cells.append(f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+            ours, naive = scores(mine, REFERENCE, score), scores(mine, BASELINE, score)
+            if ours is None or naive is None:
+                cells.append("–")
+            else:
+                poi, low, high = improvement_with_ci(ours, naive, reps=reps)
+                cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high)}")
+            cells.append(paper_claim(*cell) or "–")
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def headline_score(runs: list[Run]) -> str:
+    """success where every method of every run has one, else return."""
+    return "success" if all(m.get(SCORES["success"]) is not None for run in runs
+                            for m in run.evaluate["methods"].values()) else "return"
+
+
+def scores(runs: list[Run], method: str, score: str) -> np.ndarray | None:
+    """(runs, 1) of one method's score, or None where a run lacks the method."""
+    if not runs or any(method not in run.evaluate["methods"] for run in runs):
+        return None
+    return run_scores([run.evaluate["methods"][method] for run in runs], SCORES[score])
+
+
 def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
     """Env steps of each method's weights and final policy, and each run's wall-clock."""
     parts = []
@@ -108,7 +160,7 @@ def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
     lines = [f"- Env steps per run: {'; '.join(parts)}."]
     seconds = [run.seconds for run in runs if run.seconds is not None]
     if seconds:
-        lines.append(f"- Wall-clock per run (every method, one core): median "
+        lines.append(f"- Wall-clock per run (every method): median "
                      f"{np.median(seconds) / 60:.0f} min ({min(seconds) / 60:.0f}–"
                      f"{max(seconds) / 60:.0f}) over {len(seconds)} runs.")
     return lines
@@ -116,16 +168,12 @@ def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
 
 def verdict_lines(runs: list[Run], reps: int) -> list[str]:
     """``ours`` against ``naive_gail`` and ``oracle`` against ``naive_gail``, by the rule."""
-    methods = runs[0].evaluate["methods"] if runs else {}
-    score = "success" if all(
-        m.get(SCORES["success"]) is not None for run in runs
-        for m in run.evaluate["methods"].values()) else "return"
+    score = headline_score(runs)
     lines = []
     for x, y in ((REFERENCE, BASELINE), (UPPER, BASELINE)):
-        if x not in methods or y not in methods:
+        xs, ys = scores(runs, x, score), scores(runs, y, score)
+        if xs is None or ys is None:
             continue
-        xs = run_scores([run.evaluate["methods"][x] for run in runs], SCORES[score])
-        ys = run_scores([run.evaluate["methods"][y] for run in runs], SCORES[score])
         poi, low, high = improvement_with_ci(xs, ys, reps=reps)
         lines.append(f"- `{x}` against `{y}` ({score}): P({x} > {y}) = {poi:.2f} "
                      f"[{low:.2f}, {high:.2f}]: **{verdict(low, high)}**.")
@@ -152,7 +200,8 @@ def rebuild(document: str | os.PathLike, check: bool = False, reps: int = 50_000
         raise FileNotFoundError(f"no document {path}")
     text = path.read_text()
     if not any(BEGIN.match(line.strip()) for line in text.split("\n")):
-        raise DocumentError(f"{path} has no '<!-- oodil report PATH -->' block")
+        raise DocumentError(f"{path} has no '<!-- oodil report PATH -->' or '<!-- oodil "
+                            f"summary PATH ... -->' block")
     figures = path.parent / "figures"
     with tempfile.TemporaryDirectory() as tmp_dir:
         new = render_document(text, Path(tmp_dir), "figures", reps)

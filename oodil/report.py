@@ -314,12 +314,10 @@ def paper_cell(scenario: str, composition: str, method: str) -> tuple[float, flo
     return PAPER.get(scenario, {}).get(composition, {}).get(method)
 
 
-# Where the paper gives curves, not a table: its claim, in words.
+# Where the paper gives curves, not a table: its claim in words, for its own composition.
 PAPER_CURVES = {
-    "driving": "its Driving figure (curves, no table): `ours` above every baseline at the "
-               "end; GAIL and f-MDP lower",
-    "panda": "its Franka Panda figure (curves, no table): `ours` above every baseline by a "
-             "large margin; GAIL low",
+    ("driving", "1:5:5"): "a figure: `ours` above every baseline; GAIL, f-MDP lower",
+    ("panda", "10:1:10"): "a figure: `ours` above every baseline by far; GAIL low",
 }
 
 
@@ -330,7 +328,7 @@ def paper_claim(scenario: str, composition: str) -> str | None:
         ours, gail = cells["ours"], cells["naive_gail"]
         return (f"`ours` {ours[0]:.0f} ± {ours[1]:.0f}, GAIL {gail[0]:.0f} ± {gail[1]:.0f} "
                 f"(return over its seeds)")
-    return PAPER_CURVES.get(scenario)
+    return PAPER_CURVES.get((scenario, composition))
 
 
 def demo_summary(demos: Demonstrations) -> list[dict]:

@@ -130,7 +130,7 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
     doc.write_text(prose + f"<!-- oodil report {tmp_path / 'sweep'} -->\nstale\n"
                    "<!-- end oodil report -->\n\nAfter.\n")
     assert main(["report", "--document", str(doc), "--check"]) == 1
-    assert "is not what its blocks" in capsys.readouterr().err
+    assert "differ from what their blocks" in capsys.readouterr().err
     assert main(["report", "--document", str(doc)]) == 0
     text = doc.read_text()
     assert text.startswith(prose) and text.endswith("<!-- end oodil report -->\n\nAfter.\n")
@@ -144,6 +144,11 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
     figure = doc.parent / "figures" / "sweep.png"
     figure.write_bytes(b"edited")
     assert main(["report", "--document", str(doc), "--check"]) == 1  # figures are checked too
+    summary = render_document(f"<!-- oodil summary {tmp_path / 'sweep'} -->\n"
+                              "<!-- end oodil report -->", tmp_path / "unused")
+    assert ("| hopper 1:1:25:25 | 4 | return | 3100 [2800, 3400] | 1050 [900, 1200] | – | "
+            "1.00 [1.00, 1.00]: better, beyond noise | `ours` 3113 ± 413, GAIL 1083 ± 244"
+            in summary)
     with pytest.raises(DocumentError, match="no '<!-- end oodil report -->'"):
         render_document("<!-- oodil report x -->\n", tmp_path)
     with pytest.raises(DocumentError, match="without its begin"):
@@ -156,3 +161,11 @@ def test_mixed_results_are_called_within_noise():
     assert verdict(0.55, 0.9) == "better, beyond noise"
     assert verdict(0.1, 0.45) == "worse, beyond noise"
     assert verdict(0.3, 0.8) == "within noise"
+
+
+def test_the_committed_results_page_is_what_its_summaries_give(monkeypatch):
+    """docs/results.md and the README's summary, byte for byte, from results/sweeps/."""
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    assert main(["report", "--document", "docs/results.md", "README.md", "--check"]) == 0

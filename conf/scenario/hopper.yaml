@@ -26,7 +26,7 @@ gail: {n_envs: 32, n_steps: 128, batch_size: 1024, n_epochs: 4, normalise_obs: t
        disc_updates: 2}  # 2 discriminator steps per 4,096-step rollout
                          # (experiments/gail_recipe.py); 32 x 128 steps and 4 epochs of
                          # minibatch 1024 for GAIL at >= 0.6 of the raw env's speed
-                         # (docs/results.md#mujoco-throughput-hopper)
+                         # (docs/benchmarks.md#mujoco-throughput-hopper)
 transfer: {steps: 1000000, score: trajectory}  # per trajectory: on a validation pool
                          # (seed 1) the transferable transitions get 72 % of the sampling mass,
                          # not 22 %, and the final return is 3383, not 1989 (docs/protocol.md)
