@@ -1,8 +1,8 @@
 """`oodil report --document FILE`: the generated blocks of a results document.
 
-A block starts with a line ``<!-- oodil report PATH -->`` (PATH: a folder of run summaries,
-relative to the working directory) and ends with ``<!-- end oodil report -->``. Everything
-between the two is rebuilt from the runs under PATH: per (scenario, composition) the table of
+A block starts with a line ``<!-- oodil report PATH [PATH ...] -->`` (folders of run
+summaries, relative to the working directory) and ends with ``<!-- end oodil report -->``. Everything
+between the two is rebuilt from the runs under them: per (scenario, composition) the table of
 ``oodil report``, each run's budget (env steps and wall-clock), the paper's claim and a verdict
 on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``: what any weighting
 could win), then an interval figure written beside the document (``figures/<name>.png``).
@@ -69,25 +69,25 @@ def render_document(text: str, figures_dir: Path, link_prefix: str = "figures",
             raise DocumentError(f"line {nested + 1}: a block begins inside the block of line "
                                 f"{i + 1}")
         paths = match.group("paths").split()
-        body = (render_block(paths[0], figures_dir, link_prefix, reps)
-                if match.group("kind") == "report" and len(paths) == 1
-                else render_summary(paths, reps) if match.group("kind") == "summary" else None)
-        if body is None:
-            raise DocumentError(f"line {i + 1}: a report block names one folder")
+        body = (render_block(paths, figures_dir, link_prefix, reps)
+                if match.group("kind") == "report" else render_summary(paths, reps))
         out += [line, *body, END]
         i = end + 1
     return "\n".join(out)
 
 
-def render_block(path: str, figures_dir: Path, link_prefix: str, reps: int) -> list[str]:
-    """The lines of one block: what the runs under ``path`` show."""
+def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: int
+                 ) -> list[str]:
+    """The lines of one block: what the runs under ``paths`` show (the figure is named after
+    the first)."""
     from oodil.plots import plot_report
 
-    runs = runs_from_paths([path])
+    runs = runs_from_paths(paths)
     rows = table_rows(runs, reps=reps)
-    name = Path(path).name
+    name = Path(paths[0]).name
+    where = ", ".join(f"`{p}/`" for p in paths)
     lines = [f"_Built by `oodil report --document` from {len(runs)} run summaries under "
-             f"`{path}/`._", ""]
+             f"{where}._", ""]
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]
         cell_runs = [run for run in runs if (run.scenario, run.composition) == (scenario, comp)]
