@@ -1,13 +1,13 @@
 """`oodil report --document FILE`: the generated blocks of a results document.
 
 A block starts with a line ``<!-- oodil report PATH [PATH ...] -->`` (folders of run
-summaries, relative to the working directory) and ends with ``<!-- end oodil report -->``. Everything
-between the two is rebuilt from the runs under them: per (scenario, composition) the table of
-``oodil report``, each run's budget (env steps and wall-clock), the paper's claim and a verdict
-on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``: what any weighting
-could win), then an interval figure written beside the document (``figures/<name>.png``).
-``<!-- oodil summary PATH [PATH ...] -->`` (same end line) is one table, a line per (scenario,
-composition) of all of them: the headline table a README quotes.
+summaries, relative to the working directory) and ends with ``<!-- end oodil report -->``.
+Everything between the two is rebuilt from the runs under them: per (scenario, composition)
+the table of ``oodil report``, each run's budget (env steps and wall-clock), the paper's claim
+and a verdict on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``:
+what any weighting could win), then an interval figure written beside the document
+(``figures/<name>.png``). ``<!-- oodil summary PATH [PATH ...] -->`` (same end line) is one
+table, a line per (scenario, composition) of all of them: the headline table a README quotes.
 The prose outside the blocks is kept as written, so the same command rebuilds the document
 byte for byte from the committed summaries; ``--check`` says whether it would change it.
 
@@ -105,7 +105,8 @@ def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: in
 
 
 def render_summary(paths: list[str], reps: int) -> list[str]:
-    """One line per (scenario, composition) over the runs under ``paths``: n, the headline
+    """One line per (scenario, composition) over the runs under ``paths``: n (replicates of
+    ``ours``), the headline
     score's IQM [95 % CI] of ``ours``, ``naive_gail`` and ``oracle``, the verdict on ``ours``
     against ``naive_gail``, and the paper's result."""
     head = ["scenario, composition", "n", "score", f"`{REFERENCE}`", f"`{BASELINE}`",
@@ -116,7 +117,9 @@ def render_summary(paths: list[str], reps: int) -> list[str]:
         for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
             mine = [run for run in runs if (run.scenario, run.composition) == cell]
             score = headline_score(mine)
-            cells = [f"{cell[0]} {cell[1]}", str(len(mine)), score]
+            ours = scores(mine, REFERENCE, score)
+            cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
+                     score]
             for method in (REFERENCE, BASELINE, UPPER):
                 values = scores(mine, method, score)
                 if values is None:
@@ -143,10 +146,10 @@ def headline_score(runs: list[Run]) -> str:
 
 
 def scores(runs: list[Run], method: str, score: str) -> np.ndarray | None:
-    """(runs, 1) of one method's score, or None where a run lacks the method."""
-    if not runs or any(method not in run.evaluate["methods"] for run in runs):
-        return None
-    return run_scores([run.evaluate["methods"][method] for run in runs], SCORES[score])
+    """(runs, 1) of one method's score over the runs that hold it, or None if none does."""
+    holding = [run.evaluate["methods"][method] for run in runs
+               if method in run.evaluate["methods"]]
+    return run_scores(holding, SCORES[score]) if holding else None
 
 
 def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
