@@ -13,7 +13,8 @@ byte for byte from the committed summaries; ``--check`` says whether it would ch
 
 The verdict rule: the headline score is success where the scenario has one, else return;
 P(X > Y) with its 95 % bootstrap interval; "better" if the interval lies above 0.5, "worse" if
-below, else "within noise".
+below, else "within noise"; with fewer than 3 runs on a side, no verdict (the bootstrap of one
+or two runs has no spread to show).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ BEGIN = re.compile(r"^<!-- oodil (?P<kind>report|summary) (?P<paths>\S+(?: \S+)*
 END = "<!-- end oodil report -->"
 BASELINE = "naive_gail"  # the paper's main comparison: ours against plain GAIL on every demo
 UPPER = "oracle"  # the weights any method could at best give: the labels
+MIN_REPLICATES = 3  # runs per side below which no verdict is given
 
 
 class DocumentError(ValueError):
@@ -133,7 +135,8 @@ def render_summary(paths: list[str], reps: int) -> list[str]:
                 cells.append("–")
             else:
                 poi, low, high = improvement_with_ci(ours, naive, reps=reps)
-                cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high)}")
+                n = min(len(ours), len(naive))
+                cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high, n)}")
             cells.append(paper_claim(*cell) or "–")
             lines.append("| " + " | ".join(cells) + " |")
     return lines
@@ -179,11 +182,14 @@ def verdict_lines(runs: list[Run], reps: int) -> list[str]:
             continue
         poi, low, high = improvement_with_ci(xs, ys, reps=reps)
         lines.append(f"- `{x}` against `{y}` ({score}): P({x} > {y}) = {poi:.2f} "
-                     f"[{low:.2f}, {high:.2f}]: **{verdict(low, high)}**.")
+                     f"[{low:.2f}, {high:.2f}]: **{verdict(low, high, min(len(xs), len(ys)))}**.")
     return lines
 
 
-def verdict(low: float, high: float) -> str:
+def verdict(low: float, high: float, n: int = MIN_REPLICATES) -> str:
+    """The rule of the module's docstring; below MIN_REPLICATES runs a side, no verdict."""
+    if n < MIN_REPLICATES:
+        return f"no verdict, n = {n} (a bootstrap over {n} run{'s' * (n > 1)} has no spread)"
     if low > 0.5:
         return "better, beyond noise"
     if high < 0.5:
