@@ -156,7 +156,8 @@ def scores(runs: list[Run], method: str, score: str) -> np.ndarray | None:
 
 
 def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
-    """Env steps of each method's weights and final policy, and each run's wall-clock."""
+    """Env steps of each method's weights and final policy, and the wall-clock of the runs
+    holding each set of methods."""
     parts = []
     for r in sorted(rows, key=lambda r: r["method"] != REFERENCE):
         final = r.get("final_env_steps")
@@ -164,9 +165,13 @@ def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
         text = f"`{r['method']}` " + (f"{weights / 1e6:.2f}M (weights) + " if weights else "")
         parts.append(text + (f"{final / 1e6:.2f}M (final)" if final else "?"))
     lines = [f"- Env steps per run: {'; '.join(parts)}."]
-    seconds = [run.seconds for run in runs if run.seconds is not None]
-    if seconds:
-        lines.append(f"- Wall-clock per run (every method): median "
+    by_methods: dict[tuple[str, ...], list[float]] = {}
+    for run in runs:  # runs that train other method sets (a baselines grid) are timed apart
+        if run.seconds is not None:
+            by_methods.setdefault(tuple(run.evaluate["methods"]), []).append(run.seconds)
+    for methods, seconds in by_methods.items():
+        names = ", ".join(f"`{m}`" for m in methods)
+        lines.append(f"- Wall-clock per run ({names} in one run): median "
                      f"{np.median(seconds) / 60:.0f} min ({min(seconds) / 60:.0f}–"
                      f"{max(seconds) / 60:.0f}) over {len(seconds)} runs.")
     return lines

@@ -155,6 +155,22 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
         render_document("<!-- end oodil report -->\n", tmp_path)
 
 
+def test_runs_of_other_method_sets_are_timed_apart(tmp_path):
+    from oodil.document import render_document
+
+    _document_runs(tmp_path / "sweep", [3000, 3200, 2800], [1000, 1200, 900], seconds=600.0)
+    for i, (f, o) in enumerate([(2000, 3300), (2100, 3500), (1900, 3400)]):
+        run = tmp_path / "baselines" / f"hopper_seed{i}"
+        _write_run(run / "metrics", _evaluate([10, 10, 250, 250], {"fmdp": [f], "oracle": [o]}),
+                   {"fmdp": 0.7, "oracle": 1.0})
+        (run / "run.json").write_text(json.dumps({"seconds": 1800.0}))
+    text = render_document(f"<!-- oodil report {tmp_path / 'sweep'} {tmp_path / 'baselines'} "
+                           "-->\n<!-- end oodil report -->\n", tmp_path / "docs")
+    assert "(`ours`, `naive_gail` in one run): median 10 min (10–10) over 3 runs" in text
+    assert "(`fmdp`, `oracle` in one run): median 30 min (30–30) over 3 runs" in text
+    assert "| `fmdp` | 3 |" in text and "| `oracle` | 3 |" in text
+
+
 def test_mixed_results_are_called_within_noise():
     from oodil.document import verdict
 
