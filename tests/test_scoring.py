@@ -1,6 +1,7 @@
 """Scoring new demonstrations with a trained pipeline's models (no retraining), and the
 finetune stage that feeds them to the final policies."""
 
+import dataclasses
 import json
 import shutil
 
@@ -173,6 +174,8 @@ def test_unseen_transitions_are_flagged_and_adapt_gives_them_clusters_of_their_o
     path = tmp_path / "new.parquet"
     write_demos(path, new)
     models = str(trained / "data/models")
+    with pytest.raises(ValueError, match="novelty model expects obs_dim"):
+        Scorer.load(models, pool=dataclasses.replace(pool, obs=pool.obs[:, :-1])).score(new)
     as_is = Scorer.load(models, pool=pool).score(new)
     assert as_is.far[6:].all() and not as_is.far[:6].any()
     assert np.isfinite(as_is.novelty).all()
