@@ -173,7 +173,7 @@ def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
         names = ", ".join(f"`{m}`" for m in methods)
         lines.append(f"- Wall-clock per run ({names} in one run): median "
                      f"{np.median(seconds) / 60:.0f} min ({min(seconds) / 60:.0f}–"
-                     f"{max(seconds) / 60:.0f}) over {len(seconds)} runs.")
+                     f"{max(seconds) / 60:.0f}) over {len(seconds)} run{'s' * (len(seconds) > 1)}.")
     return lines
 
 
