@@ -107,38 +107,36 @@ def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: in
 
 
 def render_summary(paths: list[str], reps: int) -> list[str]:
-    """One line per (scenario, composition) over the runs under ``paths``: n (replicates of
-    ``ours``), the headline
-    score's IQM [95 % CI] of ``ours``, ``naive_gail`` and ``oracle``, the verdict on ``ours``
-    against ``naive_gail``, and the paper's result."""
+    """One line per (scenario, composition) over the runs under all of ``paths``: n
+    (replicates of ``ours``), the headline score's IQM [95 % CI] of ``ours``, ``naive_gail``
+    and ``oracle``, the verdict on ``ours`` against ``naive_gail``, and the paper's result."""
     head = ["scenario, composition", "n", "score", f"`{REFERENCE}`", f"`{BASELINE}`",
             f"`{UPPER}`", f"P({REFERENCE} > {BASELINE})", "the paper"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for path in paths:
-        runs = runs_from_paths([path])
-        for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
-            mine = [run for run in runs if (run.scenario, run.composition) == cell]
-            score = headline_score(mine)
-            ours = scores(mine, REFERENCE, score)
-            cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
-                     score]
-            for method in (REFERENCE, BASELINE, UPPER):
-                values = scores(mine, method, score)
-                if values is None:
-                    cells.append("–")
-                    continue
-                mid, low, high = iqm_with_ci(values, reps=reps)
-                fmt = ".0f" if score == "return" else ".2f"
-                cells.append(f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
-            ours, naive = scores(mine, REFERENCE, score), scores(mine, BASELINE, score)
-            if ours is None or naive is None:
+    runs = runs_from_paths(paths)  # a cell's runs may lie in several grids (baselines apart)
+    for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
+        mine = [run for run in runs if (run.scenario, run.composition) == cell]
+        score = headline_score(mine)
+        ours = scores(mine, REFERENCE, score)
+        cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
+                 score]
+        for method in (REFERENCE, BASELINE, UPPER):
+            values = scores(mine, method, score)
+            if values is None:
                 cells.append("–")
-            else:
-                poi, low, high = improvement_with_ci(ours, naive, reps=reps)
-                n = min(len(ours), len(naive))
-                cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high, n)}")
-            cells.append(paper_claim(*cell) or "–")
-            lines.append("| " + " | ".join(cells) + " |")
+                continue
+            mid, low, high = iqm_with_ci(values, reps=reps)
+            fmt = ".0f" if score == "return" else ".2f"
+            cells.append(f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+        ours, naive = scores(mine, REFERENCE, score), scores(mine, BASELINE, score)
+        if ours is None or naive is None:
+            cells.append("–")
+        else:
+            poi, low, high = improvement_with_ci(ours, naive, reps=reps)
+            n = min(len(ours), len(naive))
+            cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high, n)}")
+        cells.append(paper_claim(*cell) or "–")
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 

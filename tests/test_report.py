@@ -169,6 +169,11 @@ def test_runs_of_other_method_sets_are_timed_apart(tmp_path):
     assert "(`ours`, `naive_gail` in one run): median 10 min (10–10) over 3 runs" in text
     assert "(`fmdp`, `oracle` in one run): median 30 min (30–30) over 3 runs" in text
     assert "| `fmdp` | 3 |" in text and "| `oracle` | 3 |" in text
+    summary = render_document(f"<!-- oodil summary {tmp_path / 'sweep'} "
+                              f"{tmp_path / 'baselines'} -->\n<!-- end oodil report -->\n",
+                              tmp_path / "docs")
+    rows = [line for line in summary.splitlines() if line.startswith("| hopper")]
+    assert len(rows) == 1 and "3400 [3300, 3500]" in rows[0]  # oracle beside ours, one row
 
 
 def test_mixed_results_are_called_within_noise():
