@@ -123,12 +123,16 @@ def _score(args: argparse.Namespace) -> int:
         from oodil.settings import load_settings
 
         settings = load_settings(args.params)
-    if args.pool and not Path(args.pool).exists():
-        raise FileNotFoundError(f"--pool {args.pool}: no such file (the pool the pipeline was "
-                                f"trained on, for the novelty score; --pool '' skips it)")
-    scorer = Scorer.load(args.models, args.method,
-                         pool=read_demos(args.pool) if args.pool else None)
+    scorer = Scorer.load(args.models, args.method)
     demos = read_demos(args.path, obs_dim=scorer.obs_dim)
+    if args.pool:
+        if not Path(args.pool).exists():
+            raise FileNotFoundError(f"--pool {args.pool}: no such file (the pool the pipeline "
+                                    f"was trained on, for the novelty score; --pool '' skips "
+                                    f"it)")
+        from oodil.novelty import NoveltyModel
+
+        scorer.novelty = NoveltyModel.fit(read_demos(args.pool, obs_dim=scorer.obs_dim))
     start = time.perf_counter()
     scored = scorer.score(demos)
     seconds = time.perf_counter() - start

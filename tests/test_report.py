@@ -155,7 +155,7 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
         render_document("<!-- end oodil report -->\n", tmp_path)
 
 
-def test_runs_of_other_method_sets_are_timed_apart(tmp_path):
+def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
     from oodil.document import render_document
 
     _document_runs(tmp_path / "sweep", [3000, 3200, 2800], [1000, 1200, 900], seconds=600.0)
