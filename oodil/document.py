@@ -117,18 +117,17 @@ def render_summary(paths: list[str], reps: int) -> list[str]:
     for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
         mine = [run for run in runs if (run.scenario, run.composition) == cell]
         score = headline_score(mine)
-        ours = scores(mine, REFERENCE, score)
+        columns = {m: scores(mine, m, score) for m in (REFERENCE, BASELINE, UPPER)}
+        ours, naive = columns[REFERENCE], columns[BASELINE]
         cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
                  score]
-        for method in (REFERENCE, BASELINE, UPPER):
-            values = scores(mine, method, score)
+        for values in columns.values():
             if values is None:
                 cells.append("–")
                 continue
             mid, low, high = iqm_with_ci(values, reps=reps)
             fmt = ".0f" if score == "return" else ".2f"
             cells.append(f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
-        ours, naive = scores(mine, REFERENCE, score), scores(mine, BASELINE, score)
         if ours is None or naive is None:
             cells.append("–")
         else:
