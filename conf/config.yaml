@@ -95,9 +95,15 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
   gail: {}               # gail settings for the per-cluster GAILs only (and the baselines'
                          # PPO), over the gail block; the final GAIL uses gail as it is
-  score: transition      # transition: w = D_k(s, s'), the paper's Eq. 6; trajectory: the
-                         # geometric mean of D_k over each trajectory, for every one of its
-                         # transitions (ours, ours_no_cluster, kmeans; see oodil/transfer.py)
+  score: transition      # how D_k becomes a weight (ours, ours_no_cluster, kmeans;
+                         # oodil/transferability.py): transition: w = D_k(s, s'), Eq. 6 read
+                         # literally | trajectory_logit: sigmoid of the mean logit over the
+                         # trajectory, for each of its transitions (the authors' code) |
+                         # trajectory: geometric mean of D_k | trajectory_mean: arithmetic mean
+  starts: target         # target: each cluster's GAIL starts where the target does | own: at
+                         # its own demonstrations' first sim_state (the authors' code)
+  scaling: cluster       # cluster: each D_k standardises its input by its cluster's statistics
+                         # | pool: by the whole pool's, one scaling for all (the authors' code)
 
 baselines:               # the feasibility baselines (id_*, fmdp*): each replays
                          # every demonstration in the target env from its start sim_state

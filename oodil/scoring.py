@@ -4,9 +4,9 @@ A trained pipeline keeps what it needs to weigh demonstrations it has never seen
 clustered method, its clustering model and one discriminator per cluster
 (``data/models/transfer/<method>/cluster_<k>``), and ``scorer.json`` beside them naming that
 clustering model and the method's ``transfer.score``. A new trajectory goes to the nearest
-centre that has a discriminator, and each of its transitions gets w = D_k(s, s') — or, with
-``score: trajectory``, the geometric mean of D_k over its trajectory — as the transfer stage
-weighed the pool it trained on.
+centre that has a discriminator, and its transitions get D_k's weights under the method's
+``transfer.score`` (``oodil.transferability``), as the transfer stage weighed the pool it
+trained on.
 
 Trajectories shorter than a sub-trajectory are padded with their last state for the assignment
 only, so any trajectory with at least one transition can be scored. A trajectory is flagged
@@ -34,7 +34,7 @@ from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
 from oodil.novelty import NoveltyModel
 from oodil.settings import check_transfer_score
-from oodil.transferability import trajectory_score
+from oodil.transferability import transferability
 
 SPEC_FILE = "scorer.json"
 CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to the cluster stage's
@@ -137,14 +137,13 @@ class Scorer:
             traj_cluster[orphan] = self.clusters[fallback.cluster]
             distance[orphan] = fallback.distance
         rows, traj = demos.transition_index()
-        weight = np.zeros(len(rows), dtype=np.float32)
+        logits = np.zeros(len(rows), dtype=np.float32)
         trans_cluster = traj_cluster[traj]
         for k, disc in self.discriminators.items():
             m = trans_cluster == k
             if m.any():
-                weight[m] = disc.probability_policy(*demos.transitions(rows[m]))
-        if self.score_kind == "trajectory":
-            weight = trajectory_score(weight, traj)
+                logits[m] = disc.logit_policy(*demos.transitions(rows[m]))
+        weight = transferability(logits, traj, self.score_kind)
         far = distance > self.cluster_model.far_threshold
         novelty = np.full(demos.n_trajectories, np.nan)
         if self.novelty is not None:

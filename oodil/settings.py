@@ -19,7 +19,10 @@ from oodil.methods import check_methods
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 EXECUTOR_KINDS = ("local", "ray")
-TRANSFER_SCORES = ("transition", "trajectory")  # D per transition (Eq. 6), or per trajectory
+# transfer.score: how D_k becomes a weight (oodil/transferability.py)
+TRANSFER_SCORES = ("transition", "trajectory_logit", "trajectory", "trajectory_mean")
+TRANSFER_STARTS = ("target", "own")  # transfer.starts: where each cluster's GAIL episodes begin
+TRANSFER_SCALINGS = ("cluster", "pool")  # transfer.scaling: whose statistics scale D_k's input
 # the top-level keys of params.yaml besides the active scenario's block
 BLOCKS = ("seed", "methods", "n_workers", "executor", "demos", "experts", "cluster", "gail",
           "transfer", "baselines", "imitate", "evaluate", "finetune", "scenario", "source_names")
@@ -312,15 +315,23 @@ class DemosSettings:
 @dataclass(frozen=True)
 class TransferSettings:
     """The per-cluster GAILs (``transfer``): env steps per cluster, how D becomes a weight
-    (``score``), and GAIL settings of their own on top of ``gail`` (``gail``)."""
+    (``score``, ``oodil.transferability``), where their episodes start (``starts``: the
+    target's own start states, or those of the cluster's demonstrations where they carry
+    ``sim_state``), whose statistics standardise D_k's input (``scaling``: the cluster's, or
+    the whole pool's, one for every cluster), and GAIL settings of their own on top of
+    ``gail`` (``gail``)."""
 
     steps: int = 600_000
     score: str = "transition"
+    starts: str = "target"
+    scaling: str = "cluster"
     gail: dict | None = None
 
     def __post_init__(self) -> None:
         require_at_least_one("transfer", self, "steps")
         check_transfer_score(self.score)
+        check_choice("transfer.starts", self.starts, TRANSFER_STARTS)
+        check_choice("transfer.scaling", self.scaling, TRANSFER_SCALINGS)
 
 
 SELECT_RULES = ("last", "least_distinguishable")  # imitate.select: adversarial/selection.py
@@ -444,11 +455,14 @@ class Settings:
             params=params)
 
 
+def check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
 def check_transfer_score(score: str) -> str:
-    if score not in TRANSFER_SCORES:
-        raise ValueError(f"transfer.score must be one of {', '.join(TRANSFER_SCORES)}, "
-                         f"got {score!r}")
-    return score
+    return check_choice("transfer.score", score, TRANSFER_SCORES)
 
 
 def _block(params: dict, name: str) -> Any:

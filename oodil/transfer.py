@@ -1,11 +1,12 @@
 """Transferability (paper §4.2, Eqs. 5-6): one state-only GAIL per cluster in the target env.
 
 The discriminator D_k of cluster k, trained against the imitator's own policy, scores every
-transition of that cluster: w(s, s') = D_k(s, s'), the probability that the imitator produced it.
+transition of that cluster: D_k(s, s'), the probability that the imitator produced it, kept as
+its logit; ``transfer.score`` (``oodil.transferability``) turns the logits into weights.
 Clusters are independent jobs (``oodil.weighting`` runs them side by side with the baselines').
-
-``score: trajectory`` (``oodil.transferability``) is our stated alternative to Eq. 6 for pools
-dominated by one kind of demonstration.
+With ``transfer.starts: own`` a cluster's episodes begin at its own demonstrations' start
+states (``oodil.envs.starts``); with ``transfer.scaling: pool`` every D_k standardises its
+input by the whole pool's statistics.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ import numpy as np
 
 from oodil.adversarial.gail import save_gail, train_gail
 from oodil.data.demos import Demonstrations
+from oodil.envs.starts import StartingFrom
 from oodil.envs.target import TargetEnv
 from oodil.jobs import DeclaresFiles
 from oodil.progress import step_printer
 from oodil.settings import GAILConfig
-from oodil.transferability import trajectory_score
+from oodil.standardise import mean_and_std
+from oodil.transferability import sigmoid, transferability
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,8 @@ class TransferJob(DeclaresFiles):
     seed: int
     out_dir: str  # where this job saves its policy and discriminator
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
+    starts: np.ndarray | None = None  # sim_states its episodes begin at; None: the target's own
+    disc_scaling: tuple[np.ndarray, np.ndarray] | None = None  # D_k's input mean, std
 
     def run(self) -> TransferResult:
         return run_transfer_job(self)
@@ -46,9 +51,14 @@ class TransferJob(DeclaresFiles):
 class TransferResult:
     method: str
     cluster: int
-    weights: np.ndarray  # D_k(s, s') for the job's transitions, in order
+    logits: np.ndarray  # logit D_k(s, s') for the job's transitions, in order
     env_steps: int
     seconds: float
+
+    @property
+    def weights(self) -> np.ndarray:
+        """D_k(s, s') itself."""
+        return sigmoid(self.logits).astype(np.float32)
 
     @property
     def part(self) -> dict:
@@ -56,43 +66,62 @@ class TransferResult:
 
 
 def run_transfer_job(job: TransferJob) -> TransferResult:
-    """GAIL on one cluster; returns D_k on that cluster's transitions and saves both models."""
-    result = train_gail(job.env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
-                        demo_terminal=job.terminal,
+    """GAIL on one cluster; returns D_k's logits on that cluster's transitions and saves both
+    models."""
+    env = job.env if job.starts is None else StartingFrom(job.env, job.starts)
+    result = train_gail(env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
+                        demo_terminal=job.terminal, disc_scaling=job.disc_scaling,
                         progress=step_printer(f"transfer {job.method} cluster {job.cluster}",
                                               job.steps, every=0.25))
-    weights = result.discriminator.probability_policy(job.s, job.s_next)
+    logits = result.discriminator.logit_policy(job.s, job.s_next)
     out = Path(job.out_dir)
     save_gail(result, out / "policy.zip", out / "discriminator.pt", out / "job.json",
               {"method": job.method, "cluster": job.cluster, "transitions": len(job.s),
-               "seed": job.seed, "mean_weight": float(weights.mean())})
-    return TransferResult(job.method, job.cluster, weights.astype(np.float32),
+               "seed": job.seed, "mean_weight": float(sigmoid(logits).mean()),
+               "starts": "target" if job.starts is None else f"{len(job.starts)} own"})
+    return TransferResult(job.method, job.cluster, logits.astype(np.float32),
                           result.env_steps, result.seconds)
 
 
 def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
-                  gail: GAILConfig, steps: int, seed: int, out_dir: Path) -> list[TransferJob]:
-    """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``."""
+                  gail: GAILConfig, steps: int, seed: int, out_dir: Path,
+                  starts: str = "target", scaling: str = "cluster") -> list[TransferJob]:
+    """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``.
+    ``starts`` own: each job's episodes begin at its own trajectories' first ``sim_state``
+    (the target's starts where the pool has none); ``scaling`` pool: one input scaling,
+    the whole pool's, for every discriminator."""
+    traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
-    trans_cluster = np.asarray(traj_cluster)[traj]
+    trans_cluster = traj_cluster[traj]
     terminal = demos.terminal_transitions(env.max_episode_steps)
+    first_states = (demos.sim_state[demos.offsets[:-1]]
+                    if starts == "own" and demos.sim_state is not None else None)
+    disc_scaling = (mean_and_std(np.concatenate(demos.transitions(rows)))
+                    if scaling == "pool" else None)
     jobs = []
     for k in np.unique(trans_cluster):
         s, s_next = demos.transitions(rows[trans_cluster == k])
+        own = None if first_states is None else first_states[traj_cluster == k]
         jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
                                 steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}"),
-                                terminal[trans_cluster == k]))
+                                terminal[trans_cluster == k], own, disc_scaling))
     return jobs
+
+
+def clustered_logits(demos: Demonstrations, traj_cluster: np.ndarray,
+                     results: list[TransferResult]) -> np.ndarray:
+    """Per transition: the logit of its cluster's D_k (``results``: one per cluster)."""
+    rows, traj = demos.transition_index()
+    logits = np.zeros(len(rows), dtype=np.float32)
+    trans_cluster = np.asarray(traj_cluster)[traj]
+    for res in results:
+        logits[trans_cluster == res.cluster] = res.logits
+    return logits
 
 
 def clustered_gail_weights(demos: Demonstrations, traj_cluster: np.ndarray,
                            results: list[TransferResult], score: str = "transition"
                            ) -> np.ndarray:
-    """Per transition: D_k of its cluster k (``results``: one per cluster); with ``score``
-    trajectory, the geometric mean over each trajectory instead."""
-    rows, traj = demos.transition_index()
-    w = np.zeros(len(rows), dtype=np.float32)
-    trans_cluster = np.asarray(traj_cluster)[traj]
-    for res in results:
-        w[trans_cluster == res.cluster] = res.weights
-    return trajectory_score(w, traj) if score == "trajectory" else w
+    """Per transition: its cluster's D_k turned into a weight by rule ``score``."""
+    _, traj = demos.transition_index()
+    return transferability(clustered_logits(demos, traj_cluster, results), traj, score)

@@ -1,9 +1,17 @@
-"""From a discriminator's D to a transferability weight: per transition (Eq. 6), or per
-trajectory (``transfer.score: trajectory``), the geometric mean of its transitions' D.
+"""From a discriminator's logits to transferability weights (``transfer.score``).
 
-The paper calls D "the likelihood for a demonstration trajectory to be reproduced", and a
-trajectory is reproducible only if all its transitions are, so its score is the
-length-normalised product of its D's, given to each of its transitions.
+D_k(s, s') = σ(logit) is the probability that cluster k's imitator produced a transition.
+The rules, each giving one weight per transition:
+
+- ``transition``: D_k(s, s') itself (Eq. 6 read literally).
+- ``trajectory_logit``: σ(mean over the trajectory of D_k's logit), copied to each of its
+  transitions: the authors' code (``carlo/setup/feasibility_utils.py``).
+- ``trajectory``: the geometric mean of D_k over the trajectory (a trajectory is reproducible
+  only if all its transitions are).
+- ``trajectory_mean``: the arithmetic mean of D_k over the trajectory.
+
+The three trajectory rules give every transition of a path the same weight, so a path's
+later segments are drawn as often as its start (docs/protocol.md: why).
 """
 
 from __future__ import annotations
@@ -11,14 +19,29 @@ from __future__ import annotations
 import numpy as np
 
 from oodil.data.weights import runs
+from oodil.settings import check_transfer_score
 
 _FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor
 
 
-def trajectory_score(w: np.ndarray, traj: np.ndarray) -> np.ndarray:
-    """Geometric mean of ``w`` over each trajectory (``traj``: trajectory index per transition,
-    sorted), broadcast back to its transitions."""
-    w = np.asarray(w, dtype=np.float64)
+def sigmoid(logit: np.ndarray) -> np.ndarray:
+    x = np.asarray(logit, dtype=np.float64)
+    return np.exp(-np.logaddexp(0.0, -x))
+
+
+def transferability(logits: np.ndarray, traj: np.ndarray, score: str) -> np.ndarray:
+    """Weights per transition from D_k's ``logits`` per transition under rule ``score``;
+    ``traj``: each transition's trajectory index, sorted."""
+    check_transfer_score(score)
+    logits = np.asarray(logits, dtype=np.float64)
+    if score == "transition":
+        return sigmoid(logits).astype(np.float32)
     starts, counts = runs(traj)
-    log_mean = np.add.reduceat(np.log(np.clip(w, _FLOOR, 1.0)), starts) / counts
-    return np.repeat(np.exp(log_mean), counts).astype(np.float32)
+    if score == "trajectory_logit":
+        per_traj = sigmoid(np.add.reduceat(logits, starts) / counts)
+    elif score == "trajectory":
+        log_d = np.log(np.clip(sigmoid(logits), _FLOOR, 1.0))
+        per_traj = np.exp(np.add.reduceat(log_d, starts) / counts)
+    else:
+        per_traj = np.add.reduceat(sigmoid(logits), starts) / counts
+    return np.repeat(per_traj, counts).astype(np.float32)

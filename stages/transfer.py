@@ -23,7 +23,9 @@ def main() -> None:
     weight_settings = WeightSettings(gail=settings.transfer_gail,
                                      transfer_steps=settings.transfer.steps,
                                      cluster=settings.cluster, baselines=settings.baselines,
-                                     seed=settings.seed, transfer_score=settings.transfer.score)
+                                     seed=settings.seed, transfer_score=settings.transfer.score,
+                                     transfer_starts=settings.transfer.starts,
+                                     transfer_scaling=settings.transfer.scaling)
     env = target_env(settings.params)
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

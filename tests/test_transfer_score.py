@@ -1,43 +1,139 @@
-"""transfer.score: trajectory gives each transition its trajectory's geometric-mean D."""
+"""transfer.score, transfer.starts and transfer.scaling: how each cluster's GAIL is run and
+how its discriminator's logits become weights."""
 
 import numpy as np
+import pyarrow as pa
 import pytest
+from conftest import make_table
 
-from oodil.settings import check_transfer_score
-from oodil.transferability import trajectory_score
+from oodil.data import validate_table
+from oodil.envs.driving_world import DrivingDynamics
+from oodil.scenarios.driving import DrivingTarget
+from oodil.settings import GAILConfig, check_transfer_score
+from oodil.transfer import TransferResult, clustered_gail_weights, transfer_jobs
+from oodil.transferability import sigmoid, transferability
 
-
-def test_trajectory_score_is_the_geometric_mean_per_trajectory():
-    w = np.array([0.5, 0.5, 0.5, 0.9, 1e-3, 0.9, 0.0], dtype=np.float32)
-    traj = np.array([0, 0, 0, 1, 1, 1, 2])
-    out = trajectory_score(w, traj)
-    assert out.dtype == np.float32 and out.shape == w.shape
-    np.testing.assert_allclose(out[:3], 0.5, rtol=1e-6)
-    np.testing.assert_allclose(out[3:6], (0.9 * 1e-3 * 0.9) ** (1 / 3), rtol=1e-5)
-    # one near-zero step pulls the whole trajectory down, unlike the arithmetic mean
-    assert out[3] < 0.1 < w[3:6].mean()
-    assert 0 < out[6] <= 1e-6  # floored, never 0: the sampler still normalises
+LOGITS = np.array([-3, -3, 5, 5, 2.0, -1.0, 0.5], dtype=np.float32)
+TRAJ = np.array([0, 0, 0, 0, 1, 1, 2])
 
 
-def test_unknown_score_is_refused():
-    assert check_transfer_score("trajectory") == "trajectory"
+def _driving(max_episode_steps: int = 5) -> DrivingTarget:
+    return DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), max_episode_steps=max_episode_steps)
+
+
+def test_the_authors_score_is_the_sigmoid_of_the_mean_logit_per_trajectory():
+    out = transferability(LOGITS, TRAJ, "trajectory_logit")
+    assert out.dtype == np.float32 and out.shape == LOGITS.shape
+    np.testing.assert_allclose(out[:4], 1 / (1 + np.exp(-1.0)), rtol=1e-6)  # 0.731
+    np.testing.assert_allclose(out[4:6], sigmoid(0.5), rtol=1e-6)
+    # the geometric mean of D for the same logits is far lower (0.22), the arithmetic 0.49
+    geo = transferability(LOGITS, TRAJ, "trajectory")
+    np.testing.assert_allclose(geo[0], np.sqrt(sigmoid(-3) * sigmoid(5)), rtol=1e-5)
+    np.testing.assert_allclose(transferability(LOGITS, TRAJ, "trajectory_mean")[0],
+                               (sigmoid(-3) + sigmoid(5)) / 2, rtol=1e-6)
+
+
+def test_trajectory_rules_weigh_every_transition_of_a_path_alike_and_transition_does_not():
+    for rule in ("trajectory_logit", "trajectory", "trajectory_mean"):
+        out = transferability(LOGITS, TRAJ, rule)
+        for k in np.unique(TRAJ):
+            assert np.ptp(out[TRAJ == k]) == 0, rule
+    per_transition = transferability(LOGITS, TRAJ, "transition")
+    np.testing.assert_allclose(per_transition, sigmoid(LOGITS), rtol=1e-6)
+    assert np.ptp(per_transition[:4]) > 0.9
+
+
+def test_clustered_weights_follow_the_score_rule_not_each_transitions_d():
+    _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
+    results = [TransferResult("ours", 1, np.array([-3, -3, 5, 5, 0, 0, 0, 0, 4], np.float32),
+                              0, 0.0),
+               TransferResult("ours", 0, np.array([1.0, -1.0, 3.0], np.float32), 0, 0.0)]
+    w = clustered_gail_weights(demos, np.array([1, 0, 1]), results, "trajectory_logit")
+    np.testing.assert_allclose(w[:4], sigmoid(1.0), rtol=1e-6)
+    np.testing.assert_allclose(w[4:7], sigmoid(1.0), rtol=1e-6)
+    np.testing.assert_allclose(w[7:], sigmoid(0.8), rtol=1e-6)
+    np.testing.assert_allclose(clustered_gail_weights(demos, np.array([1, 0, 1]), results)[:4],
+                               sigmoid(np.array([-3, -3, 5, 5])), rtol=1e-6)
+
+
+def test_unknown_settings_are_refused():
+    assert check_transfer_score("trajectory_logit") == "trajectory_logit"
     with pytest.raises(ValueError, match=r"transfer\.score must be one of"):
         check_transfer_score("episode")
+    from oodil.settings import TransferSettings
+    with pytest.raises(ValueError, match=r"transfer\.starts must be one of"):
+        TransferSettings(starts="mine")
+    with pytest.raises(ValueError, match=r"transfer\.scaling must be one of"):
+        TransferSettings(scaling="global")
 
 
 def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_path):
-    from conftest import make_table
-
-    from oodil.data import validate_table
-    from oodil.envs.driving_world import DrivingDynamics
-    from oodil.scenarios.driving import DrivingTarget
-    from oodil.settings import GAILConfig
-    from oodil.transfer import transfer_jobs
-
     _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
-    env = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), max_episode_steps=5)
-    jobs = transfer_jobs(demos, "ours", np.array([1, 0, 1]), env, GAILConfig(), 10, 0, tmp_path)
+    jobs = transfer_jobs(demos, "ours", np.array([1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+                         tmp_path)
     by_cluster = {job.cluster: job for job in jobs}
     assert by_cluster[0].terminal.tolist() == [False, False, True]  # 3 < 5 steps: terminated
     assert by_cluster[1].terminal.tolist() == [False] * 3 + [True] + [False] * 5  # 5: cut off
     assert len(by_cluster[1].s) == 9
+
+
+def _with_sim_state(lengths: tuple[int, ...], first_x: list[float]):
+    n = sum(lengths)
+    state = np.zeros((n, 3))
+    state[:, 1] = 2.0
+    state[:, 2] = np.pi / 2
+    state[np.r_[0, np.cumsum(lengths)[:-1]], 0] = first_x
+    col = pa.array([list(r) for r in state], pa.list_(pa.float64()))
+    _, demos = validate_table(make_table(lengths=lengths, obs_dim=6, sim_state=col), obs_dim=6)
+    return demos
+
+
+def test_own_starts_give_each_cluster_its_own_trajectories_first_states(tmp_path):
+    demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
+    labels = np.array([0, 1, 0, 2])
+    jobs = {j.cluster: j for j in transfer_jobs(demos, "ours", labels, _driving(), GAILConfig(),
+                                                10, 0, tmp_path, starts="own")}
+    assert sorted(jobs[0].starts[:, 0].tolist()) == [5.0, 7.0]
+    assert jobs[1].starts[:, 0].tolist() == [30.0]
+    assert jobs[2].starts[:, 0].tolist() == [55.0]
+    target = transfer_jobs(demos, "ours", labels, _driving(), GAILConfig(), 10, 0, tmp_path)
+    assert all(j.starts is None for j in target)
+
+
+def test_an_own_start_env_begins_every_episode_at_one_of_its_states():
+    from oodil.envs.starts import StartingFrom
+
+    starts = np.array([[5.0, 2.0, np.pi / 2], [7.0, 2.0, np.pi / 2]])
+    env = StartingFrom(_driving(max_episode_steps=3), starts).make(8)
+    env.reset(seed=0)
+    began = [env.sim_states()[:, 0].copy()]
+    for _ in range(7):  # two time limits: every car restarts twice
+        _, _, term, trunc, _ = env.step(np.zeros((8, 1), np.float32))
+        done = term | trunc
+        began.append(env.sim_states()[done, 0])
+    firsts = np.concatenate(began)
+    assert len(firsts) >= 16 and set(np.round(firsts, 6)) == {5.0, 7.0}
+    assert np.all(env.sim_states()[:, 1] > 0)  # the cars moved on from y = 2 since
+
+
+def test_pool_scaling_gives_every_cluster_the_pools_statistics(tmp_path):
+    from oodil.adversarial.gail import train_gail
+    from oodil.standardise import mean_and_std
+
+    demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
+    rows, _ = demos.transition_index()
+    mean, std = mean_and_std(np.concatenate(demos.transitions(rows)))
+    jobs = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+                         tmp_path, scaling="pool")
+    for job in jobs:
+        np.testing.assert_array_equal(job.disc_scaling[0], mean)
+        np.testing.assert_array_equal(job.disc_scaling[1], std)
+    own = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+                        tmp_path)
+    assert all(j.disc_scaling is None for j in own)
+    cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1)
+    job = jobs[0]
+    result = train_gail(_driving(20).make, job.s, job.s_next, None, cfg, 32, 0,
+                        disc_scaling=job.disc_scaling)
+    np.testing.assert_allclose(result.discriminator.mean.numpy(), np.r_[mean, mean], rtol=1e-6)
+    assert not np.allclose(mean, mean_and_std(np.concatenate([job.s, job.s_next]))[0])

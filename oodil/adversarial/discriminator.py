@@ -64,15 +64,19 @@ class TransitionDiscriminator(nn.Module):
         return x
 
     @torch.no_grad()
+    def logit_policy(self, s: np.ndarray, s_next: np.ndarray, batch: int = 65536
+                     ) -> np.ndarray:
+        """logit D(s, s'): log-odds that the imitator produced the transition."""
+        out = [self.logits(torch.as_tensor(s[i:i + batch], dtype=torch.float32),
+                           torch.as_tensor(s_next[i:i + batch], dtype=torch.float32)).numpy()
+               for i in range(0, len(s), batch)]
+        return np.concatenate(out) if out else np.zeros(0, dtype=np.float32)
+
     def probability_policy(self, s: np.ndarray, s_next: np.ndarray,
                            batch: int = 65536) -> np.ndarray:
         """D(s, s') in [0, 1]: how likely the imitator produced the transition."""
-        out = []
-        for i in range(0, len(s), batch):
-            logit = self.logits(torch.as_tensor(s[i:i + batch], dtype=torch.float32),
-                                torch.as_tensor(s_next[i:i + batch], dtype=torch.float32))
-            out.append(torch.sigmoid(logit).numpy())
-        return np.concatenate(out) if out else np.zeros(0, dtype=np.float32)
+        logit = torch.from_numpy(self.logit_policy(s, s_next, batch))
+        return torch.sigmoid(logit).numpy()
 
     @torch.no_grad()
     def reward(self, s: np.ndarray, s_next: np.ndarray, form: str = "positive",

@@ -203,7 +203,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
                init_policy: PPO | None = None,
                init_discriminator: TransitionDiscriminator | None = None,
                demo_terminal: np.ndarray | None = None,
-               checkpoints: Checkpoints | None = None) -> GAILResult:
+               checkpoints: Checkpoints | None = None,
+               disc_scaling: tuple[np.ndarray, np.ndarray] | None = None) -> GAILResult:
     """GAIL in ``make_env``'s environment imitating the weighted demonstration transitions.
 
     ``weights`` None means uniform (plain GAIL). The environment's reward never reaches PPO:
@@ -213,6 +214,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     its s' ended a trajectory by termination, see ``Demonstrations.terminal_transitions``) is
     what ``terminal: absorbing`` learns the reward of ending from. With ``checkpoints`` the
     policy kept is the checkpoint they choose (``selection.py``), not the last one.
+    ``disc_scaling`` (mean, std per state dimension) standardises a new discriminator's input;
+    None: the statistics of ``demo_s`` and ``demo_next``.
     """
     absorbing = cfg.terminal == "absorbing"
     if absorbing and demo_terminal is None:
@@ -231,7 +234,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         weights = np.concatenate([weights, weights[ends], weights[ends]])
     sampler = WeightedTransitionSampler(weights, rng)
     if init_discriminator is None:
-        mean, std = mean_and_std(np.concatenate([demo_s, demo_next]))
+        mean, std = (mean_and_std(np.concatenate([demo_s, demo_next]))
+                     if disc_scaling is None else disc_scaling)
         disc = TransitionDiscriminator(demo_s.shape[1], cfg.disc_hidden, mean, std,
                                        absorbing=absorbing)
     else:

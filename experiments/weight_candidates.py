@@ -1,0 +1,153 @@
+"""Candidate transferability weightings on Driving validation pools (issue 1/5, items 3-4).
+
+    # 1. per pool: the transfer GAILs of `ours` (its clusters) and of K = 1, saved once
+    python experiments/weight_candidates.py transfer --pool mixed --seed 101 \\
+        --config base= --config authors=transfer.starts=own,transfer.scaling=pool \\
+        --out data/candidates
+    # 2. every candidate's weights, diagnostics and final GAIL per seed
+    python experiments/weight_candidates.py final --pool mixed --seed 101 --config base \\
+        --candidates transition,trajectory_logit --final-seeds 0,1,2 --out data/candidates
+
+Phase ``transfer`` generates the pool, clusters it and runs the transfer stage's jobs of
+``ours`` and ``ours_no_cluster`` under each ``--config NAME=OVERRIDES`` (Hydra overrides on
+top of ``driving_pool=<pool> seed=<seed>``); it saves the pool, the cluster labels and every
+transition's logit of its cluster's D_k in ``<out>/<pool>_<seed>/<config>/``. Phase ``final``
+turns those logits into each candidate's weights (``oodil.transferability`` names the rules),
+prints the label-free diagnostics and, for evaluation only, the mass on ``transferable``, and
+trains the imitate stage's final GAIL per seed on them, with 100 of the evaluate stage's
+episodes. Choose only on validation pools: seeds the reported replicates do not use.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from oodil.clustering import fit_clusters  # noqa: E402
+from oodil.config import compose  # noqa: E402
+from oodil.data.demos import read_demos, write_demos  # noqa: E402
+from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
+from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
+from oodil.parallel import run_jobs  # noqa: E402
+from oodil.paths import EXPERTS  # noqa: E402
+from oodil.scenarios import build, target_env  # noqa: E402
+from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
+from oodil.transfer import run_transfer_job, transfer_jobs  # noqa: E402
+
+
+def _overrides(pool: str, seed: int, extra: list[str]) -> list[str]:
+    return ["scenario=driving", f"driving_pool={pool}", f"seed={seed}", *extra]
+
+
+def transfer_phase(args: argparse.Namespace, executor: Executor) -> None:
+    root = args.out / f"{args.pool}_{args.seed}"
+    for spec in args.config:
+        name, _, text = spec.partition("=")
+        extra = [o for o in text.split(",") if o]
+        out = root / name
+        if (out / "logits.npz").exists():
+            print(f"{out}: done", flush=True)
+            continue
+        out.mkdir(parents=True, exist_ok=True)
+        params = compose(_overrides(args.pool, args.seed, extra))
+        seed = int(params["seed"])
+        demos, _ = build(params).generate(seed, EXPERTS)
+        write_demos(out / "demos.parquet", demos)
+        model, assignment = fit_clusters(demos, ClusterConfig.from_params(params["cluster"]),
+                                         seed=seed)
+        labels = assignment.cluster.astype(np.int32)
+        env = target_env(params)
+        gail = GAILConfig.for_transfer(params)
+        steps = int(params["transfer"]["steps"])
+        jobs = (transfer_jobs(demos, "ours", labels, env, gail, steps, seed, out / "ours",
+                              **_job_settings(params, demos))
+                + transfer_jobs(demos, "ours_no_cluster", np.zeros_like(labels), env, gail,
+                                steps, seed, out / "k1", **_job_settings(params, demos)))
+        rows, traj = demos.transition_index()
+        logits = {m: np.zeros(len(rows), np.float32) for m in ("ours", "ours_no_cluster")}
+        trans_cluster = {"ours": labels[traj], "ours_no_cluster": np.zeros(len(rows), int)}
+        for res in run_jobs(run_transfer_job, jobs, executor):
+            logits[res.method][trans_cluster[res.method] == res.cluster] = _logits(res)
+            print(f"{name}: {res.method} cluster {res.cluster} {res.seconds:.0f} s", flush=True)
+        np.savez(out / "logits.npz", labels=labels, **logits)
+        (out / "overrides.json").write_text(json.dumps(extra) + "\n")
+
+
+def _job_settings(params: dict, demos: object) -> dict:
+    """``transfer.starts`` and ``transfer.scaling``, as the transfer stage passes them."""
+    block = params["transfer"]
+    return {"starts": block.get("starts", "target"), "scaling": block.get("scaling", "cluster")}
+
+
+def _logits(res: object) -> np.ndarray:
+    """Per transition, D_k's logit (older results carry D itself)."""
+    if hasattr(res, "logits"):
+        return np.asarray(res.logits, np.float32)
+    d = np.clip(np.asarray(res.weights, np.float64), 1e-12, 1 - 1e-7)
+    return np.log(d / (1 - d)).astype(np.float32)
+
+
+def final_success(job: ImitateJob) -> tuple[str, int, dict]:
+    run_imitate_job(job)
+    summary = evaluate_policy(job.out_path, job.env.make, 100, job.eval_seed).summary()
+    return job.method, job.seed, {"success_rate": summary["success_rate"],
+                                  "return_mean": round(float(summary["return_mean"]), 1)}
+
+
+def final_phase(args: argparse.Namespace, executor: Executor) -> None:
+    from oodil.transferability import candidate_weights, weight_diagnostics
+
+    folder = args.out / f"{args.pool}_{args.seed}" / args.config[0]
+    extra = json.loads((folder / "overrides.json").read_text())
+    params = compose(_overrides(args.pool, args.seed, extra))
+    demos = read_demos(folder / "demos.parquet")
+    saved = np.load(folder / "logits.npz")
+    env = target_env(params)
+    final_gail = GAILConfig.from_params(params["gail"])
+    terminal = demos.terminal_transitions(env.max_episode_steps)
+    results_path = folder / "final.json"
+    figures = json.loads(results_path.read_text()) if results_path.exists() else {}
+    seeds = [int(x) for x in args.final_seeds.split(",") if x]
+    jobs = []
+    for cand in args.candidates.split(","):
+        weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
+                                    saved["ours_no_cluster"])
+        entry = figures.setdefault(cand, {"final": {}})
+        entry["diagnostics"] = weight_diagnostics(demos, weights)
+        s, s_next, w = aligned_transitions(demos, weights)
+        jobs += [ImitateJob(cand, seed, s, s_next, w, env, final_gail,
+                            int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
+                            str(folder / "policies" / f"{cand}_{seed}.zip"), terminal=terminal)
+                 for seed in seeds if str(seed) not in entry["final"]]
+    for cand, seed, final in run_jobs(final_success, jobs, executor):
+        figures[cand]["final"][str(seed)] = final
+        results_path.write_text(json.dumps(figures, indent=1) + "\n")
+        print(f"{args.pool} {args.seed} {cand} seed {seed}: {final}", flush=True)
+    results_path.write_text(json.dumps(figures, indent=1) + "\n")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("phase", choices=("transfer", "final"))
+    parser.add_argument("--pool", default="paper")
+    parser.add_argument("--seed", type=int, required=True)
+    parser.add_argument("--config", action="append", required=True)
+    parser.add_argument("--candidates", default="transition")
+    parser.add_argument("--final-seeds", default="0")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("data/candidates"))
+    args = parser.parse_args()
+    executor = Executor(n_workers=args.workers)
+    (transfer_phase if args.phase == "transfer" else final_phase)(args, executor)
+
+
+if __name__ == "__main__":
+    main()
