@@ -32,14 +32,17 @@ sys.path.insert(0, str(REPO))
 
 from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.config import compose  # noqa: E402
-from oodil.data.demos import read_demos, write_demos  # noqa: E402
+from oodil.data.demos import Demonstrations, read_demos, write_demos  # noqa: E402
+from oodil.data.weights import Weights  # noqa: E402
 from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.parallel import run_jobs  # noqa: E402
 from oodil.paths import EXPERTS  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
 from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
+from oodil.statistics import weight_quality  # noqa: E402
 from oodil.transfer import run_transfer_job, transfer_jobs  # noqa: E402
+from oodil.transferability import transferability  # noqa: E402
 
 
 def _overrides(pool: str, seed: int, extra: list[str]) -> list[str]:
@@ -60,8 +63,8 @@ def transfer_phase(args: argparse.Namespace, executor: Executor) -> None:
         seed = int(params["seed"])
         demos, _ = build(params).generate(seed, EXPERTS)
         write_demos(out / "demos.parquet", demos)
-        model, assignment = fit_clusters(demos, ClusterConfig.from_params(params["cluster"]),
-                                         seed=seed)
+        _, assignment = fit_clusters(demos, ClusterConfig.from_params(params["cluster"]),
+                                     seed=seed)
         labels = assignment.cluster.astype(np.int32)
         env = target_env(params)
         gail = GAILConfig.for_transfer(params)
@@ -94,6 +97,32 @@ def _logits(res: object) -> np.ndarray:
     return np.log(d / (1 - d)).astype(np.float32)
 
 
+def candidate_weights(name: str, demos: Demonstrations, labels: np.ndarray,
+                      ours: np.ndarray, k1: np.ndarray) -> Weights:
+    """Candidate ``name``'s weights from the logits of ``ours``' D_k and of the K = 1 GAIL's D:
+    a ``transfer.score`` rule on ``ours`` (``k1_<rule>``: on K = 1), ``floor`` (D, at least
+    half its cluster's mean D), ``blend`` / ``blend_logit`` (the mean of ``ours`` and K = 1
+    under trajectory_mean / trajectory_logit), or ``naive_gail`` and ``oracle``."""
+    _, traj = demos.transition_index()
+    if name == "naive_gail":
+        w = np.ones(len(traj), np.float32)
+    elif name == "oracle":
+        w = demos.transferable[traj].astype(np.float32)
+    elif name == "floor":
+        d = transferability(ours, traj, "transition")
+        trans_cluster = labels[traj]
+        means = {k: d[trans_cluster == k].mean() for k in np.unique(trans_cluster)}
+        w = np.maximum(d, 0.5 * np.vectorize(means.get)(trans_cluster)).astype(np.float32)
+    elif name.startswith("blend"):
+        rule = "trajectory_logit" if name == "blend_logit" else "trajectory_mean"
+        w = (transferability(ours, traj, rule) + transferability(k1, traj, rule)) / 2
+    elif name.startswith("k1_"):
+        w = transferability(k1, traj, name.removeprefix("k1_"))
+    else:
+        w = transferability(ours, traj, name)
+    return Weights.for_demos(demos, w, labels)
+
+
 def final_success(job: ImitateJob) -> tuple[str, int, dict]:
     run_imitate_job(job)
     summary = evaluate_policy(job.out_path, job.env.make, 100, job.eval_seed).summary()
@@ -102,14 +131,13 @@ def final_success(job: ImitateJob) -> tuple[str, int, dict]:
 
 
 def final_phase(args: argparse.Namespace, executor: Executor) -> None:
-    from oodil.transferability import candidate_weights, weight_diagnostics
-
     folder = args.out / f"{args.pool}_{args.seed}" / args.config[0]
     extra = json.loads((folder / "overrides.json").read_text())
     params = compose(_overrides(args.pool, args.seed, extra))
     demos = read_demos(folder / "demos.parquet")
     saved = np.load(folder / "logits.npz")
     env = target_env(params)
+    start_groups = build(params).start_groups(demos)
     final_gail = GAILConfig.from_params(params["gail"])
     terminal = demos.terminal_transitions(env.max_episode_steps)
     results_path = folder / "final.json"
@@ -120,7 +148,7 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
         weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
                                     saved["ours_no_cluster"])
         entry = figures.setdefault(cand, {"final": {}})
-        entry["diagnostics"] = weight_diagnostics(demos, weights)
+        entry["diagnostics"] = weight_quality(demos, weights, start_groups)
         s, s_next, w = aligned_transitions(demos, weights)
         jobs += [ImitateJob(cand, seed, s, s_next, w, env, final_gail,
                             int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),

@@ -1,5 +1,6 @@
 """Every figure of merit we report: clustering against known labels, weights against the
-`transferable` flag (ROC-AUC, overall and within each source), returns over seeds, and the
+`transferable` flag (ROC-AUC, overall and within each source), how the weights spread the
+final GAIL's sampling mass (`sampling_diagnostics`), returns over seeds, and the
 field's statistics for few-run RL results (Agarwal et al., NeurIPS 2021, `rliable`).
 
 rliable 1.2.0 needs ``arch < 8``, and every such ``arch`` fails to import with our pinned
@@ -26,7 +27,7 @@ from scipy.stats import trim_mean
 from sklearn.metrics import normalized_mutual_info_score, roc_auc_score
 
 from oodil.data.demos import Demonstrations
-from oodil.data.weights import Weights
+from oodil.data.weights import Weights, runs
 
 REPS = 50_000  # rliable's default number of bootstrap replications
 CHUNK = 5_000  # replications evaluated at once
@@ -134,8 +135,40 @@ def trajectory_weights(demos: Demonstrations, weights: Weights) -> np.ndarray:
     return np.array([lookup[int(t)] for t in demos.traj_id], dtype=np.float64)
 
 
-def weight_quality(demos: Demonstrations, weights: Weights) -> dict:
-    """ROC-AUC of trajectory weights against ``transferable``, mean weight per source/cluster."""
+def sampling_diagnostics(demos: Demonstrations, weights: Weights,
+                         start_group: np.ndarray | None = None) -> dict:
+    """How batches drawn with p ∝ w spread over the pool. Label-free: the effective sample
+    size (Σw)²/Σw² in transitions and in trajectories (of each trajectory's mass), the mass per
+    cluster and on the second half of each trajectory's transitions (0.5 for uniform weights);
+    with ``start_group`` (one label per trajectory of ``demos``) the mass per group. For
+    evaluation only, where ``demos`` has labels: the mass on ``transferable`` trajectories."""
+    w = np.asarray(weights.weight, dtype=np.float64)
+    p = w / w.sum()
+    starts, counts = runs(weights.traj_id)
+    traj = np.repeat(np.arange(len(starts)), counts)
+    mass = np.add.reduceat(p, starts)
+    position = np.arange(len(w)) - starts[traj]
+    index = {int(tid): i for i, tid in enumerate(demos.traj_id)}
+    of_demos = np.array([index[int(t)] for t in weights.traj_id[starts]])
+    out = {"ess_transitions": round(float(1 / (p ** 2).sum()), 1),
+           "ess_trajectories": round(float(1 / (mass ** 2).sum()), 1),
+           "transitions": len(w), "trajectories": len(starts),
+           "mass_second_half": round(float(p[position >= counts[traj] / 2].sum()), 4),
+           "mass_by_cluster": {str(int(k)): round(float(p[weights.cluster == k].sum()), 4)
+                               for k in np.unique(weights.cluster)}}
+    if start_group is not None:
+        group = np.asarray(start_group)[of_demos]
+        out["mass_by_start"] = {str(g): round(float(mass[group == g].sum()), 4)
+                                for g in dict.fromkeys(np.asarray(start_group).tolist())}
+    if demos.transferable is not None:
+        out["mass_transferable"] = round(float(mass[demos.transferable[of_demos]].sum()), 4)
+    return out
+
+
+def weight_quality(demos: Demonstrations, weights: Weights,
+                   start_group: np.ndarray | None = None) -> dict:
+    """ROC-AUC of trajectory weights against ``transferable``, mean weight per source/cluster,
+    and the sampling diagnostics (``start_group``: see `sampling_diagnostics`)."""
     w = trajectory_weights(demos, weights)
     out: dict = {}
     if demos.transferable is not None:
@@ -157,6 +190,7 @@ def weight_quality(demos: Demonstrations, weights: Weights) -> dict:
     clusters = np.array([cluster_of[int(t)] for t in demos.traj_id])
     out["mean_weight_by_cluster"] = {str(int(k)): round(float(w[clusters == k].mean()), 4)
                                      for k in np.unique(clusters)}
+    out["sampling"] = sampling_diagnostics(demos, weights, start_group)
     return out
 
 

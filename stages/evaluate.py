@@ -36,6 +36,7 @@ def main() -> None:
     transfer_cost = read_json(paths.TRANSFER_MODELS / "cost.json")
     imitate_cost = read_json(paths.POLICY_MODELS / "cost.json")
     results, quality, curves, traj_w = {}, {}, {}, {}
+    start_groups = getattr(scenarios.build(params), "start_groups", lambda _: None)(demos)
     for method in methods:
         per_seed = []
         for seed in settings.imitate.seeds:
@@ -51,7 +52,7 @@ def main() -> None:
                            "env_steps_transfer": transfer_steps,
                            "env_steps_imitate_per_seed": max(imitate_steps)}
         weights = read_weights(paths.weights_file(method))
-        quality[method] = weight_quality(demos, weights)
+        quality[method] = weight_quality(demos, weights, start_groups)
         traj_w[method] = trajectory_weights(demos, weights)
         with open(paths.learning_curve_file(method)) as f:
             curves[method] = list(csv.DictReader(f))

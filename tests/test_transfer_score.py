@@ -36,8 +36,8 @@ def test_the_authors_score_is_the_sigmoid_of_the_mean_logit_per_trajectory():
 def test_trajectory_rules_weigh_every_transition_of_a_path_alike_and_transition_does_not():
     for rule in ("trajectory_logit", "trajectory", "trajectory_mean"):
         out = transferability(LOGITS, TRAJ, rule)
-        for k in np.unique(TRAJ):
-            assert np.ptp(out[TRAJ == k]) == 0, rule
+        for path in (out[:4], out[4:6], out[6:]):
+            assert np.ptp(path) == 0, rule
     per_transition = transferability(LOGITS, TRAJ, "transition")
     np.testing.assert_allclose(per_transition, sigmoid(LOGITS), rtol=1e-6)
     assert np.ptp(per_transition[:4]) > 0.9

@@ -224,6 +224,9 @@ class DrivingTarget:
                                 max_episode_steps=self.max_episode_steps)
 
 
+START_BAND_NAMES = ("left", "middle", "right")  # world.START_BANDS, by x
+
+
 @dataclass(frozen=True)
 class DrivingScenario(StepsPerSource):
     """The paper's Driving setting: one target car and the demonstrators of the pool."""
@@ -290,6 +293,15 @@ class DrivingScenario(StepsPerSource):
         from oodil.scenarios.figures import plot_driving_demos
 
         plot_driving_demos(demos, self.target, path)
+
+    def start_groups(self, demos: Demonstrations) -> np.ndarray | None:
+        """Per trajectory: the start band (left, middle, right) nearest its first sim_state's
+        x; None without sim_state."""
+        if demos.sim_state is None:
+            return None
+        x = demos.sim_state[demos.offsets[:-1], 0]
+        centres = np.array([(lo + hi) / 2 for lo, hi in world.START_BANDS])
+        return np.array(START_BAND_NAMES)[np.abs(x[:, None] - centres).argmin(axis=1)]
 
     def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
                      path: Path) -> None:
