@@ -104,6 +104,11 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
                          # its own demonstrations' first sim_state (the authors' code)
   scaling: cluster       # cluster: each D_k standardises its input by its cluster's statistics
                          # | pool: by the whole pool's, one scaling for all (the authors' code)
+  select: last           # the D_k read: last | least_distinguishable (that of the checkpoint
+                         # whose rollouts a fresh classifier tells apart least well from the
+                         # cluster's held-out demonstrations, as imitate.select; the authors
+  checkpoint_every: 0    # keep the best-true-return one, which needs the reward)
+  holdout: 0.1
 
 baselines:               # the feasibility baselines (id_*, fmdp*): each replays
                          # every demonstration in the target env from its start sim_state

@@ -325,6 +325,9 @@ class TransferSettings:
     score: str = "transition"
     starts: str = "target"
     scaling: str = "cluster"
+    select: str = "last"  # which D_k is read: the last, or the least distinguishable's
+    checkpoint_every: int = 0
+    holdout: float = 0.1
     gail: dict | None = None
 
     def __post_init__(self) -> None:
@@ -332,6 +335,7 @@ class TransferSettings:
         check_transfer_score(self.score)
         check_choice("transfer.starts", self.starts, TRANSFER_STARTS)
         check_choice("transfer.scaling", self.scaling, TRANSFER_SCALINGS)
+        check_selection("transfer", self.select, self.checkpoint_every, self.holdout)
 
 
 SELECT_RULES = ("last", "least_distinguishable")  # imitate.select: adversarial/selection.py
@@ -359,14 +363,7 @@ class ImitateSettings:
             raise ValueError("imitate.seeds lists no seed")
         if self.eval_every < 0 or self.eval_episodes < 1:
             raise ValueError("imitate.eval_every must be >= 0 and imitate.eval_episodes >= 1")
-        if self.select not in SELECT_RULES:
-            raise ValueError(f"imitate.select must be one of {', '.join(SELECT_RULES)}, not "
-                             f"{self.select!r}")
-        if self.select != "last" and self.checkpoint_every < 1:
-            raise ValueError("imitate.checkpoint_every must be >= 1 with imitate.select "
-                             f"{self.select}")
-        if not 0 < self.holdout <= 0.5:
-            raise ValueError(f"imitate.holdout must be in (0, 0.5], not {self.holdout}")
+        check_selection("imitate", self.select, self.checkpoint_every, self.holdout)
 
 
 @dataclass(frozen=True)
@@ -459,6 +456,15 @@ def check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
     return value
+
+
+def check_selection(block: str, select: str, checkpoint_every: int, holdout: float) -> None:
+    """``<block>.select`` (adversarial/selection.py) with its checkpoints and holdout."""
+    check_choice(f"{block}.select", select, SELECT_RULES)
+    if select != "last" and checkpoint_every < 1:
+        raise ValueError(f"{block}.checkpoint_every must be >= 1 with {block}.select {select}")
+    if not 0 < holdout <= 0.5:
+        raise ValueError(f"{block}.holdout must be in (0, 0.5], not {holdout}")
 
 
 def check_transfer_score(score: str) -> str:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from oodil.adversarial.gail import save_gail, train_gail
+from oodil.adversarial.selection import Checkpoints, holdout_mask
 from oodil.data.demos import Demonstrations
 from oodil.envs.starts import StartingFrom
 from oodil.envs.target import TargetEnv
@@ -42,6 +43,8 @@ class TransferJob(DeclaresFiles):
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
     starts: np.ndarray | None = None  # sim_states its episodes begin at; None: the target's own
     disc_scaling: tuple[np.ndarray, np.ndarray] | None = None  # D_k's input mean, std
+    holdout: np.ndarray | None = None  # per transition: held out to choose the D_k kept
+    checkpoint_every: int = 0  # env steps between the checkpoints judged (with holdout)
 
     def run(self) -> TransferResult:
         return run_transfer_job(self)
@@ -69,8 +72,16 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
     """GAIL on one cluster; returns D_k's logits on that cluster's transitions and saves both
     models."""
     env = job.env if job.starts is None else StartingFrom(job.env, job.starts)
-    result = train_gail(env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
+    weights, checkpoints = None, None
+    if job.holdout is not None:
+        held = np.asarray(job.holdout, dtype=bool)
+        checkpoints = Checkpoints.from_holdout(job.s[held], job.s_next[held],
+                                               np.ones(int(held.sum())), job.checkpoint_every,
+                                               job.steps, job.seed, keep_discriminator=True)
+        weights = (~held).astype(np.float64)
+    result = train_gail(env.make, job.s, job.s_next, weights, job.gail, job.steps, job.seed,
                         demo_terminal=job.terminal, disc_scaling=job.disc_scaling,
+                        checkpoints=checkpoints,
                         progress=step_printer(f"transfer {job.method} cluster {job.cluster}",
                                               job.steps, every=0.25))
     logits = result.discriminator.logit_policy(job.s, job.s_next)
@@ -85,11 +96,14 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
 
 def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
                   gail: GAILConfig, steps: int, seed: int, out_dir: Path,
-                  starts: str = "target", scaling: str = "cluster") -> list[TransferJob]:
+                  starts: str = "target", scaling: str = "cluster",
+                  select: tuple[str, int, float] = ("last", 0, 0.1)) -> list[TransferJob]:
     """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``.
     ``starts`` own: each job's episodes begin at its own trajectories' first ``sim_state``
     (the target's starts where the pool has none); ``scaling`` pool: one input scaling,
-    the whole pool's, for every discriminator."""
+    the whole pool's, for every discriminator; ``select`` (rule, checkpoint_every, holdout):
+    with least_distinguishable, a cluster of 2 or more trajectories holds that share out and
+    keeps the D_k of its least distinguishable checkpoint."""
     traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
     trans_cluster = traj_cluster[traj]
@@ -102,9 +116,14 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     for k in np.unique(trans_cluster):
         s, s_next = demos.transitions(rows[trans_cluster == k])
         own = None if first_states is None else first_states[traj_cluster == k]
+        job_seed = seed * 1000 + int(k)
+        member = traj[trans_cluster == k]
+        held = (holdout_mask(member, select[2], job_seed)
+                if select[0] != "last" and len(np.unique(member)) > 1 else None)
         jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
-                                steps, seed * 1000 + int(k), str(out_dir / f"cluster_{k}"),
-                                terminal[trans_cluster == k], own, disc_scaling))
+                                steps, job_seed, str(out_dir / f"cluster_{k}"),
+                                terminal[trans_cluster == k], own, disc_scaling, held,
+                                select[1]))
     return jobs
 
 

@@ -49,6 +49,7 @@ class WeightSettings:
     transfer_score: str = "transition"  # oodil.transferability's rules
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
+    transfer_select: tuple[str, int, float] = ("last", 0, 0.1)  # rule, checkpoints, holdout
 
     def __post_init__(self) -> None:
         check_transfer_score(self.transfer_score)
@@ -111,7 +112,8 @@ class ClusteredGail:
         save_scorer_spec(out, CLUSTER_STAGE_MODEL if model is None else "clustering",
                          s.transfer_score)
         return transfer_jobs(run.demos, self.name, labels, run.target, s.gail, s.transfer_steps,
-                             s.seed, out, s.transfer_starts, s.transfer_scaling)
+                             s.seed, out, s.transfer_starts, s.transfer_scaling,
+                             s.transfer_select)
 
     def assemble(self, run: WeightRun, results: list) -> Weights:
         return clustered_weights(run.demos, run.groups[self.name], results,

@@ -25,7 +25,10 @@ def main() -> None:
                                      cluster=settings.cluster, baselines=settings.baselines,
                                      seed=settings.seed, transfer_score=settings.transfer.score,
                                      transfer_starts=settings.transfer.starts,
-                                     transfer_scaling=settings.transfer.scaling)
+                                     transfer_scaling=settings.transfer.scaling,
+                                     transfer_select=(settings.transfer.select,
+                                                      settings.transfer.checkpoint_every,
+                                                      settings.transfer.holdout))
     env = target_env(settings.params)
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

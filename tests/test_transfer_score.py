@@ -137,3 +137,51 @@ def test_pool_scaling_gives_every_cluster_the_pools_statistics(tmp_path):
                         disc_scaling=job.disc_scaling)
     np.testing.assert_allclose(result.discriminator.mean.numpy(), np.r_[mean, mean], rtol=1e-6)
     assert not np.allclose(mean, mean_and_std(np.concatenate([job.s, job.s_next]))[0])
+
+
+def test_select_holds_whole_trajectories_out_of_clusters_that_have_two_or_more(tmp_path):
+    demos = _with_sim_state((5, 4, 6, 5, 7), [5.0, 30.0, 7.0, 55.0, 8.0])
+    labels = np.array([0, 1, 0, 2, 0])
+    jobs = {j.cluster: j for j in transfer_jobs(
+        demos, "ours", labels, _driving(), GAILConfig(), 10, 0, tmp_path,
+        select=("least_distinguishable", 4, 0.34))}
+    held = jobs[0].holdout  # cluster 0: trajectories of 4, 5 and 6 transitions
+    assert held is not None and len(held) == 15
+    runs = [held[:4], held[4:9], held[9:]]
+    assert all(r.all() or not r.any() for r in runs) and sum(r[0] for r in runs) == 1
+    assert jobs[1].holdout is None and jobs[2].holdout is None  # one trajectory each
+    assert jobs[0].checkpoint_every == 4
+
+
+def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
+    import json
+
+    import torch
+
+    from oodil.adversarial.gail import train_gail
+    from oodil.adversarial.selection import Checkpoints
+    from oodil.transfer import run_transfer_job
+
+    demos = _with_sim_state((30, 30, 30), [5.0, 30.0, 55.0])
+    cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1, disc_batch=32)
+    (job,) = transfer_jobs(demos, "ours", np.zeros(3, int), _driving(20), cfg, 96, 0,
+                           tmp_path, select=("least_distinguishable", 32, 0.34))
+    held = job.holdout
+    cp = Checkpoints.from_holdout(job.s[held], job.s_next[held], np.ones(int(held.sum())), 32,
+                                  96, job.seed, keep_discriminator=True)
+    result = train_gail(job.env.make, job.s, job.s_next, (~held).astype(float), cfg, 96,
+                        job.seed, checkpoints=cp)
+    kept = cp.steps.index(result.selection["kept_step"])
+    assert len(cp.discriminators) == len(cp.steps) >= 3
+    for name, value in result.discriminator.state_dict().items():
+        torch.testing.assert_close(value, cp.discriminators[kept][name])
+    # each recorded D judged its rollout before that rollout's updates: none is the final D
+    assert not torch.equal(cp.discriminators[-1]["net.0.weight"],
+                           cp.discriminators[0]["net.0.weight"])
+    # the transfer job does the same and reads its logits from the D it keeps
+    res = run_transfer_job(job)
+    info = json.loads((tmp_path / "cluster_0" / "job.json").read_text())
+    assert info["selection"]["rule"] == "least_distinguishable"
+    from oodil.adversarial.discriminator import load_discriminator
+    disc = load_discriminator(str(tmp_path / "cluster_0" / "discriminator.pt"))
+    np.testing.assert_allclose(res.logits, disc.logit_policy(job.s, job.s_next), rtol=1e-5)

@@ -128,7 +128,8 @@ class _GAILCallback(BaseCallback):
     def _on_rollout_end(self) -> None:
         s, s_next = self.venv.pop_transitions()
         if self.checkpoints is not None and self.checkpoints.due(int(self.num_timesteps)):
-            self.checkpoints.record(int(self.num_timesteps), self.model.policy, s, s_next)
+            self.checkpoints.record(int(self.num_timesteps), self.model.policy, s, s_next,
+                                    self.disc)
         policy = (torch.from_numpy(s), torch.from_numpy(s_next))
         if self.disc.absorbing:
             policy = with_absorbing_ends(*policy, torch.from_numpy(self.venv.pop_terminal_states()))
@@ -292,6 +293,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     if checkpoints is not None:
         kept, scores = checkpoints.choose()
         model.policy.load_state_dict(checkpoints.states[kept])
+        if checkpoints.keep_discriminator:
+            disc.load_state_dict(checkpoints.discriminators[kept])
         selection = {"rule": "least_distinguishable", "kept_step": checkpoints.steps[kept],
                      "checkpoints": scores}
     return GAILResult(model=model, discriminator=disc, curve=callback.curve,

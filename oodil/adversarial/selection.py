@@ -15,6 +15,9 @@ held-out demonstrations (a classifier two-sample test):
 Each checkpoint gets its own classifier of the same capacity and data size, so scores are
 comparable across checkpoints, unlike the GAIL's own discriminator, which changes as it trains.
 The true reward appears nowhere: only states of the demonstrations and of the rollouts.
+The transfer stage's ``transfer.select`` applies the same rule to each cluster's GAIL and
+reads the discriminator of the kept checkpoint as D_k (the authors keep the best-return
+checkpoint, which needs the reward).
 """
 
 from __future__ import annotations
@@ -70,27 +73,38 @@ class Checkpoints:
     states: list[dict] = field(default_factory=list)
     samples: list[np.ndarray] = field(default_factory=list)
     next_step: int = 0
+    keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
+    discriminators: list[dict] = field(default_factory=list)
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
-                     every: int, total: int, seed: int) -> Checkpoints:
+                     every: int, total: int, seed: int,
+                     keep_discriminator: bool = False) -> Checkpoints:
         w = np.asarray(weights, dtype=np.float64)
         if not w.sum() > 0:
             raise ValueError("the held-out demonstrations all weigh 0; raise imitate.holdout")
         rng = np.random.default_rng(seed)
         idx = rng.choice(len(w), size=min(SAMPLE, len(w)), p=w / w.sum())
-        return cls(features(s[idx], s_next[idx]), every, total, seed)
+        return cls(features(s[idx], s_next[idx]), every, total, seed,
+                   keep_discriminator=keep_discriminator)
 
     def due(self, step: int) -> bool:
         return step >= self.next_step or step >= self.total
 
     def record(self, step: int, policy: torch.nn.Module, s: np.ndarray,
-               s_next: np.ndarray) -> None:
-        """Keep the policy's parameters and a sample of the rollout they collected."""
+               s_next: np.ndarray, discriminator: torch.nn.Module | None = None) -> None:
+        """Keep the policy's parameters (and, with ``keep_discriminator``, the
+        discriminator's as it judged that rollout) and a sample of the rollout they
+        collected."""
         rng = np.random.default_rng(self.seed + len(self.steps) + 1)
         idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
         self.steps.append(int(step))
         self.states.append({k: v.detach().clone() for k, v in policy.state_dict().items()})
+        if self.keep_discriminator:
+            if discriminator is None:
+                raise ValueError("keep_discriminator: record() needs the discriminator")
+            self.discriminators.append({k: v.detach().clone()
+                                        for k, v in discriminator.state_dict().items()})
         self.samples.append(features(s[idx], s_next[idx]))
         while self.next_step <= step:
             self.next_step += self.every
