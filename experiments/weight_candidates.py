@@ -15,7 +15,8 @@ transition's logit of its cluster's D_k in ``<out>/<pool>_<seed>/<config>/``. Ph
 turns those logits into each candidate's weights (``oodil.transferability`` names the rules),
 prints the label-free diagnostics and, for evaluation only, the mass on ``transferable``, and
 trains the imitate stage's final GAIL per seed on them, with 100 of the evaluate stage's
-episodes. Choose only on validation pools: seeds the reported replicates do not use.
+episodes (``--checkpoint-every N``: with ``imitate.select: least_distinguishable``).
+Choose only on validation pools: seeds the reported replicates do not use.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from oodil.adversarial.selection import holdout_mask  # noqa: E402
 from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.config import compose  # noqa: E402
 from oodil.data.demos import Demonstrations, read_demos, write_demos  # noqa: E402
@@ -143,16 +145,21 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     results_path = folder / "final.json"
     figures = json.loads(results_path.read_text()) if results_path.exists() else {}
     seeds = [int(x) for x in args.final_seeds.split(",") if x]
+    _, traj = demos.transition_index()
+    select = args.checkpoint_every > 0  # imitate.select least_distinguishable
     jobs = []
     for cand in args.candidates.split(","):
         weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
                                     saved["ours_no_cluster"])
-        entry = figures.setdefault(cand, {"final": {}})
+        key = cand + ("@ld" if select else "")
+        entry = figures.setdefault(key, {"final": {}})
         entry["diagnostics"] = weight_quality(demos, weights, start_groups)
         s, s_next, w = aligned_transitions(demos, weights)
-        jobs += [ImitateJob(cand, seed, s, s_next, w, env, final_gail,
+        jobs += [ImitateJob(key, seed, s, s_next, w, env, final_gail,
                             int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
-                            str(folder / "policies" / f"{cand}_{seed}.zip"), terminal=terminal)
+                            str(folder / "policies" / f"{key}_{seed}.zip"), terminal=terminal,
+                            holdout=holdout_mask(traj, 0.1, seed) if select else None,
+                            checkpoint_every=args.checkpoint_every)
                  for seed in seeds if str(seed) not in entry["final"]]
     for cand, seed, final in run_jobs(final_success, jobs, executor):
         figures[cand]["final"][str(seed)] = final
@@ -170,6 +177,8 @@ def main() -> None:
     parser.add_argument("--config", action="append", required=True)
     parser.add_argument("--candidates", default="transition")
     parser.add_argument("--final-seeds", default="0")
+    parser.add_argument("--checkpoint-every", type=int, default=0,
+                        help="final GAIL: keep the least distinguishable checkpoint (key @ld)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("data/candidates"))
     args = parser.parse_args()
