@@ -104,11 +104,11 @@ def run_checkpointed(task: CheckpointedTransfer) -> tuple[str, int, TransferResu
     warm_up()
 
     def score(_model, disc) -> dict:
-        return {"weights": disc.probability_policy(job.s, job.s_next)}
+        return {"logits": disc.logit_policy(job.s, job.s_next)}
 
     result = train_gail(job.env.make, job.s, job.s_next, None, job.gail, job.steps, job.seed,
                         evaluator=score, eval_every=task.every, demo_terminal=job.terminal)
-    final = result.curve[-1]["weights"]
+    final = result.curve[-1]["logits"]
     return (task.setting, task.seed,
             TransferResult(job.method, job.cluster, final, result.env_steps, result.seconds),
             result.curve)
@@ -149,7 +149,7 @@ def transfer_points(demos, labels: np.ndarray, score: str, runs: list[tuple]
     n = min(len(curve) for _, curve in runs)
     points = []
     for i in range(n):
-        results = [dataclasses.replace(res, weights=curve[i]["weights"]) for res, curve in runs]
+        results = [dataclasses.replace(res, logits=curve[i]["logits"]) for res, curve in runs]
         weights = clustered_weights(demos, labels, results, score)
         auc = weight_quality(demos, weights)["roc_auc"]
         points.append((sum(c[i]["step"] for _, c in runs),
