@@ -36,7 +36,7 @@ SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi
 FIELDS = ["scenario", "composition", "method", "n",
           *(f"{name}_{part}" for name in SCORES for part in SCORE_PARTS),
           "roc_auc", "weight_env_steps", "final_env_steps", "final_seeds", "run_seconds",
-          "paper_mean", "paper_std"]
+          "ess_share", "second_half", "paper_mean", "paper_std"]
 
 
 @dataclass(frozen=True)
@@ -143,6 +143,8 @@ def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
         final = [r["env_steps_imitate_per_seed"] for r in results
                  if "env_steps_imitate_per_seed" in r]
         seconds = [run.seconds for run, _ in members if run.seconds is not None]
+        sampling = [s for s in (run.transfer.get(method, {}).get("sampling")
+                                for run, _ in members) if s is not None]
         paper = paper_cell(scenario, comp, method)
         rows.append({**row,
                      "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
@@ -150,6 +152,12 @@ def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
                      "final_env_steps": int(np.mean(final)) if final else None,
                      "final_seeds": int(sum(int(r.get("seeds", 1)) for r in results)),
                      "run_seconds": round(float(np.median(seconds)), 1) if seconds else None,
+                     "ess_share": round(float(np.mean([s["ess_trajectories"] / s["trajectories"]
+                                                        for s in sampling])), 3)
+                     if sampling else None,
+                     "second_half": round(float(np.mean([s["mass_second_half"]
+                                                         for s in sampling])), 3)
+                     if sampling else None,
                      "paper_mean": None if paper is None else paper[0],
                      "paper_std": None if paper is None else paper[1]})
     return sorted(rows, key=lambda r: (r["scenario"], _comp_key(r["composition"]), r["method"]))
@@ -194,20 +202,25 @@ def to_markdown(rows: list[dict], level: int = 2) -> str:
     """One table per (scenario, composition), a row per method (``ours`` first): n, return and
     success (IQM [95 % CI] and mean ± std over replicates), the probability that ``ours``
     improves on the method, the weights' ROC-AUC against ``transferable`` at the env steps
-    they cost, and the paper's return."""
+    they cost, where the runs carry them the sampling diagnostics (effective sample size as a
+    share of the trajectories, mass on trajectories' second halves), and the paper's
+    return."""
     out = io.StringIO()
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
                       key=lambda r: r["method"] != REFERENCE)
         success = any(r["success_iqm"] is not None for r in mine)
         paper = any(r["paper_mean"] is not None for r in mine)
+        sampling = any(r.get("ess_share") is not None for r in mine)
         head = ["method", "n", "return: IQM [95 % CI]", "return: mean ± std"]
         if success:
             head += ["success: IQM [95 % CI]", "success: mean ± std"]
         head += [f"P({REFERENCE} > method): return"]
         if success:
             head += [f"P({REFERENCE} > method): success"]
-        head += ["ROC-AUC @ env steps of the weights"] + (["paper"] if paper else [])
+        head += ["ROC-AUC @ env steps of the weights"]
+        head += ["ESS / trajectories, mass on 2nd halves"] if sampling else []
+        head += ["paper"] if paper else []
         out.write(f"{'#' * level} {scenario}, composition {comp}\n\n| " + " | ".join(head) + " |\n|"
                   + "---|" * len(head) + "\n")
         for r in mine:
@@ -218,6 +231,9 @@ def to_markdown(rows: list[dict], level: int = 2) -> str:
             if success:
                 cells.append(poi_text(r, "success"))
             cells.append(weights_text(r))
+            if sampling:
+                cells.append("" if r.get("ess_share") is None
+                             else f"{r['ess_share']:.2f}, {r['second_half']:.2f}")
             if paper:
                 cells.append("" if r["paper_mean"] is None
                              else f"{r['paper_mean']:.0f} ± {r['paper_std']:.0f}")

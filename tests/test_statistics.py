@@ -58,3 +58,31 @@ def test_improvement_is_certain_when_every_run_is_better():
     p, low, high = improvement_with_ci(np.array([[1.0], [3.0]]), np.array([[2.0], [2.0]]),
                                        reps=2000)
     assert p == 0.5 and low < 0.5 < high
+
+
+def test_sampling_diagnostics_measure_where_the_batches_go():
+    from conftest import make_table
+
+    from oodil.data import validate_table
+    from oodil.data.weights import Weights
+    from oodil.statistics import sampling_diagnostics
+
+    _, demos = validate_table(make_table(lengths=(5, 5, 3)))  # 4, 4, 2 transitions
+    demos.transferable = np.array([True, False, True])
+    cluster = np.array([0, 0, 1])
+    uniform = sampling_diagnostics(demos, Weights.for_demos(demos, np.ones(10), cluster),
+                                   np.array(["left", "right", "left"]))
+    assert uniform["ess_transitions"] == 10.0
+    assert uniform["ess_trajectories"] == round(1 / (0.4 ** 2 + 0.4 ** 2 + 0.2 ** 2), 1)
+    assert uniform["mass_second_half"] == 0.5
+    assert uniform["mass_by_cluster"] == {"0": 0.8, "1": 0.2}
+    assert uniform["mass_by_start"] == {"left": 0.6, "right": 0.4}
+    assert uniform["mass_transferable"] == 0.6
+    # weights that reach only each path's start starve its second half
+    starved = np.array([1, 1, 0, 0, 1, 1, 0, 0, 1, 0], dtype=float)
+    s = sampling_diagnostics(demos, Weights.for_demos(demos, starved, cluster))
+    assert s["mass_second_half"] == 0.0 and s["ess_transitions"] == 5.0
+    assert "mass_by_start" not in s
+    one = sampling_diagnostics(demos, Weights.for_demos(demos, np.r_[np.ones(4), np.zeros(6)],
+                                                        cluster))
+    assert one["ess_trajectories"] == 1.0 and one["mass_transferable"] == 1.0
