@@ -27,6 +27,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -140,7 +141,8 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     saved = np.load(folder / "logits.npz")
     env = target_env(params)
     start_groups = build(params).start_groups(demos)
-    final_gail = GAILConfig.from_params(params["gail"])
+    final_gail = GAILConfig.from_params(params["gail"], dict(
+        (k, yaml.safe_load(v)) for k, v in (o.split("=", 1) for o in args.gail)), "--gail")
     terminal = demos.terminal_transitions(env.max_episode_steps)
     results_path = folder / "final.json"
     figures = json.loads(results_path.read_text()) if results_path.exists() else {}
@@ -151,7 +153,7 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     for cand in args.candidates.split(","):
         weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
                                     saved["ours_no_cluster"])
-        key = cand + ("@ld" if select else "")
+        key = cand + ("@ld" if select else "") + "".join(f"@{o}" for o in args.gail)
         entry = figures.setdefault(key, {"final": {}})
         entry["diagnostics"] = weight_quality(demos, weights, start_groups)
         s, s_next, w = aligned_transitions(demos, weights)
@@ -179,6 +181,8 @@ def main() -> None:
     parser.add_argument("--final-seeds", default="0")
     parser.add_argument("--checkpoint-every", type=int, default=0,
                         help="final GAIL: keep the least distinguishable checkpoint (key @ld)")
+    parser.add_argument("--gail", action="append", default=[],
+                        help="final GAIL: a gail setting KEY=VALUE (key @KEY=VALUE)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("data/candidates"))
     args = parser.parse_args()
