@@ -81,6 +81,11 @@ transfer:
     learning_rate: 0.001
     disc_lr: 0.003
   score: transition
+  starts: target
+  scaling: cluster
+  select: last
+  checkpoint_every: 0
+  holdout: 0.1
 baselines:
   gamma: 0.99
   fail_distance: 3.0
