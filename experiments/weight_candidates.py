@@ -7,6 +7,8 @@
     # 2. every candidate's weights, diagnostics and final GAIL per seed
     python experiments/weight_candidates.py final --pool mixed --seed 101 --config base \\
         --candidates transition,trajectory_logit --final-seeds 0,1,2 --out data/candidates
+    # 3. the table over every pool and config done so far
+    python experiments/weight_candidates.py table --out data/candidates
 
 Phase ``transfer`` generates the pool, clusters it and runs the transfer stage's jobs of
 ``ours`` and ``ours_no_cluster`` under each ``--config NAME=OVERRIDES`` (Hydra overrides on
@@ -170,13 +172,47 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     results_path.write_text(json.dumps(figures, indent=1) + "\n")
 
 
+def table_phase(args: argparse.Namespace) -> None:
+    """Per (config, candidate): success per validation pool and its mean per pool kind,
+    with the label-free sampling diagnostics averaged over pools; as Markdown and JSON."""
+    rows: dict[tuple[str, str], dict] = {}
+    for path in sorted(args.out.glob("*_*/*/final.json")):
+        pool_seed, config = path.parent.parent.name, path.parent.name
+        for cand, entry in json.loads(path.read_text()).items():
+            row = rows.setdefault((config, cand), {"success": {}, "diagnostics": {}})
+            for seed, final in entry["final"].items():
+                row["success"][f"{pool_seed}/{seed}"] = final["success_rate"]
+            row["diagnostics"][pool_seed] = entry["diagnostics"]["sampling"]
+    lines = ["| config | candidate | " + " | ".join(f"{k} success: per pool, mean"
+                                                   for k in ("paper", "mixed"))
+             + " | ESS / trajectories | mass on 2nd halves | mass on transferable |",
+             "|---|---|---|---|---|---|---|"]
+    for (config, cand), row in sorted(rows.items()):
+        cells = []
+        for kind in ("paper", "mixed"):
+            vals = [v for k, v in sorted(row["success"].items()) if k.startswith(kind)]
+            cells.append(" / ".join(f"{v:.2f}" for v in vals)
+                         + (f" → {np.mean(vals):.2f}" if vals else ""))
+        diag = list(row["diagnostics"].values())
+        ess = np.mean([d["ess_trajectories"] / d["trajectories"] for d in diag])
+        half = np.mean([d["mass_second_half"] for d in diag])
+        mass = np.mean([d["mass_transferable"] for d in diag])
+        lines.append(f"| {config} | `{cand}` | {cells[0]} | {cells[1]} | {ess:.2f} | "
+                     f"{half:.2f} | {mass:.2f} |")
+    print("\n".join(lines))
+    if args.table:
+        args.table.write_text(json.dumps({f"{c}/{k}": v for (c, k), v in rows.items()},
+                                         indent=1) + "\n")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("phase", choices=("transfer", "final"))
+    parser.add_argument("phase", choices=("transfer", "final", "table"))
     parser.add_argument("--pool", default="paper")
-    parser.add_argument("--seed", type=int, required=True)
-    parser.add_argument("--config", action="append", required=True)
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--config", action="append")
+    parser.add_argument("--table", type=Path, help="table: also write the figures as JSON")
     parser.add_argument("--candidates", default="transition")
     parser.add_argument("--final-seeds", default="0")
     parser.add_argument("--checkpoint-every", type=int, default=0,
@@ -186,6 +222,11 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("data/candidates"))
     args = parser.parse_args()
+    if args.phase == "table":
+        table_phase(args)
+        return
+    if args.seed is None or not args.config:
+        parser.error("transfer and final need --seed and --config")
     executor = Executor(n_workers=args.workers)
     (transfer_phase if args.phase == "transfer" else final_phase)(args, executor)
 
