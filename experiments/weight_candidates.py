@@ -7,6 +7,8 @@
     # 2. every candidate's weights, diagnostics and final GAIL per seed
     python experiments/weight_candidates.py final --pool mixed --seed 101 --config base \\
         --candidates transition,trajectory_logit --final-seeds 0,1,2 --out data/candidates
+    # 2b. more K = 1 GAILs (other seeds) for the k1ens_<rule> candidates
+    python experiments/weight_candidates.py ensemble --pool mixed --seed 101 --config base
     # 3. the table over every pool and config done so far
     python experiments/weight_candidates.py table --out data/candidates
 
@@ -88,6 +90,32 @@ def transfer_phase(args: argparse.Namespace, executor: Executor) -> None:
         (out / "overrides.json").write_text(json.dumps(extra) + "\n")
 
 
+def ensemble_phase(args: argparse.Namespace, executor: Executor) -> None:
+    """``--k1-seeds N`` more K = 1 GAILs on a pool's saved config (other seeds), their logits
+    in ``k1_ensemble.npz`` beside ``logits.npz``."""
+    folder = args.out / f"{args.pool}_{args.seed}" / args.config[0]
+    target = folder / "k1_ensemble.npz"
+    if target.exists():
+        print(f"{target}: done", flush=True)
+        return
+    extra = json.loads((folder / "overrides.json").read_text())
+    params = compose(_overrides(args.pool, args.seed, extra))
+    demos = read_demos(folder / "demos.parquet")
+    env = target_env(params)
+    gail = GAILConfig.for_transfer(params)
+    steps = int(params["transfer"]["steps"])
+    zeros = np.zeros(demos.n_trajectories, np.int32)
+    jobs = [job for i in range(1, args.k1_seeds + 1)
+            for job in transfer_jobs(demos, f"k1_{i}", zeros, env, gail, steps,
+                                     args.seed + ENSEMBLE_SEED_STRIDE * i,
+                                     folder / f"k1_{i}", **_job_settings(params, demos))]
+    logits = {res.method: _logits(res) for res in run_jobs(run_transfer_job, jobs, executor)}
+    np.savez(target, **logits)
+
+
+ENSEMBLE_SEED_STRIDE = 7919  # seeds of the extra K = 1 GAILs: seed + stride * i
+
+
 def _job_settings(params: dict, demos: object) -> dict:
     """``transfer.starts`` and ``transfer.scaling``, as the transfer stage passes them."""
     block = params["transfer"]
@@ -103,7 +131,8 @@ def _logits(res: object) -> np.ndarray:
 
 
 def candidate_weights(name: str, demos: Demonstrations, labels: np.ndarray,
-                      ours: np.ndarray, k1: np.ndarray) -> Weights:
+                      ours: np.ndarray, k1: np.ndarray,
+                      ensemble: list[np.ndarray] | None = None) -> Weights:
     """Candidate ``name``'s weights from the logits of ``ours``' D_k and of the K = 1 GAIL's D:
     a ``transfer.score`` rule on ``ours`` (``k1_<rule>``: on K = 1), ``floor`` (D, at least
     half its cluster's mean D), ``blend`` / ``blend_logit`` (the mean of ``ours`` and K = 1
@@ -121,6 +150,9 @@ def candidate_weights(name: str, demos: Demonstrations, labels: np.ndarray,
     elif name.startswith("blend"):
         rule = "trajectory_logit" if name == "blend_logit" else "trajectory_mean"
         w = (transferability(ours, traj, rule) + transferability(k1, traj, rule)) / 2
+    elif name.startswith("k1ens_"):  # the mean over K = 1 GAILs of several seeds
+        rule = name.removeprefix("k1ens_")
+        w = np.mean([transferability(x, traj, rule) for x in [k1, *(ensemble or [])]], axis=0)
     elif name.startswith("k1_"):
         w = transferability(k1, traj, name.removeprefix("k1_"))
     else:
@@ -141,6 +173,8 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     params = compose(_overrides(args.pool, args.seed, extra))
     demos = read_demos(folder / "demos.parquet")
     saved = np.load(folder / "logits.npz")
+    ensemble = ([v for _, v in sorted(np.load(folder / "k1_ensemble.npz").items())]
+                if (folder / "k1_ensemble.npz").exists() else None)
     env = target_env(params)
     start_groups = build(params).start_groups(demos)
     final_gail = GAILConfig.from_params(params["gail"], dict(
@@ -154,7 +188,7 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     jobs = []
     for cand in args.candidates.split(","):
         weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
-                                    saved["ours_no_cluster"])
+                                    saved["ours_no_cluster"], ensemble)
         key = cand + ("@ld" if select else "") + "".join(f"@{o}" for o in args.gail)
         entry = figures.setdefault(key, {"final": {}})
         entry["diagnostics"] = weight_quality(demos, weights, start_groups)
@@ -208,7 +242,9 @@ def table_phase(args: argparse.Namespace) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("phase", choices=("transfer", "final", "table"))
+    parser.add_argument("phase", choices=("transfer", "ensemble", "final", "table"))
+    parser.add_argument("--k1-seeds", type=int, default=3,
+                        help="ensemble: extra K = 1 GAILs (other seeds) to average")
     parser.add_argument("--pool", default="paper")
     parser.add_argument("--seed", type=int)
     parser.add_argument("--config", action="append")
@@ -228,7 +264,8 @@ def main() -> None:
     if args.seed is None or not args.config:
         parser.error("transfer and final need --seed and --config")
     executor = Executor(n_workers=args.workers)
-    (transfer_phase if args.phase == "transfer" else final_phase)(args, executor)
+    {"transfer": transfer_phase, "ensemble": ensemble_phase,
+     "final": final_phase}[args.phase](args, executor)
 
 
 if __name__ == "__main__":
