@@ -12,8 +12,7 @@ defaults:
 
 seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
 methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate; all:
-                         # ours, ours_authors, naive_gail, ours_no_cluster, kmeans, id_random,
-                         # id_gail, fmdp,
+                         # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp,
                          # and the upper bounds no user has: fmdp_oracle, oracle
 n_workers: auto          # parallel training jobs (auto = one per core)
 executor:                # where the independent jobs (clusters, baseline groups, seeds) run

@@ -4,9 +4,6 @@ from __future__ import annotations
 
 # method -> how its transferability is measured
 CLUSTERED_GAIL = {"ours": "the cluster stage's assignments, one GAIL per cluster",
-                  "ours_authors": "ours as the authors' code runs it: each cluster's GAIL from "
-                                  "its own start states, one input scaling, w = sigmoid of the "
-                                  "mean logit per trajectory",
                   "ours_no_cluster": "one GAIL over all demonstrations (K = 1)",
                   "kmeans": "k-means on sub-trajectories (Appendix C.6), one GAIL per cluster"}
 UNIFORM = {"naive_gail": "every transition weighted 1"}

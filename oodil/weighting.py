@@ -86,23 +86,17 @@ def _uniform_groups(demos: Demonstrations) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ClusteredGail:
-    """One GAIL per cluster, D_k read as the weight (ours, ours_authors, ours_no_cluster,
-    kmeans). ``transfer`` overrides the transfer settings (score, starts, scaling) for this
-    method alone; the rest follow ``transfer.*``."""
+    """One GAIL per cluster, D_k read as the weight (ours, ours_no_cluster, kmeans)."""
 
     name: str
     clustering: str  # "stage": the cluster stage's clusters; else ClusterConfig.method
     needs: tuple[str, ...] = ()
-    transfer: tuple[tuple[str, str], ...] = ()  # (WeightSettings field, value)
-
-    def settings(self, s: WeightSettings) -> WeightSettings:
-        return replace(s, **dict(self.transfer))
 
     def check(self, demos: Demonstrations) -> None:
         pass
 
     def jobs(self, run: WeightRun, done: dict[str, list]) -> list:
-        s = self.settings(run.settings)
+        s = run.settings
         model: ClusterModel | None = None
         if self.clustering == "stage":
             labels = np.asarray(run.cluster_labels, dtype=np.int32)
@@ -123,7 +117,7 @@ class ClusteredGail:
 
     def assemble(self, run: WeightRun, results: list) -> Weights:
         return clustered_weights(run.demos, run.groups[self.name], results,
-                                 self.settings(run.settings).transfer_score)
+                                 run.settings.transfer_score)
 
 
 def clustered_weights(demos: Demonstrations, traj_cluster: np.ndarray, results: list,
@@ -223,9 +217,6 @@ def require_labels(demos: Demonstrations) -> np.ndarray:
 
 WEIGHT_METHODS: dict[str, WeightMethod] = {m.name: m for m in (
     ClusteredGail("ours", "stage"),
-    ClusteredGail("ours_authors", "stage", transfer=(("transfer_score", "trajectory_logit"),
-                                                     ("transfer_starts", "own"),
-                                                     ("transfer_scaling", "pool"))),
     ClusteredGail("ours_no_cluster", "none"),
     ClusteredGail("kmeans", "kmeans"),
     Fixed("naive_gail", lambda d: np.ones(d.n_trajectories, dtype=np.float32),

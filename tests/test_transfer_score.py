@@ -185,23 +185,3 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
     from oodil.adversarial.discriminator import load_discriminator
     disc = load_discriminator(str(tmp_path / "cluster_0" / "discriminator.pt"))
     np.testing.assert_allclose(res.logits, disc.logit_policy(job.s, job.s_next), rtol=1e-5)
-
-
-def test_ours_authors_runs_the_authors_transfer_and_ours_stays_eq_6(tmp_path):
-    from oodil.settings import BaselineConfig, ClusterConfig
-    from oodil.weighting import WEIGHT_METHODS, WeightRun, WeightSettings
-
-    demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
-    settings = WeightSettings(GAILConfig(), 10, ClusterConfig(), BaselineConfig(), 0)
-    run = WeightRun(demos, np.array([0, 1, 0, 1]), _driving(), settings, tmp_path)
-    authors = WEIGHT_METHODS["ours_authors"].jobs(run, {})
-    ours = WEIGHT_METHODS["ours"].jobs(run, {})
-    assert all(j.starts is not None and j.disc_scaling is not None for j in authors)
-    assert all(j.starts is None and j.disc_scaling is None for j in ours)
-    logits = {0: np.array([-3, -3, 5, 5, 1, 1, 1, 1, 1], np.float32),
-              1: np.array([2, 0, 0, 0, 0, 0, 0], np.float32)}
-    results = [TransferResult("x", k, v, 0, 0.0) for k, v in logits.items()]
-    w_authors = WEIGHT_METHODS["ours_authors"].assemble(run, results).weight
-    np.testing.assert_allclose(w_authors[:4], sigmoid(1.0), rtol=1e-6)  # σ(mean logit)
-    w_ours = WEIGHT_METHODS["ours"].assemble(run, results).weight
-    np.testing.assert_allclose(w_ours[:4], sigmoid(np.array([-3, -3, 5, 5])), rtol=1e-6)
