@@ -80,9 +80,9 @@ transfer:
     n_epochs: 2
     learning_rate: 0.001
     disc_lr: 0.003
-  score: transition
-  starts: target
-  scaling: cluster
+  score: trajectory_logit
+  starts: own
+  scaling: pool
   select: last
   checkpoint_every: 0
   holdout: 0.1

@@ -185,3 +185,15 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
     from oodil.adversarial.discriminator import load_discriminator
     disc = load_discriminator(str(tmp_path / "cluster_0" / "discriminator.pt"))
     np.testing.assert_allclose(res.logits, disc.logit_policy(job.s, job.s_next), rtol=1e-5)
+
+
+def test_drivings_ours_weighs_trajectories_as_the_authors_do(repo):
+    from oodil.config import compose
+    from oodil.settings import load_settings
+
+    params = compose(["scenario=driving"])
+    assert params["transfer"]["score"] == "trajectory_logit"
+    assert (params["transfer"]["starts"], params["transfer"]["scaling"]) == ("own", "pool")
+    committed = load_settings(repo / "params.yaml").transfer
+    assert (committed.score, committed.starts, committed.scaling) == (
+        "trajectory_logit", "own", "pool")

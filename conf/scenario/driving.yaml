@@ -18,5 +18,11 @@ gail: {n_envs: 128, n_steps: 32, batch_size: 1024, n_epochs: 5, learning_rate: 0
 transfer:                # the per-cluster GAILs only: a discriminator that ranks quickly
   gail: {n_envs: 256, n_steps: 16, batch_size: 4096, n_epochs: 2, learning_rate: 0.001,
          disc_lr: 0.003}  # (transfer.steps stays 600k: at 196k the final GAIL failed)
+  # the authors' transferability: each cluster's GAIL from its own start states, one input
+  # scaling, sigmoid of the mean logit per trajectory (was Eq. 6 per transition; chosen on
+  # the validation pools, docs/protocol.md#the-weights-on-driving-issue-15)
+  score: trajectory_logit
+  starts: own
+  scaling: pool
 imitate: {steps: 786432, eval_every: 131072}  # was 1.5M and 150k
 cluster: {joint_iters: 600}  # was 2000: the same purity on the validation pools (seeds 1, 2)
