@@ -207,16 +207,24 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
 
 
 def table_phase(args: argparse.Namespace) -> None:
-    """Per (config, candidate): success per validation pool and its mean per pool kind,
-    with the label-free sampling diagnostics averaged over pools; as Markdown and JSON."""
+    """Per (config, candidate): success per validation pool (the final seed that is the
+    pool's seed) and its mean per pool kind, with the label-free sampling diagnostics
+    averaged over pools; then every pool and weighting trained under 5 or more final seeds,
+    with their spread. As Markdown, and as JSON with ``--table``."""
     rows: dict[tuple[str, str], dict] = {}
+    spread = []
     for path in sorted(args.out.glob("*_*/*/final.json")):
         pool_seed, config = path.parent.parent.name, path.parent.name
         for cand, entry in json.loads(path.read_text()).items():
             row = rows.setdefault((config, cand), {"success": {}, "diagnostics": {}})
             for seed, final in entry["final"].items():
-                row["success"][f"{pool_seed}/{seed}"] = final["success_rate"]
+                if seed == pool_seed.split("_")[1]:
+                    row["success"][pool_seed] = final["success_rate"]
             row["diagnostics"][pool_seed] = entry["diagnostics"]["sampling"]
+            if len(entry["final"]) >= 5:
+                vals = [f["success_rate"] for _, f in sorted(entry["final"].items(),
+                                                             key=lambda kv: int(kv[0]))]
+                spread.append((pool_seed, config, cand, vals))
     lines = ["| config | candidate | " + " | ".join(f"{k} success: per pool, mean"
                                                    for k in ("paper", "mixed"))
              + " | ESS / trajectories | mass on 2nd halves | mass on transferable |",
@@ -233,6 +241,12 @@ def table_phase(args: argparse.Namespace) -> None:
         mass = np.mean([d["mass_transferable"] for d in diag])
         lines.append(f"| {config} | `{cand}` | {cells[0]} | {cells[1]} | {ess:.2f} | "
                      f"{half:.2f} | {mass:.2f} |")
+    lines += ["", "| pool | config | weighting | success per final seed | mean | std |",
+              "|---|---|---|---|---|---|"]
+    for pool_seed, config, cand, vals in spread:
+        lines.append(f"| {pool_seed} | {config} | `{cand}` | "
+                     f"{' / '.join(f'{v:.2f}' for v in vals)} | {np.mean(vals):.2f} | "
+                     f"{np.std(vals, ddof=1):.2f} |")
     print("\n".join(lines))
     if args.table:
         args.table.write_text(json.dumps({f"{c}/{k}": v for (c, k), v in rows.items()},
