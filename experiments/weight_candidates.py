@@ -134,7 +134,8 @@ def candidate_weights(name: str, demos: Demonstrations, labels: np.ndarray,
                       ours: np.ndarray, k1: np.ndarray,
                       ensemble: list[np.ndarray] | None = None) -> Weights:
     """Candidate ``name``'s weights from the logits of ``ours``' D_k and of the K = 1 GAIL's D:
-    a ``transfer.score`` rule on ``ours`` (``k1_<rule>``: on K = 1), ``floor`` (D, at least
+    a ``transfer.score`` rule on ``ours`` (``k1_<rule>``: on K = 1; ``balanced_<rule>``: each
+    cluster's mass kept at its share of the transitions), ``floor`` (D, at least
     half its cluster's mean D), ``blend`` / ``blend_logit`` (the mean of ``ours`` and K = 1
     under trajectory_mean / trajectory_logit), or ``naive_gail`` and ``oracle``."""
     _, traj = demos.transition_index()
@@ -147,6 +148,13 @@ def candidate_weights(name: str, demos: Demonstrations, labels: np.ndarray,
         trans_cluster = labels[traj]
         means = {k: d[trans_cluster == k].mean() for k in np.unique(trans_cluster)}
         w = np.maximum(d, 0.5 * np.vectorize(means.get)(trans_cluster)).astype(np.float32)
+    elif name.startswith("balanced_"):  # each cluster keeps its uniform share of the mass
+        w = transferability(ours, traj, name.removeprefix("balanced_")).astype(np.float64)
+        trans_cluster = labels[traj]
+        for k in np.unique(trans_cluster):
+            m = trans_cluster == k
+            w[m] *= m.sum() / max(w[m].sum(), 1e-12)
+        w = w.astype(np.float32)
     elif name.startswith("blend"):
         rule = "trajectory_logit" if name == "blend_logit" else "trajectory_mean"
         w = (transferability(ours, traj, rule) + transferability(k1, traj, rule)) / 2
