@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from stable_baselines3 import PPO
 
 from oodil.config import compose
-from oodil.envs.driving_world import START_BANDS
+from oodil.envs.driving_world import start_band
 from oodil.model_files import load_sb3
 from oodil.scenarios import target_env
 from oodil.scenarios.driving import START_BAND_NAMES
@@ -40,8 +40,7 @@ def main() -> None:
     env = target_env(params).make(n)
     model = load_sb3(PPO, args.policy)
     obs, _ = env.reset(seed=args.eval_seed)
-    centres = np.array([(lo + hi) / 2 for lo, hi in START_BANDS])
-    band = np.abs(env.sim_states()[:, 0][:, None] - centres).argmin(axis=1)
+    band = start_band(env.sim_states()[:, 0])
     running = np.ones(n, bool)
     length, success, end_y = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
     while running.any():

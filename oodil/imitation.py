@@ -96,10 +96,9 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
 
     weights, checkpoints = job.weights, None
     if job.holdout is not None:
-        held = np.asarray(job.holdout, dtype=bool)
-        checkpoints = Checkpoints.from_holdout(job.s[held], job.s_next[held], job.weights[held],
-                                               job.checkpoint_every, job.steps, job.seed)
-        weights = np.where(held, 0.0, job.weights)
+        weights, checkpoints = Checkpoints.held_out(job.s, job.s_next, job.weights,
+                                                    job.holdout, job.checkpoint_every,
+                                                    job.steps, job.seed)
         if not weights.sum() > 0:
             raise ValueError(f"{job.method}: every demonstration it weighs is held out")
     init = load_sb3(PPO, job.init_policy) if job.init_policy else None

@@ -74,11 +74,10 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
     env = job.env if job.starts is None else StartingFrom(job.env, job.starts)
     weights, checkpoints = None, None
     if job.holdout is not None:
-        held = np.asarray(job.holdout, dtype=bool)
-        checkpoints = Checkpoints.from_holdout(job.s[held], job.s_next[held],
-                                               np.ones(int(held.sum())), job.checkpoint_every,
-                                               job.steps, job.seed, keep_discriminator=True)
-        weights = (~held).astype(np.float64)
+        weights, checkpoints = Checkpoints.held_out(job.s, job.s_next, np.ones(len(job.s)),
+                                                    job.holdout, job.checkpoint_every,
+                                                    job.steps, job.seed,
+                                                    keep_discriminator=True)
     result = train_gail(env.make, job.s, job.s_next, weights, job.gail, job.steps, job.seed,
                         demo_terminal=job.terminal, disc_scaling=job.disc_scaling,
                         checkpoints=checkpoints,

@@ -88,6 +88,18 @@ class Checkpoints:
         return cls(features(s[idx], s_next[idx]), every, total, seed,
                    keep_discriminator=keep_discriminator)
 
+    @classmethod
+    def held_out(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
+                 held: np.ndarray, every: int, total: int, seed: int,
+                 keep_discriminator: bool = False) -> tuple[np.ndarray, Checkpoints]:
+        """The GAIL's training weights (0 on the ``held`` transitions) and the checkpoints
+        that the held-out transitions judge."""
+        held = np.asarray(held, dtype=bool)
+        w = np.asarray(weights, dtype=np.float64)
+        checkpoints = cls.from_holdout(s[held], s_next[held], w[held], every, total, seed,
+                                       keep_discriminator)
+        return np.where(held, 0.0, w), checkpoints
+
     def due(self, step: int) -> bool:
         return step >= self.next_step or step >= self.total
 

@@ -91,6 +91,12 @@ def sample_start(rng: np.random.Generator) -> np.ndarray:
     return np.array([x, START_Y, heading])
 
 
+def start_band(x: np.ndarray) -> np.ndarray:
+    """Index into ``START_BANDS`` of the band whose centre is nearest each start's x."""
+    centres = np.array([(lo + hi) / 2 for lo, hi in START_BANDS])
+    return np.abs(np.asarray(x, dtype=np.float64)[:, None] - centres).argmin(axis=1)
+
+
 def wrap_angle(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 

@@ -299,9 +299,7 @@ class DrivingScenario(StepsPerSource):
         x; None without sim_state."""
         if demos.sim_state is None:
             return None
-        x = demos.sim_state[demos.offsets[:-1], 0]
-        centres = np.array([(lo + hi) / 2 for lo, hi in world.START_BANDS])
-        return np.array(START_BAND_NAMES)[np.abs(x[:, None] - centres).argmin(axis=1)]
+        return np.array(START_BAND_NAMES)[world.start_band(demos.sim_state[demos.offsets[:-1], 0])]
 
     def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
                      path: Path) -> None:
