@@ -11,6 +11,7 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/extras.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -21,6 +22,7 @@ stages:
       - oodil/settings.py
       - oodil/stage.py
       - oodil/statistics.py
+      - oodil/text.py
     params:
       - params.yaml:
     outs:
@@ -36,6 +38,7 @@ stages:
         - oodil/envs
         - oodil/experts.py
         - oodil/extras.py
+        - oodil/limits.py
         - oodil/methods.py
         - oodil/model_files.py
         - oodil/paths.py
@@ -46,6 +49,7 @@ stages:
         - oodil/settings.py
         - oodil/stage.py
         - oodil/statistics.py
+        - oodil/text.py
         - data/checked.txt
       params:
         - scenario
@@ -65,6 +69,7 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/extras.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -75,6 +80,7 @@ stages:
       - oodil/settings.py
       - oodil/stage.py
       - oodil/statistics.py
+      - oodil/text.py
       - data/models/experts
       - data/checked.txt
     params:
@@ -101,6 +107,7 @@ stages:
       - oodil/envs
       - oodil/experts.py
       - oodil/extras.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -112,6 +119,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/text.py
       - oodil/threads.py
       - data/demos/demos.parquet
       - data/checked.txt
@@ -143,6 +151,7 @@ stages:
       - oodil/extras.py
       - oodil/job_cache.py
       - oodil/jobs.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/novelty.py
@@ -158,6 +167,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/text.py
       - oodil/threads.py
       - oodil/transfer.py
       - oodil/transferability.py
@@ -195,6 +205,7 @@ stages:
       - oodil/imitation.py
       - oodil/job_cache.py
       - oodil/jobs.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/parallel.py
@@ -208,6 +219,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/text.py
       - oodil/threads.py
       - data/demos/demos.parquet
       - data/weights
@@ -239,6 +251,7 @@ stages:
       - oodil/evaluation.py
       - oodil/experts.py
       - oodil/extras.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/paths.py
@@ -250,6 +263,7 @@ stages:
       - oodil/settings.py
       - oodil/stage.py
       - oodil/statistics.py
+      - oodil/text.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/policy
@@ -290,6 +304,7 @@ stages:
       - oodil/imitation.py
       - oodil/job_cache.py
       - oodil/jobs.py
+      - oodil/limits.py
       - oodil/methods.py
       - oodil/model_files.py
       - oodil/novelty.py
@@ -305,6 +320,7 @@ stages:
       - oodil/stage.py
       - oodil/standardise.py
       - oodil/statistics.py
+      - oodil/text.py
       - oodil/threads.py
       - oodil/transfer.py
       - oodil/transferability.py

@@ -6,8 +6,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from oodil.data.demos import DataError, validate_file
+from oodil.data.demos import validate_file
 from oodil.report import demo_summary, format_table
+from oodil.text import escaped
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -30,7 +31,8 @@ def _import_minari(args: argparse.Namespace) -> int:
     write_demos(args.output, demos)
     flags = "with" if demos.transferable is not None else "without"
     print(f"imported {demos.n_trajectories} trajectories ({demos.n_transitions} transitions, "
-          f"obs_dim {demos.obs_dim}, sources {', '.join(dict.fromkeys(demos.source))}, "
+          f"obs_dim {demos.obs_dim}, sources "
+          f"{', '.join(escaped(s) for s in dict.fromkeys(demos.source))}, "
           f"{flags} transferable) -> {args.output}")
     return 0
 
@@ -98,7 +100,7 @@ def _params(args: argparse.Namespace) -> int:
     from oodil.data.atomic import atomic_path
     from oodil.settings import check_params, dvc_lock
 
-    params = compose(args.overrides, conf_dir=args.conf)
+    params = compose(args.overrides, conf_dir=args.conf, allow_env=args.allow_env)
     check_params(params)  # a bad setting is refused here, before DVC removes any output
     text = dump(params)
     if args.output == "-":
@@ -237,6 +239,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. scenario=hopper seed=1")
     p.add_argument("-o", "--output", default="params.yaml", help="file to write (- = stdout)")
     p.add_argument("--conf", default="conf", help="the Hydra config folder")
+    p.add_argument("--allow-env", action="store_true",
+                   help="let overrides read environment variables (${oc.env:NAME}); their "
+                        "values are written into params.yaml")
     p.set_defaults(func=_params)
 
     sc = sub.add_parser("score", help="weigh new demonstrations with a trained pipeline's "
@@ -327,16 +332,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from oodil.settings import ExecutorError
-    from oodil.stage import debugging
+    from oodil.stage import run_reporting_errors
 
-    try:
-        return int(args.func(args))
-    except (DataError, ValueError, FileNotFoundError, ExecutorError) as exc:
-        if debugging():
-            raise
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return run_reporting_errors(lambda: args.func(args))
 
 
 if __name__ == "__main__":

@@ -2,10 +2,11 @@
 
 DVC removes a stage's outputs before it runs, so each finished job is also kept in
 ``.oodil/jobs/<stage>/<key>/``: its result (arrays in ``arrays.npz``, the rest in
-``result.json``; nothing pickled) and the files it wrote. The key hashes everything the job
-depends on: its class, every field but its output path (arrays by bytes, the files it reads by
-content) and the source of the ``oodil`` package and the stage scripts, so a job whose inputs or
-code changed is run again. A stage that completes clears its cache.
+``result.json``; nothing pickled), the files it wrote, and a digest of all of it checked on
+restore (an entry edited, truncated or holding a link is a miss, recomputed). The key hashes
+everything the job depends on: its class, every field but its output path (arrays by bytes, the
+files it reads by content) and the source of the ``oodil`` package and the stage scripts, so a
+job whose inputs or code changed is run again. A stage that completes clears its cache.
 """
 
 from __future__ import annotations
@@ -14,7 +15,9 @@ import dataclasses
 import functools
 import hashlib
 import json
+import os
 import shutil
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +28,25 @@ from oodil.data.digest import content_sha256
 from oodil.jobs import input_paths
 
 ROOT = Path(".oodil") / "jobs"
+DIGEST_FILE = "digest"  # SHA-256 of the entry's key and every other file in it
+
+
+class DamagedEntry(ValueError):
+    """A job cache entry whose content is not what was stored."""
+
+
+def entry_digest(entry: Path, key: str) -> str:
+    """SHA-256 of ``key`` and the entry's files (names and bytes, in name order, the digest
+    file left out); a link anywhere in the entry is refused."""
+    digest = hashlib.sha256(key.encode())
+    for folder, dirs, names in os.walk(entry):
+        for name in (*dirs, *names):
+            if Path(folder, name).is_symlink():
+                raise DamagedEntry(f"{Path(folder, name)} is a link")
+    own = entry / DIGEST_FILE
+    for f in sorted(q for q in entry.rglob("*") if q.is_file() and q != own):
+        digest.update(str(f.relative_to(entry)).encode() + b"\0" + f.read_bytes())
+    return digest.hexdigest()
 
 
 @functools.cache
@@ -108,11 +130,19 @@ class JobCache:
                   flush=True)
 
     def restore(self, job: Any) -> Any | None:
-        """The job's result, its files put back where it writes them; None if not kept."""
+        """The job's result, its files put back where it writes them; None if not kept. An
+        entry that fails its digest, holds a link or does not parse is a miss: it is removed
+        with a warning and the job runs again; nothing of it is published."""
         entry = self.folder / self._key(job)
-        if not (entry / "result.json").exists():
+        if not entry.is_dir():
             return None
-        meta = json.loads((entry / "result.json").read_text())
+        try:
+            result = self._checked_result(entry, job)
+        except (DamagedEntry, OSError, ValueError, TypeError, KeyError) as exc:
+            print(f"warning: {self.stage}: the job cache entry {entry} is damaged ({exc}); the "
+                  f"job runs again", file=sys.stderr, flush=True)
+            shutil.rmtree(entry, ignore_errors=True)
+            return None
         files = _job_files(job)
         if files is not None:
             parent, _ = files
@@ -125,14 +155,24 @@ class JobCache:
                     shutil.copytree(kept, target, dirs_exist_ok=True)
                 else:
                     shutil.copy2(kept, target)
+        self.restored += 1
+        return result
+
+    def _checked_result(self, entry: Path, job: Any) -> Any:
+        """The entry's result, once its digest matches its content."""
+        kept = (entry / DIGEST_FILE).read_text().strip()
+        if kept != entry_digest(entry, self._key(job)):
+            raise DamagedEntry("its content does not match its digest")
+        meta = json.loads((entry / "result.json").read_text())
         with np.load(entry / "arrays.npz", allow_pickle=False) as arrays:
             fields = {**meta["fields"], **{k: arrays[k] for k in arrays.files}}
-        self.restored += 1
         return _result_class(meta["class"])(**fields)
 
     def store(self, job: Any, result: Any) -> None:
-        """Keep a finished job's result and files (atomically: a kill leaves no half entry)."""
-        with atomic_path(self.folder / self._key(job)) as tmp:
+        """Keep a finished job's result and files (atomically: a kill leaves no half entry),
+        with the digest of its content last."""
+        key = self._key(job)
+        with atomic_path(self.folder / key) as tmp:
             (tmp / "files").mkdir(parents=True)
             files = _job_files(job)
             if files is not None:
@@ -150,6 +190,7 @@ class JobCache:
             cls = type(result)
             (tmp / "result.json").write_text(json.dumps(
                 {"class": f"{cls.__module__}.{cls.__qualname__}", "fields": plain}))
+            (tmp / DIGEST_FILE).write_text(entry_digest(tmp, key) + "\n")
 
     def clear(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)

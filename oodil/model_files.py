@@ -26,6 +26,8 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
+from oodil.limits import check_limit, mlp_parameters
+
 SERIALIZED = ":serialized:"
 NEUTRAL = {"learning_rate": 0.0, "lr_schedule": None, "clip_range": 0.2, "clip_range_vf": None,
            "train_freq": (1, "step"), "target_kl": None}
@@ -59,13 +61,54 @@ class ModelFileError(ValueError):
     """A model file that cannot be loaded safely, or at all; the message names the file."""
 
 
-def _zip_data(path: Path) -> dict:
+# the members an SB3 zip holds: its JSON, torch state dicts, and two text files
+ZIP_MEMBER = re.compile(r"data|_stable_baselines3_version|system_info\.txt|[\w.]+\.pth")
+
+
+def _zip_members(path: Path) -> dict[str, bytes]:
+    """The members of an SB3 zip, each within the ``model_bytes`` limit before it is inflated."""
     try:
         with zipfile.ZipFile(path) as zf:
-            return json.loads(zf.read("data"))
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, UnicodeDecodeError,
-            OSError) as exc:
+            infos = zf.infolist()
+            for info in infos:
+                if not ZIP_MEMBER.fullmatch(info.filename):
+                    raise ModelFileError(f"{path}: holds {info.filename!r}, not a member of a "
+                                         f"stable-baselines3 model file")
+                check_limit("model_bytes", info.file_size, str(path),
+                            f"its member {info.filename!r}")
+            check_limit("model_bytes", sum(i.file_size for i in infos), str(path),
+                        "its decompressed size")
+            return {info.filename: zf.read(info) for info in infos}
+    except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as exc:
         raise ModelFileError(f"{path}: not a stable-baselines3 model file ({exc})") from exc
+
+
+def _zip_data(path: Path, members: dict[str, bytes]) -> dict:
+    try:
+        data = json.loads(members["data"])
+    except (KeyError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{path}: not a stable-baselines3 model file ({exc!r})") from exc
+    if not isinstance(data, dict):
+        raise ModelFileError(f"{path}: its data is not a JSON object")
+    return data
+
+
+def _is_plain(value: Any) -> bool:
+    """A number, bool or None, or a list / dict of them: what a kept field may hold."""
+    if value is None or isinstance(value, bool | int | float):
+        return True
+    if isinstance(value, list):
+        return all(_is_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, str) and _is_plain(v) for k, v in value.items())
+    return False
+
+
+def _kept_fields(data: dict) -> dict:
+    """The fields SB3 may see: plain numeric ones, and placeholders for the pickled ones (which
+    ``custom_objects`` replaces unopened); strings such as ``env`` and anything else dropped."""
+    return {k: v for k, v in data.items()
+            if _is_plain(v) or (isinstance(v, dict) and SERIALIZED in v)}
 
 
 def _box(entry: Any, what: str, path: Path) -> spaces.Box:
@@ -90,7 +133,8 @@ def load_sb3(cls: Any, path: str | os.PathLike, observation_space: spaces.Space 
     """An SB3 / sb3-contrib model of class ``cls`` with an ``MlpPolicy``, on the CPU, loaded
     without unpickling anything; given spaces must have the stored shapes."""
     path = Path(path)
-    data = _zip_data(path)
+    members = _zip_members(path)
+    data = _zip_data(path, members)
     policy = cls.policy_aliases["MlpPolicy"]
     stored = data.get("policy_class", {})
     if not isinstance(stored, dict) or stored.get("__module__") != policy.__module__:
@@ -104,14 +148,23 @@ def load_sb3(cls: Any, path: str | os.PathLike, observation_space: spaces.Space 
         if given is not None and given.shape != own.shape:
             raise ModelFileError(f"{path}: made for {what}s of shape {own.shape}, the env's "
                                  f"are {given.shape}")
-    custom = {k: None for k, v in data.items() if isinstance(v, dict) and SERIALIZED in v}
+    kept = _kept_fields(data)
+    custom = {k: None for k, v in kept.items() if isinstance(v, dict) and SERIALIZED in v}
     custom.update({k: v for k, v in NEUTRAL.items() if k in custom})
-    if "policy_kwargs" in custom:
+    if isinstance(data.get("policy_kwargs"), dict):
         custom["policy_kwargs"] = _policy_kwargs(data["policy_kwargs"], path)
+        _check_policy_size(custom["policy_kwargs"], int(np.prod(obs.shape)),
+                           int(np.prod(act.shape)), path)
     custom.update(policy_class=policy, observation_space=observation_space or obs,
                   action_space=action_space or act)
+    members["data"] = json.dumps(kept).encode()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as zf:
+        for name, blob in members.items():
+            zf.writestr(name, blob)
+    buffer.seek(0)
     try:
-        return cls.load(path, device="cpu", custom_objects=custom)
+        return cls.load(buffer, device="cpu", custom_objects=custom)
     except (RuntimeError, ValueError, KeyError, TypeError, zipfile.BadZipFile,
             pickle.UnpicklingError) as exc:
         raise ModelFileError(f"{path}: cannot be loaded ({type(exc).__name__}: "
@@ -126,14 +179,33 @@ def _policy_kwargs(entry: dict, path: Path) -> dict:
     for key, value in entry.items():
         if key in (":type:", SERIALIZED):
             continue
-        if isinstance(value, str) and value.startswith("<class "):
+        if isinstance(value, str):
             if value not in POLICY_CLASSES:
-                raise ModelFileError(f"{path}: its policy_kwargs.{key} is {value}, not a class "
-                                     f"oodil loads")
+                raise ModelFileError(f"{path}: its policy_kwargs.{key} is {value!r}, not a "
+                                     f"class oodil loads")
             module, name = POLICY_CLASSES[value]
             value = getattr(importlib.import_module(module), name)
+        elif not _is_plain(value):
+            raise ModelFileError(f"{path}: its policy_kwargs.{key} is not a plain value")
         kwargs[key] = value
+    arch = kwargs.get("net_arch") or []
+    layers = list(arch.values()) if isinstance(arch, dict) else [arch]
+    for widths in layers:
+        widths = widths if isinstance(widths, list) else [widths]
+        check_limit("layers", len(widths), str(path), "its policy's number of layers")
+        for width in widths:
+            check_limit("width", width if isinstance(width, int | float) else float("nan"),
+                        str(path), "a layer width of its policy")
     return kwargs
+
+
+def _check_policy_size(kwargs: dict, obs_dim: int, act_dim: int, path: Path) -> None:
+    """The policy ``net_arch`` builds (actor and critic), within the ``parameters`` limit."""
+    arch = kwargs.get("net_arch") or [64, 64]
+    heads = (list(arch.values()) if isinstance(arch, dict) else [arch, arch])
+    count = sum(mlp_parameters([obs_dim, *[int(w) for w in (h if isinstance(h, list) else [h])],
+                                act_dim]) for h in heads)
+    check_limit("parameters", count, str(path), "its policy's number of weights")
 
 
 FIXED_DATE = (1980, 1, 1, 0, 0, 0)  # every entry's time in the zips we write
@@ -188,19 +260,86 @@ class _VecNormalizeUnpickler(pickle.Unpickler):
 
 def load_vecnormalize(path: str | os.PathLike) -> Any:
     """A saved VecNormalize (its statistics; no env attached)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
     path = Path(path)
+    _check_file_size(path)
     try:
-        return _VecNormalizeUnpickler(io.BytesIO(path.read_bytes())).load()
+        norm = _VecNormalizeUnpickler(io.BytesIO(path.read_bytes())).load()
     except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, TypeError,
             IndexError, OSError) as exc:
         raise ModelFileError(f"{path}: not a VecNormalize file that loads safely "
                              f"({exc})") from exc
+    if not isinstance(norm, VecNormalize) or not hasattr(norm, "obs_rms"):
+        raise ModelFileError(f"{path}: holds a {type(norm).__name__}, not a VecNormalize")
+    return norm
+
+
+def _check_file_size(path: Path) -> None:
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise ModelFileError(f"{path}: cannot be read ({exc.strerror})") from exc
+    check_limit("model_bytes", size, str(path), "its size in bytes")
 
 
 def load_tensors(path: str | os.PathLike) -> Any:
-    """A ``torch.save`` file of tensors and plain containers (weights-only)."""
+    """A ``torch.save`` file of tensors and plain containers (weights-only), its size and
+    (for the zip format) every member's decompressed size within the ``model_bytes`` limit."""
+    path = Path(path)
+    _check_file_size(path)
+    if zipfile.is_zipfile(path):
+        try:
+            with zipfile.ZipFile(path) as zf:
+                infos = zf.infolist()
+        except (zipfile.BadZipFile, OSError) as exc:
+            raise ModelFileError(f"{path}: not a weights file ({exc})") from exc
+        check_limit("model_bytes", sum(i.file_size for i in infos), str(path),
+                    "its decompressed size")
     try:
         return torch.load(path, weights_only=True)
     except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as exc:
         raise ModelFileError(f"{path}: not a weights file that loads safely "
                              f"({str(exc).splitlines()[0]})") from exc
+
+
+def model_field(blob: Any, key: str, kind: Any, path: str | os.PathLike) -> Any:
+    """``blob[key]`` of a loaded model file, of type ``kind``; else a refusal naming the
+    file."""
+    if not isinstance(blob, dict) or key not in blob:
+        raise ModelFileError(f"{path}: has no {key!r}; not a file oodil wrote")
+    value = blob[key]
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+        raise ModelFileError(f"{path}: its {key!r} is a {type(value).__name__}")
+    return value
+
+
+def check_network(obs_dim: Any, hidden: Any, path: str | os.PathLike,
+                  parameters: Any = None) -> None:
+    """A network a model file names, within the ``obs_dim``, ``layers``, ``width`` and
+    ``parameters`` limits, before it is built: ``parameters(obs_dim, widths)`` counts its
+    weights (default: a fully connected network from obs_dim through the widths to 1)."""
+    if not isinstance(obs_dim, int) or isinstance(obs_dim, bool) or obs_dim < 1:
+        raise ModelFileError(f"{path}: its obs_dim {obs_dim!r} is not a positive integer")
+    check_limit("obs_dim", obs_dim, str(path), "its obs_dim")
+    widths = list(hidden) if isinstance(hidden, list | tuple) else [hidden]
+    check_limit("layers", len(widths), str(path), "its number of layers")
+    for width in widths:
+        if not isinstance(width, int) or isinstance(width, bool) or width < 1:
+            raise ModelFileError(f"{path}: a layer width {width!r} is not a positive integer")
+        check_limit("width", width, str(path), "a layer width")
+    count = (parameters or (lambda d, w: mlp_parameters([d, *w, 1])))(obs_dim, widths)
+    check_limit("parameters", count, str(path), "its network's number of weights")
+
+
+def read_json_file(path: str | os.PathLike) -> Any:
+    """A small JSON file of a models folder (``config.json``, ``scorer.json``), within the
+    ``model_bytes`` limit; one-line refusal naming it when it does not parse."""
+    path = Path(path)
+    _check_file_size(path)
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{path}: not valid JSON ({exc})") from exc
+    except OSError as exc:
+        raise ModelFileError(f"{path}: cannot be read ({exc.strerror})") from exc

@@ -28,6 +28,7 @@ import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.statistics import improvement_with_ci, iqm_with_ci
+from oodil.text import escaped
 
 EVALUATE, TRANSFER, RUN = "evaluate.json", "transfer.json", "run.json"
 REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
@@ -363,19 +364,20 @@ def demo_summary(demos: Demonstrations) -> list[dict]:
 
 
 def format_table(rows: Sequence[dict], columns: Sequence[str] | None = None) -> str:
-    """A plain aligned text table (numbers right-aligned)."""
+    """A plain aligned text table (numbers right-aligned; text escaped, ``oodil.text``)."""
     if not rows:
         return "(empty)"
     columns = list(columns or rows[0].keys())
     cells = [[_fmt(r.get(c, "")) for c in columns] for r in rows]
-    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    headers = [escaped(c) for c in columns]  # a cluster x source table's columns are sources
+    widths = [max(len(h), *(len(row[i]) for row in cells)) for i, h in enumerate(headers)]
     numeric = [all(isinstance(r.get(c), int | float | np.number) for r in rows) for c in columns]
 
     def line(values: Sequence[str]) -> str:
         return "  ".join(v.rjust(w) if num else v.ljust(w)
                          for v, w, num in zip(values, widths, numeric, strict=True)).rstrip()
 
-    out = [line(columns), line(["-" * w for w in widths])]
+    out = [line(headers), line(["-" * w for w in widths])]
     out.extend(line(row) for row in cells)
     return "\n".join(out)
 
@@ -383,4 +385,4 @@ def format_table(rows: Sequence[dict], columns: Sequence[str] | None = None) -> 
 def _fmt(v: object) -> str:
     if isinstance(v, float | np.floating):
         return f"{v:.4g}" if abs(v) < 1e5 else f"{v:.3e}"
-    return str(v)
+    return escaped(v)  # cells may hold text from data files

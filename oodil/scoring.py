@@ -32,6 +32,7 @@ from oodil.clustering import ClusterModel
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, write_weights
+from oodil.model_files import ModelFileError, model_field, read_json_file
 from oodil.novelty import NoveltyModel
 from oodil.settings import check_transfer_score
 from oodil.transferability import transferability
@@ -115,11 +116,21 @@ class Scorer:
                 f"{spec_path} is missing: {models_dir} holds no scorer for method {method!r} "
                 f"(run the transfer stage with {method!r} in methods; models written before "
                 f"scorer.json existed need that stage re-run)")
-        spec = json.loads(spec_path.read_text())
-        model = ClusterModel.load(method_dir / spec["clustering"])
+        spec = read_json_file(spec_path)
+        clustering = model_field(spec, "clustering", str, spec_path)
+        score = model_field(spec, "score", str, spec_path)
+        if Path(clustering).is_absolute() or not (method_dir / clustering).resolve(
+                ).is_relative_to(models_dir.resolve()):
+            raise ModelFileError(f"{spec_path}: its clustering {clustering!r} lies outside "
+                                 f"{models_dir}; a scorer reads only its own models folder")
+        try:
+            check_transfer_score(score)
+        except ValueError as exc:
+            raise ModelFileError(f"{spec_path}: {exc}") from exc
+        model = ClusterModel.load(method_dir / clustering)
         discs = {int(p.parent.name.removeprefix("cluster_")): load_discriminator(str(p))
                  for p in sorted(method_dir.glob("cluster_*/discriminator.pt"))}
-        return cls(model, discs, spec["score"],
+        return cls(model, discs, score,
                    NoveltyModel.fit(pool) if pool is not None else None)
 
     @property

@@ -433,7 +433,7 @@ class Settings:
         transfer = dataclass_from_section(TransferSettings, "transfer",
                                           _block(params, "transfer"))
         return cls(
-            seed=int(_block(params, "seed")),
+            seed=_typed(_block(params, "seed"), "int", "seed"),
             methods=tuple(methods),
             executor=Executor.from_params(params),
             demos=dataclass_from_section(DemosSettings, "demos", _block(params, "demos")),

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-from oodil.config import CONF_DIR, compose, dump
+from oodil.config import CONF_DIR, check_no_env, compose, dump
 from oodil.data.atomic import atomic_path
 from oodil.jobs import DeclaresFiles
 from oodil.methods import check_methods
@@ -66,6 +66,7 @@ class Grid:
     overrides: list[str]  # applied to every run (budgets, ...)
     experts: str | None = None  # a data/models/experts folder to reuse (MuJoCo)
     split_methods: bool = False  # one run per method instead of one holding them all
+    allow_env: bool = False  # overrides may read environment variables (${oc.env:...})
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Grid:
@@ -79,7 +80,7 @@ class Grid:
         if not isinstance(spec, dict):
             raise ParamsError(f"{path} must hold a mapping (scenario, compositions, ...)")
         unknown = set(spec) - {"scenario", "compositions", "methods", "seeds", "overrides",
-                               "experts", "split_methods"}
+                               "experts", "split_methods", "allow_env"}
         if unknown:
             raise ParamsError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}")
         comps = spec.get("compositions") or {"default": []}
@@ -88,12 +89,18 @@ class Grid:
             raise ParamsError(f"{path}: compositions maps a name to a list of overrides")
         methods = [str(m) for m in spec.get("methods") or ["ours"]]
         check_methods(methods)
+        allow_env = spec.get("allow_env", False)
+        if not isinstance(allow_env, bool):
+            raise ParamsError(f"{path}: allow_env is true or false, got {allow_env!r}")
+        if not allow_env:
+            check_no_env([str(o) for v in comps.values() for o in v or []]
+                         + [str(o) for o in spec.get("overrides") or []], f"{path}: override")
         return cls(scenario=str(spec.get("scenario", "driving")),
                    compositions={str(k): [str(o) for o in v or []] for k, v in comps.items()},
                    methods=methods, seeds=[int(s) for s in spec.get("seeds") or [0]],
                    overrides=[str(o) for o in spec.get("overrides") or []],
                    experts=spec.get("experts"),
-                   split_methods=bool(spec.get("split_methods", False)))
+                   split_methods=bool(spec.get("split_methods", False)), allow_env=allow_env)
 
     def runs(self, out_dir: str | os.PathLike, conf_dir: str | os.PathLike = CONF_DIR,
              workers_per_run: int = 1) -> list[SweepRun]:
@@ -111,7 +118,7 @@ class Grid:
                     params = compose([f"scenario={self.scenario}", *self.overrides,
                                       *comp_overrides, f"methods=[{','.join(methods)}]",
                                       f"seed={seed}", f"imitate.seeds=[{seed}]"],
-                                     conf_dir=conf_dir)
+                                     conf_dir=conf_dir, allow_env=self.allow_env)
                     params["n_workers"] = workers_per_run  # the cores its job reserves
                     params["executor"] = {"kind": "local", "address": None, "cpus_per_job": 1}
                     check_params(params)  # every run's settings, before any run starts

@@ -19,7 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from oodil.model_files import load_tensors
+from oodil.model_files import ModelFileError, check_network, load_tensors, model_field
 
 
 class TransitionDiscriminator(nn.Module):
@@ -125,10 +125,18 @@ def save_discriminator(path: str, disc: TransitionDiscriminator) -> None:
 
 
 def load_discriminator(path: str) -> TransitionDiscriminator:
+    """A discriminator ``save_discriminator`` wrote; its shape is checked against the size
+    limits before the network is built."""
     blob = load_tensors(path)
-    d = blob["obs_dim"]
-    disc = TransitionDiscriminator(d, tuple(blob["hidden"]), np.zeros(d), np.ones(d),
-                                   absorbing=bool(blob.get("absorbing", False)))
-    disc.load_state_dict(blob["state"])
+    d = model_field(blob, "obs_dim", int, path)
+    hidden = tuple(model_field(blob, "hidden", tuple | list, path))
+    check_network(d, hidden, path)
+    try:
+        disc = TransitionDiscriminator(d, hidden, np.zeros(d), np.ones(d),
+                                       absorbing=bool(blob.get("absorbing", False)))
+        disc.load_state_dict(model_field(blob, "state", dict, path))
+    except (RuntimeError, TypeError, ValueError) as exc:
+        raise ModelFileError(f"{path}: its weights do not fit the network it names "
+                             f"({str(exc).splitlines()[0]})") from exc
     disc.eval()
     return disc

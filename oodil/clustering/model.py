@@ -9,6 +9,7 @@ fixed cover of windows, so labels are deterministic and use the training represe
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +21,14 @@ from torch import nn
 from oodil.clustering.windows import all_windows, trajectory_strides
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
-from oodil.model_files import load_tensors
+from oodil.limits import check_limit
+from oodil.model_files import (
+    ModelFileError,
+    check_network,
+    load_tensors,
+    model_field,
+    read_json_file,
+)
 from oodil.settings import ClusterConfig
 from oodil.standardise import mean_and_std
 
@@ -123,20 +131,47 @@ class ClusterModel:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> ClusterModel:
+        """A model ``save`` wrote; its config is checked (settings' rules and the size limits)
+        before anything is built."""
         path = Path(path)
         if not (path / "config.json").exists():
             raise FileNotFoundError(f"{path} holds no clustering model (config.json missing)")
-        meta = json.loads((path / "config.json").read_text())
-        config = ClusterConfig(**meta["config"])
+        meta = read_json_file(path / "config.json")
+        try:
+            config = ClusterConfig(**model_field(meta, "config", dict, path / "config.json"))
+        except TypeError as exc:
+            raise ModelFileError(f"{path / 'config.json'}: its config does not fit "
+                                 f"({exc})") from exc
+        except ValueError as exc:
+            raise ModelFileError(f"{path / 'config.json'}: {exc}") from exc
+        obs_dim = model_field(meta, "obs_dim", int, path / "config.json")
+        check_network(obs_dim, [config.hidden], path / "config.json",
+                      lambda d, w: 4 * w[0] * (d + w[0] + 2))  # one LSTM layer
+        check_limit("sub_length", config.sub_length * config.stride, str(path / "config.json"),
+                    "its sub-trajectory span (sub_length x stride)")
+        far = float(model_field(meta, "far_threshold", int | float, path / "config.json"))
+        if not math.isfinite(far):
+            raise ModelFileError(f"{path / 'config.json'}: its far_threshold is {far}, not a "
+                                 f"finite number")
         state = load_tensors(path / "state.pt")
+        arrays = {k: model_field(state, k, torch.Tensor, path / "state.pt").numpy()
+                  for k in ("mean", "std", "centres")}
+        if (arrays["mean"].shape != (obs_dim,) or arrays["std"].shape != (obs_dim,)
+                or arrays["centres"].ndim != 2):
+            raise ModelFileError(f"{path / 'state.pt'}: its statistics do not have the shape "
+                                 f"of obs_dim {obs_dim}")
         encoder = None
-        if state["encoder"] is not None:
-            encoder = SequenceEncoder(meta["obs_dim"], config.hidden)
-            encoder.load_state_dict(state["encoder"])
+        if model_field(state, "encoder", dict | type(None), path / "state.pt") is not None:
+            encoder = SequenceEncoder(obs_dim, config.hidden)
+            try:
+                encoder.load_state_dict(state["encoder"])
+            except (RuntimeError, TypeError, ValueError) as exc:
+                raise ModelFileError(f"{path / 'state.pt'}: its encoder does not fit the "
+                                     f"network config.json names "
+                                     f"({str(exc).splitlines()[0]})") from exc
             encoder.eval()
-        return cls(config=config, obs_dim=meta["obs_dim"], mean=state["mean"].numpy(),
-                   std=state["std"].numpy(), centres=state["centres"].numpy(), encoder=encoder,
-                   far_threshold=float(meta["far_threshold"]))
+        return cls(config=config, obs_dim=obs_dim, mean=arrays["mean"], std=arrays["std"],
+                   centres=arrays["centres"], encoder=encoder, far_threshold=far)
 
 
 def sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:

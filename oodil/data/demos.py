@@ -19,6 +19,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from oodil.data.atomic import atomic_path
+from oodil.limits import LimitError, check_limit, limit
 
 FORMAT_VERSION = "1"
 REQUIRED = ("traj_id", "t", "obs")
@@ -35,7 +36,8 @@ class Problem:
 
     def __str__(self) -> str:
         where = f" (first offending traj_id {self.traj_id})" if self.traj_id is not None else ""
-        return f"column '{self.column}': {self.message}{where}"
+        what = "" if self.column == "<file>" else f"column '{self.column}': "
+        return f"{what}{self.message}{where}"
 
 
 class DataError(ValueError):
@@ -44,8 +46,11 @@ class DataError(ValueError):
     def __init__(self, path: str | os.PathLike, problems: list[Problem]) -> None:
         self.path = str(path)
         self.problems = problems
-        lines = "\n".join(f"  - {p}" for p in problems)
-        super().__init__(f"{self.path} is not a valid file:\n{lines}")
+        if len(problems) == 1:
+            super().__init__(f"{self.path}: {problems[0]}")
+        else:
+            lines = "\n".join(f"  - {p}" for p in problems)
+            super().__init__(f"{self.path} is not a valid file:\n{lines}")
 
 
 @dataclass
@@ -201,7 +206,9 @@ def _var_list(values: np.ndarray, value_type: pa.DataType,
               null: np.ndarray | None = None) -> pa.Array:
     n, k = values.shape
     offsets = pa.array(np.arange(0, n * k + 1, k, dtype=np.int32), pa.int32())
-    flat = pa.array(np.nan_to_num(values).reshape(-1), value_type)
+    if null is not None:  # a null row's values are never read; NaN elsewhere stays NaN
+        values = np.where(null[:, None], 0.0, values)
+    flat = pa.array(values.reshape(-1), value_type)
     arr = pa.ListArray.from_arrays(offsets, flat,
                                    mask=None if null is None else pa.array(null, pa.bool_()))
     return arr
@@ -226,7 +233,14 @@ def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
     if path.is_dir():
         return None, [Problem("<file>", f"{path} is a directory, expected a Parquet file")]
     try:
+        meta = pq.read_metadata(path)
+        check_limit("rows", meta.num_rows, str(path), "its row count")
+        check_limit("bytes", sum(meta.row_group(i).total_byte_size
+                                 for i in range(meta.num_row_groups)),
+                    str(path), "its decompressed size in bytes")
         return pq.read_table(path), []
+    except LimitError as exc:
+        return None, [Problem("<file>", str(exc).removeprefix(f"{path}: "))]
     except (pa.ArrowInvalid, OSError) as exc:
         return None, [Problem("<file>", f"not a Parquet file ({exc})")]
 
@@ -264,6 +278,9 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
     tid_col = table["traj_id"]
     if tid_col.null_count:
         return [Problem("traj_id", f"{tid_col.null_count} null values")], None
+    if pa.types.is_uint64(tid_col.type) and pc.max(tid_col).as_py() >= 2**63:
+        return [Problem("traj_id", "values of 2^63 or more do not fit int64, the contract's "
+                                   "type", int(pc.max(tid_col).as_py()))], None
     tids = tid_col.to_numpy().astype(np.int64)
     for name in ("t", "obs"):
         col = table[name]
@@ -284,15 +301,15 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
         return problems, None
     if dim == 0:
         return [Problem("obs", "obs_dim is 0")], None
+    if dim > limit("obs_dim"):
+        return [Problem("obs", f"obs_dim is {dim}, above the limit of {limit('obs_dim'):g} "
+                               f"(OODIL_LIMIT_OBS_DIM raises it)")], None
     if obs_dim is not None and dim != obs_dim:
         problems.append(Problem("obs", f"obs_dim is {dim}, the environment needs {obs_dim}",
                                 int(tids[0])))
     obs = np.asarray(obs_col.flatten().to_numpy(zero_copy_only=False),
                      dtype=np.float32).reshape(-1, dim)
-    not_finite = ~np.isfinite(obs).all(axis=1)
-    if not_finite.any():
-        problems.append(Problem("obs", f"{int(not_finite.sum())} rows hold NaN or inf",
-                                _first_tid(tids, not_finite)))
+    _check_values("obs", obs, tids, problems)
 
     t = table["t"].to_numpy().astype(np.int64)
     order = np.lexsort((t, tids))
@@ -349,6 +366,8 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
         else:
             transferable = per_traj("transferable", col.to_numpy(zero_copy_only=False))
     sim_state = _optional_matrix(table, "sim_state", tids, problems, np.float64)
+    if sim_state is not None:
+        _check_values("sim_state", sim_state, tids, problems)
     action = _optional_matrix(table, "action", tids, problems, np.float32, nullable=True)
     reward = None
     if "reward" in table.column_names:
@@ -373,6 +392,22 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
     return [], demos
 
 
+def _check_values(name: str, values: np.ndarray, tids: np.ndarray,
+                  problems: list[Problem]) -> None:
+    """Rows of ``values`` must be finite and within the ``abs_value`` limit."""
+    not_finite = ~np.isfinite(values).all(axis=1)
+    if not_finite.any():
+        problems.append(Problem(name, f"{int(not_finite.sum())} rows hold NaN or inf",
+                                _first_tid(tids, not_finite)))
+        return
+    bound = limit("abs_value")
+    huge = (np.abs(values) > bound).any(axis=1)
+    if huge.any():
+        problems.append(Problem(name, f"{int(huge.sum())} rows hold values beyond ±{bound:g} "
+                                      f"(OODIL_LIMIT_ABS_VALUE raises the bound)",
+                                _first_tid(tids, huge)))
+
+
 def _optional_matrix(table: pa.Table, name: str, tids: np.ndarray, problems: list[Problem],
                      dtype: type, nullable: bool = False) -> np.ndarray | None:
     """A list column as a dense matrix (null rows become NaN where ``nullable``)."""
@@ -394,6 +429,10 @@ def _optional_matrix(table: pa.Table, name: str, tids: np.ndarray, problems: lis
     if valid.size == 0:
         return None
     k = int(valid[0])
+    if k > limit("obs_dim"):
+        problems.append(Problem(name, f"rows of {k} values, above the limit of "
+                                      f"{limit('obs_dim'):g} (OODIL_LIMIT_OBS_DIM raises it)"))
+        return None
     ragged = ~null & (lengths != k)
     if ragged.any():
         problems.append(Problem(name, "ragged: every row must have the same length",

@@ -7,7 +7,8 @@ is ``--source`` or the dataset id and ``transferable`` is absent. Only flat Box 
 fit the contract. Export: one episode per trajectory, ``source`` and ``transferable`` in its
 metadata; an episode's end is written as a truncation (the contract does not record why an
 episode ended) and missing actions or rewards as NaN. Datasets are read from their JSON
-metadata and Arrow files only: nothing in them is unpickled.
+metadata and Arrow files only: nothing in them is unpickled, and a dataset whose metadata lacks
+its spaces is refused rather than have minari build the environment its ``env_spec`` names.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from oodil.data.demos import DataError, Demonstrations, validate_table
+from oodil.data.demos import DataError, Demonstrations, Problem, validate_table
 from oodil.extras import import_extra
+from oodil.limits import check_limit
+from oodil.model_files import read_json_file
 
 DATA_FORMAT = "arrow"  # the storage that fits our pyarrow stack (hdf5 would need h5py)
 DATASET_ID = re.compile(r"([\w.-]+/)*[\w.-]+-v\d+")
@@ -49,14 +52,38 @@ def open_dataset(dataset: str) -> Any:
     dataset = dataset.removeprefix(PREFIX)
     if is_minari_dataset(dataset):
         p = Path(dataset)
-        return minari.MinariDataset(p if (p / "metadata.json").is_file() else p / "data")
-    local = minari.list_local_datasets()
-    if dataset not in local:
-        raise FileNotFoundError(
-            f"no Minari dataset {dataset!r}: neither a dataset folder nor an id in the local "
-            f"store ({', '.join(sorted(local)) or 'which is empty'}); fetch public ones with "
-            f"`minari download {dataset}` on a machine with internet")
-    return minari.load_dataset(dataset)
+        data_path = p if (p / "metadata.json").is_file() else p / "data"
+    else:
+        from minari.storage import get_dataset_path
+
+        if not DATASET_ID.fullmatch(dataset) or not (
+                data_path := Path(get_dataset_path(dataset)) / "data").is_dir():
+            local = sorted(minari.list_local_datasets())
+            raise FileNotFoundError(
+                f"no Minari dataset {dataset!r}: neither a dataset folder nor an id in the "
+                f"local store ({', '.join(local) or 'which is empty'}); fetch public ones with "
+                f"`minari download {dataset}` on a machine with internet")
+    check_metadata(data_path / "metadata.json")
+    return minari.MinariDataset(data_path)
+
+
+def check_metadata(path: Path) -> None:
+    """Refuse a dataset whose ``metadata.json`` lacks its spaces (minari would then build the
+    environment its ``env_spec`` names, running whatever entry point that names) or claims
+    more steps than the ``rows`` limit."""
+    metadata = read_json_file(path)
+    if not isinstance(metadata, dict):
+        raise DataError(path, [Problem("<file>", "metadata.json is not a JSON object")])
+    missing = [k for k in ("observation_space", "action_space")
+               if not isinstance(metadata.get(k), str)]
+    if missing:
+        raise DataError(path, [Problem(
+            "<file>", f"no {' or '.join(missing)} in the dataset's metadata: oodil reads the "
+                      f"spaces from the file and never builds the environment its env_spec "
+                      f"names")])
+    steps = metadata.get("total_steps", 0)
+    check_limit("rows", steps if isinstance(steps, int | float) else float("nan"), str(path),
+                "its total_steps")
 
 
 def _flat_box_dim(space: Any, what: str, dataset_id: str) -> int:

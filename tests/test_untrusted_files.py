@@ -1,0 +1,465 @@
+"""Files from others, crafted as an attacker would: none runs code, none eats the machine.
+
+Each case would leave a marker file or exhaust memory if its defence failed (the memory cases
+run in a child whose address space is capped with ``resource.setrlimit`` a little above what
+its imports took), and each refusal is one line naming the file or the setting, with nothing
+written.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import struct
+import subprocess
+import sys
+import textwrap
+import zlib
+from collections import OrderedDict
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from conftest import REPO, make_table
+from gymnasium.envs.registration import EnvSpec
+
+from oodil.adversarial.discriminator import (
+    TransitionDiscriminator,
+    load_discriminator,
+    save_discriminator,
+)
+from oodil.cli import main
+from oodil.clustering import ClusterModel
+from oodil.config import compose
+from oodil.data import DataError, read_demos, write_demos
+from oodil.data.demos import validate_table
+from oodil.job_cache import JobCache
+from oodil.model_files import ModelFileError, load_sb3, load_vecnormalize
+from oodil.scenarios import target_env
+from oodil.scoring import CLUSTER_STAGE_MODEL, Scorer, save_scorer_spec
+from oodil.settings import ClusterConfig, GAILConfig, ParamsError
+from oodil.sweep import Grid
+from oodil.transfer import TransferJob, TransferResult
+
+
+def one_line_error(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err, err
+    return err
+
+
+# --- 1. Minari datasets: never an environment from the dataset's own spec ------------------
+
+def test_a_minari_dataset_without_spaces_is_refused_not_built_from_its_env_spec(
+        tmp_path, monkeypatch, capsys):
+    from minari import create_dataset_from_buffers
+    from test_minari import pendulum_episodes
+
+    store = tmp_path / "store"
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(store))
+    with pytest.warns(UserWarning):
+        create_dataset_from_buffers("lab/evil-v0", pendulum_episodes(2), env="Pendulum-v1",
+                                    data_format="arrow")
+    marker = tmp_path / "ran"
+    meta_path = store / "lab" / "evil-v0" / "data" / "metadata.json"
+    meta = json.loads(meta_path.read_text())
+    del meta["observation_space"]  # minari would then gym.make the env_spec
+    meta["env_spec"] = EnvSpec("Evil-v0", entry_point="os:system",
+                               kwargs={"command": f"touch {marker}"}).to_json()
+    meta_path.write_text(json.dumps(meta))
+    out = tmp_path / "demos.parquet"
+    for dataset in (str(store / "lab" / "evil-v0"), "lab/evil-v0"):  # by folder and by id
+        assert main(["import", "minari", dataset, "-o", str(out)]) == 2
+        err = one_line_error(capsys)
+        assert "metadata.json" in err and "observation_space" in err and "env_spec" in err
+    assert not marker.exists() and not out.exists()
+
+
+# --- 2. SB3 zips: only plain numbers, the spaces and the policy reach SB3 -------------------
+
+def sb3_zip(tmp_path: Path, edit=None, extra: dict[str, bytes] | None = None) -> Path:
+    import gymnasium
+    from stable_baselines3 import PPO
+
+    path = tmp_path / "policy.zip"
+    PPO("MlpPolicy", gymnasium.make("Pendulum-v1"), n_steps=64, device="cpu").save(path)
+    import zipfile
+
+    with zipfile.ZipFile(path) as zf:
+        files = {n: zf.read(n) for n in zf.namelist()}
+    data = json.loads(files["data"])
+    if edit:
+        edit(data)
+    files["data"] = json.dumps(data).encode()
+    files.update(extra or {})
+    with zipfile.ZipFile(path, "w") as zf:
+        for n, blob in files.items():
+            zf.writestr(n, blob)
+    return path
+
+
+def test_a_plain_string_env_in_an_sb3_zip_is_dropped_not_imported(tmp_path, monkeypatch):
+    from stable_baselines3 import PPO
+
+    marker = tmp_path / "ran"
+    (tmp_path / "evilmod.py").write_text(
+        f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n")
+    monkeypatch.syspath_prepend(str(tmp_path))  # as a sweep's PYTHONPATH puts a checkout there
+    path = sb3_zip(tmp_path, lambda d: d.update(env="evilmod:Evil-v0", device="cuda:7",
+                                                tensorboard_log="/elsewhere"))
+    model = load_sb3(PPO, path)
+    assert not marker.exists() and model.env is None
+    assert model.predict(np.zeros(3, np.float32), deterministic=True)[0].shape == (1,)
+    with pytest.raises(Exception):  # noqa: B017 (what SB3's own load does: imports the module)
+        PPO.load(path, device="cpu")
+    assert marker.exists()
+
+
+def test_a_zip_member_sb3_never_writes_is_refused(tmp_path):
+    from stable_baselines3 import PPO
+
+    path = sb3_zip(tmp_path, extra={"evil.py": b"import os"})
+    with pytest.raises(ModelFileError, match=r"policy\.zip: holds 'evil\.py'"):
+        load_sb3(PPO, path)
+
+
+# --- 3. Size limits, checked before allocating (child processes with a capped address space)
+
+CAPPED = textwrap.dedent("""
+    import resource, sys
+    {imports}
+    vm = int(open("/proc/self/status").read().split("VmSize:")[1].split()[0]) * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (vm + {headroom}, vm + {headroom}))
+    {attack}
+""")
+
+
+def capped(imports: str, attack: str, cwd: Path, headroom: int = 512 << 20
+           ) -> subprocess.CompletedProcess:
+    """Run ``attack`` in a child allowed ``headroom`` bytes of address space beyond its
+    imports: a defence that fails shows as an allocation failure, not a swapping machine."""
+    code = CAPPED.format(imports=imports, headroom=headroom, attack=attack)
+    return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True,
+                          text=True, timeout=300, env={"PATH": "/usr/bin:/bin",
+                                                       "PYTHONPATH": str(REPO)})
+
+
+# what the CLI prints of a user error
+REFUSED = 'try:\n    {call}\nexcept Exception as exc:\n    sys.exit(f"error: {{exc}}")'
+
+
+def refused_in_one_line(run: subprocess.CompletedProcess, *words: str) -> str:
+    assert run.returncode != 0
+    err = run.stderr.strip()
+    assert "\n" not in err and "memory" not in err.lower(), err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+def test_a_parquet_claiming_more_rows_than_the_limit_is_refused_before_reading(tmp_path):
+    n = 1 << 20  # 30 row groups of constant rows: 400 kB on disk, 3.1e7 rows
+    table = pa.table({"traj_id": pa.array(np.zeros(n, np.int64)),
+                      "t": pa.array(np.zeros(n, np.int32)),
+                      "obs": pa.FixedSizeListArray.from_arrays(
+                          pa.array(np.zeros(3 * n, np.float32)), 3)})
+    with pq.ParquetWriter(tmp_path / "rows.parquet", table.schema, compression="zstd") as w:
+        for _ in range(30):
+            w.write_table(table)
+    run = capped("from oodil.cli import main",
+                 "sys.exit(main(['inspect', 'demos', 'rows.parquet']))", tmp_path)
+    err = refused_in_one_line(run, "rows.parquet", "row count", "OODIL_LIMIT_ROWS")
+    assert "3.14573e+07" in err
+
+
+def zip_bomb(path: Path, members: dict[str, bytes], bomb: str, inflated: int) -> None:
+    """A zip whose member ``bomb`` inflates to ``inflated`` zero bytes from ~1/1000 of that:
+    one compressed 16 MiB block, repeated (each ends in a full flush, so they chain)."""
+    chunk = 1 << 24
+    block = zlib.compressobj(9, zlib.DEFLATED, -15)
+    raw = block.compress(bytes(chunk)) + block.flush(zlib.Z_FULL_FLUSH)
+    stream = raw * (inflated // chunk) + zlib.compressobj(9, zlib.DEFLATED, -15).flush()
+    entries = [(n, b, 0, zlib.crc32(b), len(b)) for n, b in members.items()]
+    entries.append((bomb, stream, 8, 0, inflated))
+    local, central = b"", b""
+    for name, blob, method, crc, size in entries:
+        header = struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, method, 0, 0x21, crc,
+                             len(blob), size, len(name), 0) + name.encode()
+        central += struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, method, 0, 0x21,
+                               crc, len(blob), size, len(name), 0, 0, 0, 0, 0,
+                               len(local)) + name.encode()
+        local += header + blob
+    end = struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, len(entries), len(entries), len(central),
+                      len(local), 0)
+    path.write_bytes(local + central + end)
+
+
+def test_a_zip_bomb_in_a_model_file_is_refused_before_inflating(tmp_path):
+    import zipfile
+
+    real = sb3_zip(tmp_path)
+    with zipfile.ZipFile(real) as zf:
+        members = {n: zf.read(n) for n in zf.namelist() if n != "data"}
+    zip_bomb(tmp_path / "bomb.zip", members, "data", 2 << 30)  # 2 GiB of "JSON"
+    run = capped("from stable_baselines3 import PPO\nfrom oodil.model_files import load_sb3",
+                 REFUSED.format(call="load_sb3(PPO, 'bomb.zip')"), tmp_path)
+    refused_in_one_line(run, "bomb.zip", "'data'", "OODIL_LIMIT_MODEL_BYTES")
+
+
+def test_a_weights_file_naming_a_huge_network_is_refused_before_building_it(tmp_path):
+    import torch
+
+    torch.save({"obs_dim": 3, "hidden": (1 << 30,), "absorbing": False, "state": {}},
+               tmp_path / "discriminator.pt")  # a 25 GB first layer
+    run = capped("from oodil.adversarial.discriminator import load_discriminator",
+                 REFUSED.format(call="load_discriminator('discriminator.pt')"), tmp_path)
+    refused_in_one_line(run, "discriminator.pt", "layer width", "OODIL_LIMIT_WIDTH")
+
+
+def scorer_folder(root: Path, obs_dim: int = 3) -> Path:
+    """A models folder as the pipeline leaves it: a k-means clustering model, one
+    discriminator per cluster, scorer.json."""
+    rng = np.random.default_rng(0)
+    config = ClusterConfig(method="kmeans", n_clusters=2, sub_length=3)
+    model = ClusterModel(config=config, obs_dim=obs_dim, mean=np.zeros(obs_dim, np.float32),
+                         std=np.ones(obs_dim, np.float32),
+                         centres=rng.normal(size=(2, obs_dim * 3)).astype(np.float32),
+                         far_threshold=10.0)
+    models = root / "models"
+    model.save(models / "cluster")
+    method_dir = models / "transfer" / "ours"
+    for k in range(2):
+        (method_dir / f"cluster_{k}").mkdir(parents=True)
+        save_discriminator(str(method_dir / f"cluster_{k}" / "discriminator.pt"),
+                           TransitionDiscriminator(obs_dim, (8,), np.zeros(obs_dim),
+                                                   np.ones(obs_dim)))
+    save_scorer_spec(method_dir, CLUSTER_STAGE_MODEL, "transition")
+    write_demos(root / "new.parquet", read_table_demos(make_table(lengths=(6, 5, 7))))
+    return models
+
+
+def read_table_demos(table: pa.Table):
+    problems, demos = validate_table(table)
+    assert not problems
+    return demos
+
+
+def edit_json(path: Path, **changes) -> None:
+    meta = json.loads(path.read_text())
+    node = meta
+    for key, value in changes.items():
+        *parents, leaf = key.split("__")
+        node = meta
+        for p in parents:
+            node = node[p]
+        node[leaf] = value
+    path.write_text(json.dumps(meta))
+
+
+def test_a_models_folder_config_with_a_huge_sub_length_is_refused_by_oodil_score(tmp_path):
+    models = scorer_folder(tmp_path)
+    assert Scorer.load(models).score(read_demos(tmp_path / "new.parquet")).far.shape == (3,)
+    edit_json(models / "cluster" / "config.json", config__sub_length=1e9)
+    run = capped("from oodil.cli import main",
+                 "sys.exit(main(['score', 'new.parquet', '--models', 'models', '--pool', '',"
+                 " '-o', 'out.parquet']))", tmp_path)
+    refused_in_one_line(run, "config.json", "sub_length", "OODIL_LIMIT_SUB_LENGTH")
+    assert not (tmp_path / "out.parquet").exists()
+
+
+# --- 4. Non-finite or absurd values are refused, never turned into numbers ------------------
+
+def test_nan_in_sim_state_is_refused_and_survives_a_write_as_nan(tmp_path, capsys):
+    demos = read_table_demos(make_table())
+    demos.sim_state = np.zeros((demos.obs.shape[0], 2))
+    demos.sim_state[4, 1] = np.nan
+    write_demos(tmp_path / "d.parquet", demos)
+    stored = pq.read_table(tmp_path / "d.parquet")["sim_state"].to_pylist()
+    assert np.isnan(stored[4][1])  # kept as NaN, not 0.0
+    assert main(["validate", str(tmp_path / "d.parquet")]) == 1
+    assert "column 'sim_state': 1 rows hold NaN or inf" in capsys.readouterr().out
+    with pytest.raises(DataError, match="sim_state"):
+        read_demos(tmp_path / "d.parquet")
+
+
+def test_observations_beyond_the_bound_are_refused(tmp_path, capsys):
+    obs = np.zeros((15, 3), np.float32)
+    obs[7, 2] = 3e38
+    table = make_table(obs=pa.FixedSizeListArray.from_arrays(pa.array(obs.reshape(-1)), 3))
+    pq.write_table(table, tmp_path / "d.parquet")
+    assert main(["validate", str(tmp_path / "d.parquet")]) == 1
+    out = capsys.readouterr().out
+    assert "column 'obs': 1 rows hold values beyond ±1e+08" in out
+    assert "OODIL_LIMIT_ABS_VALUE" in out
+
+
+# --- 5. Text from data files is shown escaped ------------------------------------------------
+
+def test_control_sequences_in_source_names_are_printed_escaped(tmp_path, capsys):
+    evil = "\x1b]0;pwned\x07\x1b[2J\r\nforged | 999"
+    lengths = (5, 4, 6)
+    table = make_table(lengths=lengths, source=pa.array(
+        np.repeat(["ok", evil, "ok"], lengths).tolist()))
+    pq.write_table(table, tmp_path / "d.parquet")
+    assert main(["inspect", "demos", str(tmp_path / "d.parquet")]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\x07" not in out and "\r" not in out
+    assert "\\x1b]0;pwned\\x07\\x1b[2J\\r\\nforged | 999" in out
+    assert len(out.strip().splitlines()) == 2 + 2  # header, rule, one row per source
+
+
+# --- 6. The job cache: a digest on every entry, a bad entry is a miss -----------------------
+
+@pytest.fixture
+def cached_job(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    s = np.zeros((4, 3), np.float32)
+    params = compose(["scenario=driving"])
+    job = TransferJob("ours", 0, s, s + 1, target_env(params), GAILConfig(), 100, 0,
+                      str(tmp_path / "out" / "cluster_0"))
+    Path(job.out_dir).mkdir(parents=True)
+    (Path(job.out_dir) / "discriminator.pt").write_bytes(b"weights")
+    cache = JobCache("transfer")
+    cache.store(job, TransferResult("ours", 0, np.full(4, -3.0, np.float32), 100, 1.0))
+    import shutil
+
+    shutil.rmtree(tmp_path / "out")
+    entry = next((tmp_path / ".oodil" / "jobs" / "transfer").iterdir())
+    return job, cache, entry
+
+
+def test_an_intact_cache_entry_is_restored(cached_job):
+    job, cache, _ = cached_job
+    result = cache.restore(job)
+    assert result.logits.tolist() == [-3.0] * 4
+    assert (Path(job.out_dir) / "discriminator.pt").read_bytes() == b"weights"
+
+
+def tampered(entry: Path, how: str, tmp_path: Path) -> None:
+    if how == "all-ones weights":
+        np.savez(entry / "arrays.npz", logits=np.full(4, 30.0, np.float32))
+    elif how == "malformed result":
+        (entry / "result.json").write_text("{not json")
+    elif how == "symlink":
+        (tmp_path / "secret").write_text("someone else's file")
+        (entry / "files" / "cluster_0" / "discriminator.pt").unlink()
+        (entry / "files" / "cluster_0" / "discriminator.pt").symlink_to(tmp_path / "secret")
+    elif how == "no digest":
+        (entry / "digest").unlink()
+
+
+@pytest.mark.parametrize("how", ["all-ones weights", "malformed result", "symlink",
+                                 "no digest"])
+def test_a_tampered_cache_entry_is_a_miss_never_published(cached_job, tmp_path, capsys, how):
+    job, cache, entry = cached_job
+    tampered(entry, how, tmp_path)
+    assert cache.restore(job) is None
+    err = capsys.readouterr().err
+    assert "the job cache entry" in err and "damaged" in err and "the job runs again" in err
+    assert not entry.exists() and not Path(job.out_dir).exists()
+
+
+# --- 7. Environment variables do not leak through overrides ---------------------------------
+
+def test_overrides_reading_environment_variables_are_refused_unless_allowed(tmp_path,
+                                                                           monkeypatch):
+    monkeypatch.setenv("OODIL_SECRET", "hunter2")
+    with pytest.raises(ParamsError, match=r"override 'demos.path=\$\{oc.env:OODIL_SECRET\}'"):
+        compose(["demos.path=${oc.env:OODIL_SECRET}"])
+    assert compose(["demos.path=${oc.env:OODIL_SECRET}"],
+                   allow_env=True)["demos"]["path"] == "hunter2"
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("scenario: driving\nseeds: [0]\noverrides: ['demos.path=${oc.env:HOME}']\n")
+    with pytest.raises(ParamsError, match=r"grid\.yaml: override"):
+        Grid.load(grid)
+    grid.write_text("scenario: driving\nseeds: [0]\nallow_env: true\n"
+                    "compositions: {a: ['demos.path=${oc.env:POOL}']}\n")
+    write_demos(tmp_path / "pool.parquet", read_table_demos(make_table()))
+    monkeypatch.setenv("POOL", str(tmp_path / "pool.parquet"))
+    run, = Grid.load(grid).runs(tmp_path / "out")
+    assert run.params["demos"]["path"] == str(tmp_path / "pool.parquet")
+
+
+def test_a_setting_that_does_not_parse_is_named(capsys):
+    assert main(["params", "--allow-env", "seed=${oc.env:HOME}", "-o", "-"]) == 2
+    assert "seed must be int" in one_line_error(capsys)
+    assert main(["params", "seed=${oc.env:HOME}", "-o", "-"]) == 2
+    assert "seed=${oc.env:HOME}" in one_line_error(capsys)
+
+
+# --- 8. The smaller ones ----------------------------------------------------------------------
+
+def test_a_uint64_traj_id_beyond_int64_is_refused(tmp_path, capsys):
+    table = make_table(lengths=(3, 3))
+    ids = np.repeat(np.array([2**63 + 5, 7], np.uint64), 3)
+    table = table.set_column(0, "traj_id", pa.array(ids, pa.uint64()))
+    pq.write_table(table, tmp_path / "d.parquet")
+    assert main(["validate", str(tmp_path / "d.parquet")]) == 1
+    assert "do not fit int64" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"clustering": "/etc"}, "lies outside"),
+    ({"clustering": "../../../.."}, "lies outside"),
+    ({"score": None}, "'score'"),
+    ("{not json", "not valid JSON"),
+])
+def test_a_bad_scorer_json_is_refused_in_one_line_naming_it(tmp_path, capsys, change, words):
+    models = scorer_folder(tmp_path)
+    spec = models / "transfer" / "ours" / "scorer.json"
+    if isinstance(change, str):
+        spec.write_text(change)
+    else:
+        meta = json.loads(spec.read_text())
+        meta.update({k: v for k, v in change.items() if v is not None})
+        for k in [k for k, v in change.items() if v is None]:
+            del meta[k]
+        spec.write_text(json.dumps(meta))
+    out = tmp_path / "out.parquet"
+    assert main(["score", str(tmp_path / "new.parquet"), "--models", str(models), "--pool", "",
+                 "-o", str(out)]) == 2
+    err = one_line_error(capsys)
+    assert "scorer.json" in err and words in err
+    assert not out.exists()
+
+
+def test_a_nan_far_threshold_is_refused_not_switched_off(tmp_path):
+    models = scorer_folder(tmp_path)
+    edit_json(models / "cluster" / "config.json", far_threshold=float("nan"))
+    with pytest.raises(ModelFileError, match=r"config\.json: its far_threshold is nan"):
+        Scorer.load(models)
+
+
+@pytest.mark.parametrize("blob, words", [
+    ({"obs_dim": 3, "hidden": (8,), "state": {"net.0.weight": np.zeros((2, 2))}},
+     "do not fit"),
+    ({"hidden": (8,), "state": {}}, "has no 'obs_dim'"),
+    ([1, 2, 3], "has no 'obs_dim'"),
+])
+def test_weights_files_of_the_wrong_shape_are_refused_naming_them(tmp_path, blob, words):
+    import torch
+
+    if isinstance(blob, dict) and "state" in blob:
+        blob["state"] = {k: torch.as_tensor(v) for k, v in blob["state"].items()}
+    torch.save(blob, tmp_path / "discriminator.pt")
+    with pytest.raises(ModelFileError, match=f"discriminator.pt: .*{words}"):
+        load_discriminator(str(tmp_path / "discriminator.pt"))
+
+
+def test_a_pickle_that_is_not_a_vecnormalize_is_refused(tmp_path):
+    (tmp_path / "vecnormalize.pkl").write_bytes(pickle.dumps(OrderedDict(a=np.zeros(2))))
+    with pytest.raises(ModelFileError, match="holds a OrderedDict, not a VecNormalize"):
+        load_vecnormalize(tmp_path / "vecnormalize.pkl")
+
+
+def test_a_permission_error_is_one_line_naming_the_file(tmp_path, monkeypatch, capsys):
+    import oodil.data.atomic
+
+    def denied(path):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(oodil.data.atomic, "atomic_path", denied)
+    assert main(["params", "-o", str(tmp_path / "params.yaml")]) == 2
+    assert one_line_error(capsys) == f"error: {tmp_path / 'params.yaml'}: Permission denied"
