@@ -7,22 +7,33 @@ stages:
     deps:
       - stages/check.py
       - oodil/__init__.py
-      - oodil/data
-      - oodil/envs
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/report.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/digest.py
+      - oodil/data/extras.py
+      - oodil/data/limits.py
+      - oodil/data/minari_datasets.py
+      - oodil/data/weights.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/target.py
+      - oodil/runtime/__init__.py
+      - oodil/runtime/model_files.py
+      - oodil/runtime/paths.py
+      - oodil/runtime/progress.py
+      - oodil/runtime/stage.py
       - oodil/scenarios
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/statistics.py
-      - oodil/text.py
     params:
       - params.yaml:
     outs:
@@ -34,22 +45,33 @@ stages:
       deps:
         - stages/experts.py
         - oodil/__init__.py
-        - oodil/data
-        - oodil/envs
-        - oodil/experts.py
-        - oodil/extras.py
-        - oodil/limits.py
-        - oodil/methods.py
-        - oodil/model_files.py
-        - oodil/paths.py
-        - oodil/plots.py
-        - oodil/progress.py
-        - oodil/report.py
+        - oodil/config/__init__.py
+        - oodil/config/methods.py
+        - oodil/config/settings.py
+        - oodil/data/__init__.py
+        - oodil/data/atomic.py
+        - oodil/data/demos.py
+        - oodil/data/digest.py
+        - oodil/data/extras.py
+        - oodil/data/limits.py
+        - oodil/data/minari_datasets.py
+        - oodil/data/weights.py
+        - oodil/envs/__init__.py
+        - oodil/envs/driving.py
+        - oodil/envs/driving_world.py
+        - oodil/envs/gym_state.py
+        - oodil/envs/mujoco_dynamics.py
+        - oodil/envs/mujoco_vector.py
+        - oodil/envs/panda.py
+        - oodil/envs/quiet.py
+        - oodil/envs/seeding.py
+        - oodil/envs/target.py
+        - oodil/runtime/__init__.py
+        - oodil/runtime/model_files.py
+        - oodil/runtime/paths.py
+        - oodil/runtime/progress.py
+        - oodil/runtime/stage.py
         - oodil/scenarios
-        - oodil/settings.py
-        - oodil/stage.py
-        - oodil/statistics.py
-        - oodil/text.py
         - data/checked.txt
       params:
         - scenario
@@ -65,22 +87,33 @@ stages:
     deps:
       - stages/demos.py
       - oodil/__init__.py
-      - oodil/data
-      - oodil/envs
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/report.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/digest.py
+      - oodil/data/extras.py
+      - oodil/data/limits.py
+      - oodil/data/minari_datasets.py
+      - oodil/data/weights.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/target.py
+      - oodil/runtime/__init__.py
+      - oodil/runtime/model_files.py
+      - oodil/runtime/paths.py
+      - oodil/runtime/progress.py
+      - oodil/runtime/stage.py
       - oodil/scenarios
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/statistics.py
-      - oodil/text.py
       - data/models/experts
       - data/checked.txt
     params:
@@ -103,24 +136,24 @@ stages:
       - stages/cluster.py
       - oodil/__init__.py
       - oodil/clustering
-      - oodil/data
-      - oodil/envs
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/report.py
-      - oodil/scenarios
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/standardise.py
-      - oodil/statistics.py
-      - oodil/text.py
-      - oodil/threads.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/assignments.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/limits.py
+      - oodil/data/standardise.py
+      - oodil/data/weights.py
+      - oodil/reporting/__init__.py
+      - oodil/reporting/plots.py
+      - oodil/reporting/statistics.py
+      - oodil/runtime/__init__.py
+      - oodil/runtime/model_files.py
+      - oodil/runtime/paths.py
+      - oodil/runtime/stage.py
+      - oodil/runtime/threads.py
       - data/demos/demos.parquet
       - data/checked.txt
     params:
@@ -143,35 +176,35 @@ stages:
       - stages/transfer.py
       - oodil/__init__.py
       - oodil/adversarial
-      - oodil/baselines
-      - oodil/clustering
+      - oodil/clustering/__init__.py
+      - oodil/clustering/contrastive.py
+      - oodil/clustering/kmeans.py
+      - oodil/clustering/model.py
+      - oodil/clustering/windows.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
       - oodil/data
-      - oodil/envs
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/job_cache.py
-      - oodil/jobs.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/novelty.py
-      - oodil/parallel.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/provenance.py
-      - oodil/report.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/starts.py
+      - oodil/envs/target.py
+      - oodil/runtime
       - oodil/scenarios
-      - oodil/scoring.py
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/standardise.py
-      - oodil/statistics.py
-      - oodil/text.py
-      - oodil/threads.py
-      - oodil/transfer.py
-      - oodil/transferability.py
-      - oodil/weighting.py
+      - oodil/weighting/__init__.py
+      - oodil/weighting/baselines
+      - oodil/weighting/novelty.py
+      - oodil/weighting/registry.py
+      - oodil/weighting/scoring.py
+      - oodil/weighting/transfer.py
+      - oodil/weighting/transferability.py
       - data/demos/demos.parquet
       - data/clusters/assignments.parquet
       - data/checked.txt
@@ -197,30 +230,33 @@ stages:
       - stages/imitate.py
       - oodil/__init__.py
       - oodil/adversarial
-      - oodil/data
-      - oodil/envs
-      - oodil/evaluation.py
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/imitation.py
-      - oodil/job_cache.py
-      - oodil/jobs.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/parallel.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/provenance.py
-      - oodil/report.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/digest.py
+      - oodil/data/extras.py
+      - oodil/data/limits.py
+      - oodil/data/minari_datasets.py
+      - oodil/data/standardise.py
+      - oodil/data/weights.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/target.py
+      - oodil/policy
+      - oodil/reporting/__init__.py
+      - oodil/reporting/statistics.py
+      - oodil/runtime
       - oodil/scenarios
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/standardise.py
-      - oodil/statistics.py
-      - oodil/text.py
-      - oodil/threads.py
       - data/demos/demos.parquet
       - data/weights
       - data/checked.txt
@@ -246,24 +282,39 @@ stages:
     deps:
       - stages/evaluate.py
       - oodil/__init__.py
-      - oodil/data
-      - oodil/envs
-      - oodil/evaluation.py
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/provenance.py
-      - oodil/report.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/digest.py
+      - oodil/data/extras.py
+      - oodil/data/limits.py
+      - oodil/data/minari_datasets.py
+      - oodil/data/weights.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/target.py
+      - oodil/policy/__init__.py
+      - oodil/policy/evaluation.py
+      - oodil/reporting/__init__.py
+      - oodil/reporting/plots.py
+      - oodil/reporting/statistics.py
+      - oodil/runtime/__init__.py
+      - oodil/runtime/model_files.py
+      - oodil/runtime/paths.py
+      - oodil/runtime/progress.py
+      - oodil/runtime/provenance.py
+      - oodil/runtime/stage.py
       - oodil/scenarios
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/statistics.py
-      - oodil/text.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/policy
@@ -293,37 +344,46 @@ stages:
     deps:
       - stages/finetune.py
       - oodil/__init__.py
-      - oodil/adaptation.py
       - oodil/adversarial
-      - oodil/clustering
-      - oodil/data
-      - oodil/envs
-      - oodil/evaluation.py
-      - oodil/experts.py
-      - oodil/extras.py
-      - oodil/imitation.py
-      - oodil/job_cache.py
-      - oodil/jobs.py
-      - oodil/limits.py
-      - oodil/methods.py
-      - oodil/model_files.py
-      - oodil/novelty.py
-      - oodil/parallel.py
-      - oodil/paths.py
-      - oodil/plots.py
-      - oodil/progress.py
-      - oodil/provenance.py
-      - oodil/report.py
+      - oodil/clustering/__init__.py
+      - oodil/clustering/contrastive.py
+      - oodil/clustering/kmeans.py
+      - oodil/clustering/model.py
+      - oodil/clustering/windows.py
+      - oodil/config/__init__.py
+      - oodil/config/methods.py
+      - oodil/config/settings.py
+      - oodil/data/__init__.py
+      - oodil/data/atomic.py
+      - oodil/data/demos.py
+      - oodil/data/digest.py
+      - oodil/data/extras.py
+      - oodil/data/limits.py
+      - oodil/data/minari_datasets.py
+      - oodil/data/standardise.py
+      - oodil/data/weights.py
+      - oodil/envs/__init__.py
+      - oodil/envs/driving.py
+      - oodil/envs/driving_world.py
+      - oodil/envs/gym_state.py
+      - oodil/envs/mujoco_dynamics.py
+      - oodil/envs/mujoco_vector.py
+      - oodil/envs/panda.py
+      - oodil/envs/quiet.py
+      - oodil/envs/seeding.py
+      - oodil/envs/starts.py
+      - oodil/envs/target.py
+      - oodil/policy
+      - oodil/reporting/__init__.py
+      - oodil/reporting/statistics.py
+      - oodil/runtime
       - oodil/scenarios
-      - oodil/scoring.py
-      - oodil/settings.py
-      - oodil/stage.py
-      - oodil/standardise.py
-      - oodil/statistics.py
-      - oodil/text.py
-      - oodil/threads.py
-      - oodil/transfer.py
-      - oodil/transferability.py
+      - oodil/weighting/__init__.py
+      - oodil/weighting/adaptation.py
+      - oodil/weighting/novelty.py
+      - oodil/weighting/scoring.py
+      - oodil/weighting/transfer.py
+      - oodil/weighting/transferability.py
       - data/demos/demos.parquet
       - data/weights
       - data/models/cluster

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from oodil.envs import DrivingEnv, DrivingVectorEnv
-from oodil.report import format_table
+from oodil.reporting.tables import format_table
 
 
 def single_rate(seconds: float) -> float:

@@ -25,7 +25,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from oodil.config import compose, dump  # noqa: E402
+from oodil.config.compose import compose, dump  # noqa: E402
 
 
 def stage(work: Path, name: str) -> float:

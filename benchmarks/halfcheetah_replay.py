@@ -6,7 +6,7 @@ For every source of the paper's setting (conf/scenario/halfcheetah.yaml) and of 
 variant (halfcheetah_feasible.yaml): transitions of the source (random commands in [-1, 1],
 episode seeds 0, 1, ...; or, with ``--demos``, the transitions of that demonstrations file,
 e.g. a pipeline's data/demos/demos.parquet), and for each the target's best in-limit command
-from the same simulator state (``oodil.replay``). Prints per source its `transferable` label,
+from the same simulator state (``oodil.envs.replay``). Prints per source its `transferable` label,
 the median and 95th percentile of the relative tracking error ‖ŝ' − s'‖ / ‖s' − s‖, and the
 share of its trajectories whose median error exceeds ``--threshold``.
 """
@@ -19,11 +19,11 @@ import time
 import numpy as np
 
 from oodil import scenarios
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.data import read_demos
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.replay import tracking_errors
-from oodil.report import format_table
+from oodil.envs.replay import tracking_errors
+from oodil.reporting.tables import format_table
 
 CONFS = ("halfcheetah", "halfcheetah_feasible")
 

@@ -36,12 +36,12 @@ from gymnasium.vector import VectorEnv
 from stable_baselines3.common.env_util import make_vec_env
 
 from oodil.adversarial.gail import make_ppo, train_gail
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
 from oodil.envs.mujoco_dynamics import ENV_IDS, make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
-from oodil.report import format_table
+from oodil.reporting.tables import format_table
 from oodil.scenarios import target_env
-from oodil.settings import GAILConfig
 
 
 def raw_single(scenario: str, dynamics: dict, steps: int) -> float:

@@ -20,11 +20,11 @@ from mujoco_throughput import (  # the same measurements as for MuJoCo
     vector_random_action_rate,
 )
 
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
 from oodil.envs.panda import PandaPushEnv, PandaVectorEnv
-from oodil.report import format_table
+from oodil.reporting.tables import format_table
 from oodil.scenarios.panda import PandaSource, ScriptedPush, generate_source, run_episode
-from oodil.settings import GAILConfig
 
 
 def raw_single(disabled: tuple[int, ...], steps: int) -> float:

@@ -87,7 +87,7 @@ def main() -> None:
                         help="params override key=value (YAML value), like dvc exp run -S")
     args = parser.parse_args()
     from oodil.envs import DrivingVectorEnv
-    from oodil.report import format_table
+    from oodil.reporting.tables import format_table
 
     work = args.keep or Path(tempfile.mkdtemp(prefix="oodil-bench-"))
     work.mkdir(parents=True, exist_ok=True)

@@ -1,18 +1,18 @@
-"""Scoring demonstrations the pipeline never saw (App. C.5): are unseen dynamics flagged, and
-does adapting rank them?
+"""Scoring demonstrations the pipeline never saw (App. C.5): are unseen dynamics flagged, and does
+adapting rank them?
 
     python benchmarks/score_new_sources.py [--models data/models]
         [--pool data/demos/demos.parquet] [--steps 100000] [--no-adapt]
 
-Run from a trained default (Driving) pipeline. Generates about ``--steps`` transitions from
-three groups: **unseen dynamics** (two speeds no source drives, 2 and 3, and an obstacle layout
-no source has, at the target's speed), **the pool's own sources** (new samples, other seeds)
-and **a new demonstrator** (the pure-pursuit rule on the pool's own dynamics). Scores them with
-the trained models and the pool's novelty score (``oodil.scoring``, ``oodil.novelty``) and
+Run from a trained default (Driving) pipeline. Generates about ``--steps`` transitions from three
+groups: **unseen dynamics** (two speeds no source drives, 2 and 3, and an obstacle layout no source
+has, at the target's speed), **the pool's own sources** (new samples, other seeds) and **a new
+demonstrator** (the pure-pursuit rule on the pool's own dynamics). Scores them with the trained
+models and the pool's novelty score (``oodil.weighting.scoring``, ``oodil.weighting.novelty``) and
 prints, per source, the share flagged ``far`` and the mean weight; whether >= 90 % of each
-unseen-dynamics source and <= 5 % of each own source are flagged; the ROC-AUC of trajectory
-weights against ``transferable`` before and after ``adapt`` with the env steps it cost; and the
-time of the scoring pass.
+unseen-dynamics source and <= 5 % of each own source are flagged; the ROC-AUC of trajectory weights
+against ``transferable`` before and after ``adapt`` with the env steps it cost; and the time of the
+scoring pass.
 """
 
 from __future__ import annotations
@@ -21,16 +21,16 @@ import argparse
 import tempfile
 import time
 
-from oodil.adaptation import adapt
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
 from oodil.data import read_demos
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.report import format_table
+from oodil.reporting.statistics import roc_auc
+from oodil.reporting.tables import format_table
 from oodil.scenarios import build, target_env
 from oodil.scenarios.driving import Demonstrator, DrivingSource, generate_pool, source_name
-from oodil.scoring import Scorer
-from oodil.settings import GAILConfig
-from oodil.statistics import roc_auc
+from oodil.weighting.adaptation import adapt
+from oodil.weighting.scoring import Scorer
 
 UNSEEN = (DrivingDynamics((0.2, 0.4), 1.0),  # a layout no source has, at the target's speed
           DrivingDynamics((0.5, 0.25), 3.0),  # a speed between the pool's 1 and 5

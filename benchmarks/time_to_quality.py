@@ -44,18 +44,18 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from oodil.adversarial.gail import train_gail  # noqa: E402
-from oodil.config import compose  # noqa: E402
+from oodil.config.compose import compose  # noqa: E402
+from oodil.config.settings import Executor, GAILConfig  # noqa: E402
 from oodil.data import read_demos  # noqa: E402
 from oodil.data.assignments import read_assignments  # noqa: E402
-from oodil.evaluation import evaluate_policy  # noqa: E402
-from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
-from oodil.parallel import run_jobs  # noqa: E402
-from oodil.report import format_table  # noqa: E402
+from oodil.policy.evaluation import evaluate_policy  # noqa: E402
+from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
+from oodil.reporting.statistics import weight_quality  # noqa: E402
+from oodil.reporting.tables import format_table  # noqa: E402
+from oodil.runtime.parallel import run_jobs  # noqa: E402
 from oodil.scenarios import TargetEnv, target_env  # noqa: E402
-from oodil.settings import Executor, GAILConfig  # noqa: E402
-from oodil.statistics import weight_quality  # noqa: E402
-from oodil.transfer import TransferJob, TransferResult, transfer_jobs  # noqa: E402
-from oodil.weighting import clustered_weights  # noqa: E402
+from oodil.weighting.registry import clustered_weights  # noqa: E402
+from oodil.weighting.transfer import TransferJob, TransferResult, transfer_jobs  # noqa: E402
 
 AUC_TARGET = 0.95
 SUCCESS_TARGET = 0.85

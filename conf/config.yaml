@@ -96,7 +96,7 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
   gail: {}               # gail settings for the per-cluster GAILs only (and the baselines'
                          # PPO), over the gail block; the final GAIL uses gail as it is
   score: transition      # how D_k becomes a weight (ours, ours_no_cluster, kmeans;
-                         # oodil/transferability.py): transition: w = D_k(s, s'), Eq. 6 read
+                         # oodil/weighting/transferability.py): transition: w = D_k(s, s'), Eq. 6 read
                          # literally | trajectory_logit: sigmoid of the mean logit over the
                          # trajectory, for each of its transitions (the authors' code) |
                          # trajectory: geometric mean of D_k | trajectory_mean: arithmetic mean

@@ -19,9 +19,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from stable_baselines3 import PPO
 
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.envs.driving_world import start_band
-from oodil.model_files import load_sb3
+from oodil.runtime.model_files import load_sb3
 from oodil.scenarios import target_env
 from oodil.scenarios.driving import START_BAND_NAMES
 

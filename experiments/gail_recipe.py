@@ -32,13 +32,13 @@ import argparse
 import dataclasses
 
 from oodil.adversarial.gail import train_gail
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
 from oodil.data import read_demos
-from oodil.evaluation import evaluate
-from oodil.parallel import run_jobs
-from oodil.report import format_table
+from oodil.policy.evaluation import evaluate
+from oodil.reporting.tables import format_table
+from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
-from oodil.settings import GAILConfig
 
 RLZOO_PENDULUM = {"gamma": 0.9, "learning_rate": 1e-3, "n_epochs": 10}
 ARMS = {

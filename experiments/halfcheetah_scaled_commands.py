@@ -18,9 +18,9 @@ import argparse
 
 import numpy as np
 
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.report import format_table
+from oodil.reporting.tables import format_table
 
 
 def compare(factors: tuple[float, float], steps: int, episodes: int) -> dict:

@@ -17,13 +17,13 @@ import argparse
 import numpy as np
 
 from oodil.adversarial.gail import train_gail
-from oodil.config import compose
-from oodil.evaluation import evaluate
-from oodil.experts import Expert, rollout_demos
-from oodil.parallel import run_jobs
-from oodil.report import format_table
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
+from oodil.policy.evaluation import evaluate
+from oodil.reporting.tables import format_table
+from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import build, target_env
-from oodil.settings import GAILConfig
+from oodil.scenarios.experts import Expert, rollout_demos
 
 
 def arm(args: tuple) -> dict:

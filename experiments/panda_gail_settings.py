@@ -28,14 +28,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from oodil.adversarial.gail import train_gail
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import GAILConfig
 from oodil.envs.panda import BOX_START, GOAL_X, PROGRESS_SCALE
-from oodil.evaluation import evaluate
-from oodil.parallel import run_jobs
-from oodil.report import format_table
+from oodil.policy.evaluation import evaluate
+from oodil.reporting.tables import format_table
+from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
 from oodil.scenarios.panda import PandaScenario, generate_source
-from oodil.settings import GAILConfig
 
 ARMS: dict[str, dict] = {
     "panda": {},

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from oodil.envs.panda import GOAL_X, HOME, PandaPushEnv
-from oodil.report import format_table
+from oodil.reporting.tables import format_table
 from oodil.scenarios.panda import PUSH_HEIGHT, ScriptedPush, run_episode
 
 

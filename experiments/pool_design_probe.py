@@ -24,10 +24,10 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from oodil.adversarial.gail import train_gail  # noqa: E402
-from oodil.config import compose  # noqa: E402
-from oodil.evaluation import evaluate, evaluation_seed  # noqa: E402
+from oodil.config.compose import compose  # noqa: E402
+from oodil.config.settings import GAILConfig  # noqa: E402
+from oodil.policy.evaluation import evaluate, evaluation_seed  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
-from oodil.settings import GAILConfig  # noqa: E402
 
 
 def final_success(args: tuple[list[str], str, int]) -> tuple[str, int, float]:

@@ -26,7 +26,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
-from oodil.progress import silence_sb3
+from oodil.runtime.progress import silence_sb3
 
 
 def dummy_env(obs_dim: int, act_dim: int) -> type[gym.Env]:

@@ -1,4 +1,4 @@
-"""Cross-check ``oodil.statistics`` against rliable itself, in a separate environment.
+"""Cross-check ``oodil.reporting.statistics`` against rliable itself, in a separate environment.
 
 rliable 1.2.0 cannot be installed beside our pinned pandas 3 (its ``arch < 8`` fails to
 import), so this runs in a throw-away venv:
@@ -31,7 +31,7 @@ if sys.argv[1:] == ["rliable"]:
         reps=20_000)
     print("P(a > b)", pe["ab"][0], ie["ab"].ravel())
 else:
-    from oodil.statistics import improvement_with_ci, iqm_with_ci
+    from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
 
     print("IQM", iqm_with_ci(a))
     print("P(a > b)", improvement_with_ci(a, b, reps=20_000))

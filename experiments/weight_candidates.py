@@ -12,15 +12,15 @@
     # 3. the table over every pool and config done so far
     python experiments/weight_candidates.py table --out data/candidates
 
-Phase ``transfer`` generates the pool, clusters it and runs the transfer stage's jobs of
-``ours`` and ``ours_no_cluster`` under each ``--config NAME=OVERRIDES`` (Hydra overrides on
-top of ``driving_pool=<pool> seed=<seed>``); it saves the pool, the cluster labels and every
-transition's logit of its cluster's D_k in ``<out>/<pool>_<seed>/<config>/``. Phase ``final``
-turns those logits into each candidate's weights (``oodil.transferability`` names the rules),
-prints the label-free diagnostics and, for evaluation only, the mass on ``transferable``, and
-trains the imitate stage's final GAIL per seed on them, with 100 of the evaluate stage's
-episodes (``--checkpoint-every N``: with ``imitate.select: least_distinguishable``).
-Choose only on validation pools: seeds the reported replicates do not use.
+Phase ``transfer`` generates the pool, clusters it and runs the transfer stage's jobs of ``ours``
+and ``ours_no_cluster`` under each ``--config NAME=OVERRIDES`` (Hydra overrides on top of
+``driving_pool=<pool> seed=<seed>``); it saves the pool, the cluster labels and every transition's
+logit of its cluster's D_k in ``<out>/<pool>_<seed>/<config>/``. Phase ``final`` turns those logits
+into each candidate's weights (``oodil.weighting.transferability`` names the rules), prints the
+label-free diagnostics and, for evaluation only, the mass on ``transferable``, and trains the
+imitate stage's final GAIL per seed on them, with 100 of the evaluate stage's episodes
+(``--checkpoint-every N``: with ``imitate.select: least_distinguishable``). Choose only on
+validation pools: seeds the reported replicates do not use.
 """
 
 from __future__ import annotations
@@ -38,18 +38,18 @@ sys.path.insert(0, str(REPO))
 
 from oodil.adversarial.selection import holdout_mask  # noqa: E402
 from oodil.clustering import fit_clusters  # noqa: E402
-from oodil.config import compose  # noqa: E402
+from oodil.config.compose import compose  # noqa: E402
+from oodil.config.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
 from oodil.data.demos import Demonstrations, read_demos, write_demos  # noqa: E402
 from oodil.data.weights import Weights  # noqa: E402
-from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
-from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
-from oodil.parallel import run_jobs  # noqa: E402
-from oodil.paths import EXPERTS  # noqa: E402
+from oodil.policy.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
+from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
+from oodil.reporting.statistics import weight_quality  # noqa: E402
+from oodil.runtime.parallel import run_jobs  # noqa: E402
+from oodil.runtime.paths import EXPERTS  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
-from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
-from oodil.statistics import weight_quality  # noqa: E402
-from oodil.transfer import run_transfer_job, transfer_jobs  # noqa: E402
-from oodil.transferability import transferability  # noqa: E402
+from oodil.weighting.transfer import run_transfer_job, transfer_jobs  # noqa: E402
+from oodil.weighting.transferability import transferability  # noqa: E402
 
 
 def _overrides(pool: str, seed: int, extra: list[str]) -> list[str]:

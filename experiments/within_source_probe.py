@@ -32,16 +32,16 @@ sys.path.insert(0, str(REPO))
 
 from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.clustering.report import cluster_metrics  # noqa: E402
-from oodil.config import compose  # noqa: E402
-from oodil.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
-from oodil.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
-from oodil.parallel import run_jobs  # noqa: E402
-from oodil.paths import EXPERTS  # noqa: E402
+from oodil.config.compose import compose  # noqa: E402
+from oodil.config.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
+from oodil.policy.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
+from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
+from oodil.reporting.statistics import weight_quality  # noqa: E402
+from oodil.runtime.parallel import run_jobs  # noqa: E402
+from oodil.runtime.paths import EXPERTS  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
-from oodil.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
-from oodil.statistics import weight_quality  # noqa: E402
-from oodil.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
-from oodil.weighting import clustered_weights  # noqa: E402
+from oodil.weighting.registry import clustered_weights  # noqa: E402
+from oodil.weighting.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
 
 
 def final_success(job: ImitateJob) -> tuple[str, int, dict]:

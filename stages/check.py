@@ -5,9 +5,10 @@ stops `dvc repro` here, before DVC removes another stage's outputs. The output i
 file whatever the settings, so a passing check reruns nothing after it.
 """
 
-from oodil import paths
-from oodil.settings import check_params, load_params
-from oodil.stage import run_stage
+from oodil.config.settings import load_params
+from oodil.runtime import paths
+from oodil.runtime.stage import run_stage
+from oodil.scenarios import check_params
 
 
 def main() -> None:

@@ -5,14 +5,14 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from oodil import paths
 from oodil.clustering import fit_clusters
 from oodil.clustering.report import cluster_metrics
+from oodil.config.settings import load_settings
 from oodil.data import read_demos, write_json
 from oodil.data.assignments import Assignments, write_assignments
-from oodil.plots import plot_clusters
-from oodil.settings import load_settings
-from oodil.stage import run_stage
+from oodil.reporting.plots import plot_clusters
+from oodil.runtime import paths
+from oodil.runtime.stage import run_stage
 
 
 def main() -> None:

@@ -4,10 +4,11 @@ import json
 
 from tqdm import tqdm
 
-from oodil import paths, scenarios
+from oodil import scenarios
+from oodil.config.settings import load_settings
 from oodil.data import write_demos, write_json
-from oodil.settings import load_settings
-from oodil.stage import run_stage
+from oodil.runtime import paths
+from oodil.runtime.stage import run_stage
 
 
 def expert_report(params: dict, info: dict) -> dict:

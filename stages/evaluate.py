@@ -5,13 +5,14 @@ import json
 import time
 from pathlib import Path
 
-from oodil import paths, provenance, scenarios
+from oodil import scenarios
+from oodil.config.settings import load_settings
 from oodil.data import read_demos, read_weights, write_json
-from oodil.evaluation import evaluate_policy, evaluation_seed
-from oodil.plots import plot_learning_curves
-from oodil.settings import load_settings
-from oodil.stage import run_stage
-from oodil.statistics import summarise_seeds, trajectory_weights, weight_quality
+from oodil.policy.evaluation import evaluate_policy, evaluation_seed
+from oodil.reporting.plots import plot_learning_curves
+from oodil.reporting.statistics import summarise_seeds, trajectory_weights, weight_quality
+from oodil.runtime import paths, provenance
+from oodil.runtime.stage import run_stage
 
 
 def read_json(path: Path) -> dict:

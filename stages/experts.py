@@ -9,10 +9,11 @@ With ``demos.path`` set the pool is the user's file and no demonstrator is train
 import sys
 import time
 
-from oodil import paths, scenarios
+from oodil import scenarios
+from oodil.config.settings import load_settings
 from oodil.data import atomic_path, write_json
-from oodil.settings import load_settings
-from oodil.stage import run_stage
+from oodil.runtime import paths
+from oodil.runtime.stage import run_stage
 
 
 def main() -> None:

@@ -5,20 +5,20 @@ import time
 
 import numpy as np
 
-from oodil import paths, provenance
-from oodil.adaptation import adapt
+from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.data.digest import content_sha256
-from oodil.evaluation import evaluate_policy, evaluation_seed
-from oodil.imitation import ImitateJob, aligned_transitions, discriminator_path
-from oodil.job_cache import JobCache
-from oodil.jobs import run_job
-from oodil.parallel import run_jobs
+from oodil.policy.evaluation import evaluate_policy, evaluation_seed
+from oodil.policy.imitation import ImitateJob, aligned_transitions, discriminator_path
+from oodil.reporting.statistics import roc_auc
+from oodil.runtime import paths, provenance
+from oodil.runtime.job_cache import JobCache
+from oodil.runtime.jobs import run_job
+from oodil.runtime.parallel import run_jobs
+from oodil.runtime.stage import run_stage
 from oodil.scenarios import target_env
-from oodil.scoring import Scorer
-from oodil.settings import load_settings
-from oodil.stage import run_stage
-from oodil.statistics import roc_auc
+from oodil.weighting.adaptation import adapt
+from oodil.weighting.scoring import Scorer
 
 
 def main() -> None:

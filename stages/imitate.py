@@ -7,17 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil import paths, provenance
 from oodil.adversarial.selection import holdout_mask
+from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
-from oodil.imitation import ImitateJob, aligned_transitions
-from oodil.job_cache import JobCache
-from oodil.jobs import cost_and_timing, run_job
-from oodil.parallel import run_jobs
+from oodil.policy.imitation import ImitateJob, aligned_transitions
+from oodil.reporting.statistics import mean_std
+from oodil.runtime import paths, provenance
+from oodil.runtime.job_cache import JobCache
+from oodil.runtime.jobs import cost_and_timing, run_job
+from oodil.runtime.parallel import run_jobs
+from oodil.runtime.stage import run_stage
 from oodil.scenarios import target_env
-from oodil.settings import load_settings
-from oodil.stage import run_stage
-from oodil.statistics import mean_std
 
 CURVE_FIELDS = ["step", "return_mean", "return_std", "success_rate", "success_std", "seeds"]
 

@@ -4,15 +4,15 @@ import json
 import sys
 import time
 
-from oodil import paths, provenance
+from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
-from oodil.job_cache import JobCache
-from oodil.jobs import cost_and_timing, cost_entry, timing_entry
+from oodil.runtime import paths, provenance
+from oodil.runtime.job_cache import JobCache
+from oodil.runtime.jobs import cost_and_timing, cost_entry, timing_entry
+from oodil.runtime.stage import run_stage
 from oodil.scenarios import target_env
-from oodil.settings import load_settings
-from oodil.stage import run_stage
-from oodil.weighting import WeightSettings, method_weights
+from oodil.weighting.registry import WeightSettings, method_weights
 
 
 def main() -> None:

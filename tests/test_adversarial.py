@@ -17,11 +17,11 @@ from oodil.adversarial.discriminator import (
 from oodil.adversarial.gail import train_gail, with_absorbing_ends
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
+from oodil.config.settings import GAILConfig
 from oodil.data import Weights, validate_table
 from oodil.envs import DrivingVectorEnv
-from oodil.evaluation import evaluate
-from oodil.imitation import aligned_transitions
-from oodil.settings import GAILConfig
+from oodil.policy.evaluation import evaluate
+from oodil.policy.imitation import aligned_transitions
 
 
 def test_discriminator_separates_two_known_transition_distributions(tmp_path):

@@ -41,7 +41,7 @@ def test_a_stage_stopped_with_sigterm_removes_its_temporary_output(tmp_path):
     code = textwrap.dedent(f"""
         import os, signal
         from oodil.data import atomic_path
-        from oodil.stage import run_stage
+        from oodil.runtime.stage import run_stage
 
         def main():
             with atomic_path({str(out)!r}) as tmp:

@@ -7,20 +7,20 @@ import numpy as np
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.baselines.inverse_dynamics import (
-    calibrated_weights,
-    fit_inverse_dynamics,
-    inverse_dynamics_weights,
-)
-from oodil.baselines.tracking import state_scale, tracking_distances
+from oodil.config.methods import METHODS
+from oodil.config.settings import BaselineConfig
 from oodil.data import read_demos, read_weights
 from oodil.data.assignments import read_assignments
 from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.methods import METHODS
 from oodil.scenarios.driving import DrivingTarget
-from oodil.settings import BaselineConfig
+from oodil.weighting.baselines.inverse_dynamics import (
+    calibrated_weights,
+    fit_inverse_dynamics,
+    inverse_dynamics_weights,
+)
+from oodil.weighting.baselines.tracking import state_scale, tracking_distances
 
 TARGET = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), 700)
 

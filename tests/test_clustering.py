@@ -7,9 +7,9 @@ import torch
 from oodil.clustering import ClusterModel, fit_clusters
 from oodil.clustering.contrastive import contrastive_loss, update_centres
 from oodil.clustering.windows import all_windows, sample_pairs, trajectory_strides
+from oodil.config.settings import ClusterConfig
 from oodil.data import Demonstrations
-from oodil.settings import ClusterConfig
-from oodil.statistics import purity
+from oodil.reporting.statistics import purity
 
 TINY = dict(n_clusters=3, sub_length=8, hidden=32, batch_size=48, pretrain_iters=30,
             joint_iters=120)

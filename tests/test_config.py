@@ -9,7 +9,7 @@ import yaml
 from conftest import REPO
 
 from oodil import scenarios
-from oodil.config import compose, dump
+from oodil.config.compose import compose, dump
 
 OODIL = str(Path(sys.executable).with_name("oodil"))
 
@@ -114,7 +114,7 @@ def test_oodil_params_waits_for_no_dvc_command_it_refuses_under_a_running_one(tm
 
 
 def test_transfer_gail_overrides_the_gail_block_for_the_per_cluster_gails_only():
-    from oodil.settings import GAILConfig, ParamsError
+    from oodil.config.settings import GAILConfig, ParamsError
 
     p = compose(["transfer.gail.n_envs=7", "gail.gamma=0.9"])
     transfer, final = GAILConfig.for_transfer(p), GAILConfig.from_params(p["gail"])

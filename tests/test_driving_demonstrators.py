@@ -75,7 +75,7 @@ def test_noise_free_demonstrations_follow_the_source_demonstrator():
 
 
 def test_the_mixed_pool_has_a_source_that_splits_its_own_paths():
-    from oodil.config import compose
+    from oodil.config.compose import compose
     from oodil.scenarios import build
 
     params = compose(["driving_pool=mixed", "demos.fraction=0.004"])

@@ -100,9 +100,26 @@ def test_the_recorded_settings_are_among_the_params_dvc_tracks_for_that_stage():
     """A recorded block DVC did not track would make a later stage refuse forever."""
     import yaml
 
-    from oodil.provenance import STAGE_BLOCKS
+    from oodil.runtime.provenance import STAGE_BLOCKS
 
     dvc = yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"]
     for stage, blocks in STAGE_BLOCKS.items():
         assert set(blocks) <= set(dvc[stage]["params"]), stage
         assert "${scenario}" in dvc[stage]["params"]
+
+
+REPORT_FORMATTERS = ("oodil/reporting/tables.py", "oodil/reporting/document.py",
+                     "oodil/reporting/text.py")
+
+
+def test_no_stage_depends_on_the_report_formatters():
+    """Changing how a table or page is formatted leaves every stage up to date (dvc status
+    clean): no stage's script reaches the formatters, and no stage lists them."""
+    for name, stage in stages().items():
+        stage = stage.get("do", stage)
+        script = REPO / stage["cmd"].split()[1]
+        reached = {str(f.relative_to(REPO)) for f in code_files(script)}
+        deps = [d for d in stage["deps"] if isinstance(d, str)]
+        for formatter in REPORT_FORMATTERS:
+            assert formatter not in reached, f"stage {name} imports {formatter}"
+            assert not covered(REPO / formatter, deps), f"stage {name} depends on {formatter}"

@@ -14,9 +14,9 @@ import pyarrow.parquet as pq
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.jobs import DeclaresFiles
-from oodil.parallel import land_outputs, run_jobs, run_jobs_settled
-from oodil.settings import Executor, ExecutorError
+from oodil.config.settings import Executor, ExecutorError
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.parallel import land_outputs, run_jobs, run_jobs_settled
 
 
 @dataclass(frozen=True)
@@ -124,7 +124,7 @@ def test_transfer_with_ray_gives_the_weights_of_local(local_ray, tmp_path):
 
 SLEEPING_STAGE = """
 import signal, sys, time
-from oodil.parallel import run_jobs
+from oodil.runtime.parallel import run_jobs
 signal.signal(signal.SIGTERM, lambda *_: sys.exit(3))  # as run_stage does
 list(run_jobs(time.sleep, [60, 60, 60], 2))
 """

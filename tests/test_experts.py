@@ -2,9 +2,9 @@
 
 import numpy as np
 
+from oodil.config.settings import ExpertConfig
 from oodil.data import read_demos, write_demos
-from oodil.experts import Expert, rollout_demos, save_expert, train_expert
-from oodil.settings import ExpertConfig
+from oodil.scenarios.experts import Expert, rollout_demos, save_expert, train_expert
 
 TINY = ExpertConfig(steps=512, n_envs=2, n_steps=128, batch_size=64, n_critic_updates=1,
                     policy_hidden=(16, 16))

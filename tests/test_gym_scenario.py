@@ -9,7 +9,7 @@ import pytest
 from conftest import run_stage
 
 from oodil import scenarios
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.data import read_demos
 from oodil.scenarios.gym import GymScenario, algorithm
 

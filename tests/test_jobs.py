@@ -4,10 +4,10 @@ branch on neither)."""
 from dataclasses import dataclass
 from pathlib import Path
 
-from oodil.imitation import ImitateJob
-from oodil.jobs import DeclaresFiles, input_paths, output_root, relocated
-from oodil.methods import METHODS
-from oodil.weighting import WEIGHT_METHODS, with_needs
+from oodil.config.methods import METHODS
+from oodil.policy.imitation import ImitateJob
+from oodil.runtime.jobs import DeclaresFiles, input_paths, output_root, relocated
+from oodil.weighting.registry import WEIGHT_METHODS, with_needs
 
 
 @dataclass(frozen=True)

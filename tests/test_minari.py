@@ -13,7 +13,7 @@ from minari.data_collector import EpisodeBuffer
 
 from oodil import scenarios
 from oodil.cli import main
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.data import DataError, read_demos, write_demos
 from oodil.data.minari_datasets import read_minari, write_minari
 

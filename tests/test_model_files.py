@@ -14,8 +14,8 @@ from sb3_contrib import TRPO
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from oodil.experts import Expert
-from oodil.model_files import ModelFileError, load_sb3, load_tensors, load_vecnormalize
+from oodil.runtime.model_files import ModelFileError, load_sb3, load_tensors, load_vecnormalize
+from oodil.scenarios.experts import Expert
 
 
 class Payload:

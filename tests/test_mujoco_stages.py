@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import run_stage
 
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.data import read_demos
 from oodil.data.weights import read_weights
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from oodil.data import Demonstrations
-from oodil.novelty import NoveltyModel, median_per_trajectory
+from oodil.weighting.novelty import NoveltyModel, median_per_trajectory
 
 
 def walks(n: int, speed: float, seed: int, length: int = 30) -> Demonstrations:

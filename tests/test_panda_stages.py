@@ -9,7 +9,7 @@ import pytest
 from conftest import run_stage
 from test_mujoco_stages import TINY_REST
 
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.data import read_demos
 
 pytestmark = pytest.mark.slow  # stage scripts in subprocesses: `pytest -m "not slow"` skips them

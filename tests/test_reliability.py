@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from conftest import REPO, run_stage, tiny_params
 
-from oodil.job_cache import job_key
+from oodil.config.settings import GAILConfig
+from oodil.runtime.job_cache import job_key
 from oodil.scenarios import target_env
-from oodil.settings import GAILConfig
-from oodil.transfer import TransferJob
+from oodil.weighting.transfer import TransferJob
 
 pytestmark = pytest.mark.slow
 

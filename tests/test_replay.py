@@ -1,12 +1,12 @@
-"""Replay from sim_state (oodil.replay): the target reproduces what weaker legs do and cannot
+"""Replay from sim_state (oodil.envs.replay): the target reproduces what weaker legs do and cannot
 reproduce what stronger legs do; the physical HalfCheetah variant states labels that agree."""
 
 import numpy as np
 
 from oodil import scenarios
-from oodil.config import compose
+from oodil.config.compose import compose
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.replay import best_command, tracking_errors
+from oodil.envs.replay import best_command, tracking_errors
 
 
 def source_transitions(leg_force, steps=15, seed=0):

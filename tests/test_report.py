@@ -7,14 +7,19 @@ import numpy as np
 from scipy.stats import trim_mean
 
 from oodil.cli import main
-from oodil.report import composition_label, runs_from_exp_show, runs_from_paths, table_rows
+from oodil.reporting.tables import (
+    composition_label,
+    runs_from_exp_show,
+    runs_from_paths,
+    table_rows,
+)
 
 HOPPER = ["gravity_15", "gravity_9p8", "gravity_2", "gravity_1"]
 
 
 def _evaluate(composition: list[int], returns: dict[str, list[float]]) -> dict:
     """evaluate.json as the evaluate stage writes it (summary over seeds, and per seed)."""
-    from oodil.statistics import summarise_seeds
+    from oodil.reporting.statistics import summarise_seeds
 
     return {"scenario": "hopper", "composition": dict(zip(HOPPER, composition, strict=True)),
             "methods": {m: summarise_seeds([{"seed": i, "return_mean": r, "return_std": 0.0,
@@ -121,7 +126,7 @@ def _document_runs(root, ours, naive, seconds=600.0):
 def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys):
     import pytest
 
-    from oodil.document import DocumentError, render_document
+    from oodil.reporting.document import DocumentError, render_document
 
     _document_runs(tmp_path / "sweep", [3000, 3200, 2800, 3400], [1000, 1200, 900, 1100])
     doc = tmp_path / "docs" / "results.md"
@@ -156,7 +161,7 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
 
 
 def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
-    from oodil.document import render_document
+    from oodil.reporting.document import render_document
 
     _document_runs(tmp_path / "sweep", [3000, 3200, 2800], [1000, 1200, 900], seconds=600.0)
     for i, (f, o) in enumerate([(2000, 3300), (2100, 3500), (1900, 3400)]):
@@ -177,7 +182,7 @@ def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
 
 
 def test_mixed_results_are_called_within_noise():
-    from oodil.document import verdict
+    from oodil.reporting.document import verdict
 
     assert verdict(0.55, 0.9) == "better, beyond noise"
     assert verdict(0.1, 0.45) == "worse, beyond noise"

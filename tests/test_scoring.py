@@ -13,8 +13,8 @@ from conftest import make_table, run_stage, tiny_params
 
 from oodil.cli import main
 from oodil.data import read_demos, read_weights, write_demos
-from oodil.scoring import Scorer
-from oodil.statistics import weight_quality
+from oodil.reporting.statistics import weight_quality
+from oodil.weighting.scoring import Scorer
 
 PARAMS = tiny_params(**{
     "transfer.steps": 32768, "imitate.steps": 2048, "imitate.eval_every": 0,
@@ -142,7 +142,7 @@ def test_finetune_stage_scores_new_demos_and_fine_tunes_without_retraining(train
     assert before == after  # the discriminators were read, not retrained
     from stable_baselines3 import PPO
 
-    from oodil.model_files import load_sb3
+    from oodil.runtime.model_files import load_sb3
 
     start = load_sb3(PPO, work / "data/models/policy/ours/seed_0.zip").policy.state_dict()
     tuned = load_sb3(PPO, work / "data/finetune/policy/ours/seed_0.zip").policy.state_dict()

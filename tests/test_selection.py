@@ -7,9 +7,9 @@ import torch
 
 from oodil.adversarial.gail import train_gail
 from oodil.adversarial.selection import Checkpoints, holdout_mask, two_sample_auc
+from oodil.config.settings import GAILConfig, ImitateSettings
 from oodil.envs import DrivingVectorEnv
-from oodil.imitation import ImitateJob, run_imitate_job
-from oodil.settings import GAILConfig, ImitateSettings
+from oodil.policy.imitation import ImitateJob, run_imitate_job
 
 
 def test_holdout_takes_whole_trajectories_in_the_stated_share():
@@ -92,7 +92,7 @@ def test_the_kept_checkpoint_does_not_depend_on_the_true_reward():
 def test_an_imitate_job_with_holdout_never_trains_on_the_held_out_demos(monkeypatch, tmp_path):
     from types import SimpleNamespace
 
-    import oodil.imitation as imitation
+    import oodil.policy.imitation as imitation
 
     seen = {}
 

@@ -9,8 +9,8 @@ import pytest
 import yaml
 
 from oodil import scenarios
-from oodil.config import compose
-from oodil.settings import ParamsError, Settings
+from oodil.config.compose import compose
+from oodil.config.settings import ParamsError, Settings
 
 REPO = Path(__file__).resolve().parents[1]
 BLOCKS = ["demos", "experts", "cluster", "gail", "transfer", "baselines", "imitate", "evaluate",

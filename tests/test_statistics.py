@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.stats import mannwhitneyu
 
-from oodil.statistics import (
+from oodil.reporting.statistics import (
     _resample,
     bootstrap_ci,
     improvement_with_ci,
@@ -65,7 +65,7 @@ def test_sampling_diagnostics_measure_where_the_batches_go():
 
     from oodil.data import validate_table
     from oodil.data.weights import Weights
-    from oodil.statistics import sampling_diagnostics
+    from oodil.reporting.statistics import sampling_diagnostics
 
     _, demos = validate_table(make_table(lengths=(5, 5, 3)))  # 4, 4, 2 transitions
     demos.transferable = np.array([True, False, True])

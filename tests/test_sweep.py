@@ -7,7 +7,7 @@ import yaml
 from conftest import REPO
 
 from oodil.cli import main
-from oodil.sweep import PIPELINE, Grid
+from oodil.cli.sweep import PIPELINE, Grid
 
 TINY = ["demos.fraction=0.002", "transfer.steps=2048", "imitate.steps=2048",
         "imitate.eval_every=0", "evaluate.episodes=3", "cluster.hidden=32",
@@ -88,7 +88,7 @@ def test_scratch_folders_of_killed_workers_are_removed(tmp_path, monkeypatch):
     import os
     import tempfile
 
-    from oodil.sweep import _remove_stale_scratch
+    from oodil.cli.sweep import _remove_stale_scratch
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     dead = tmp_path / "oodil-sweep-run_a-999999999-x1"

@@ -6,12 +6,12 @@ import pyarrow as pa
 import pytest
 from conftest import make_table
 
+from oodil.config.settings import GAILConfig, check_transfer_score
 from oodil.data import validate_table
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.scenarios.driving import DrivingTarget
-from oodil.settings import GAILConfig, check_transfer_score
-from oodil.transfer import TransferResult, clustered_gail_weights, transfer_jobs
-from oodil.transferability import sigmoid, transferability
+from oodil.weighting.transfer import TransferResult, clustered_gail_weights, transfer_jobs
+from oodil.weighting.transferability import sigmoid, transferability
 
 LOGITS = np.array([-3, -3, 5, 5, 2.0, -1.0, 0.5], dtype=np.float32)
 TRAJ = np.array([0, 0, 0, 0, 1, 1, 2])
@@ -60,7 +60,7 @@ def test_unknown_settings_are_refused():
     assert check_transfer_score("trajectory_logit") == "trajectory_logit"
     with pytest.raises(ValueError, match=r"transfer\.score must be one of"):
         check_transfer_score("episode")
-    from oodil.settings import TransferSettings
+    from oodil.config.settings import TransferSettings
     with pytest.raises(ValueError, match=r"transfer\.starts must be one of"):
         TransferSettings(starts="mine")
     with pytest.raises(ValueError, match=r"transfer\.scaling must be one of"):
@@ -118,7 +118,7 @@ def test_an_own_start_env_begins_every_episode_at_one_of_its_states():
 
 def test_pool_scaling_gives_every_cluster_the_pools_statistics(tmp_path):
     from oodil.adversarial.gail import train_gail
-    from oodil.standardise import mean_and_std
+    from oodil.data.standardise import mean_and_std
 
     demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
     rows, _ = demos.transition_index()
@@ -160,7 +160,7 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
 
     from oodil.adversarial.gail import train_gail
     from oodil.adversarial.selection import Checkpoints
-    from oodil.transfer import run_transfer_job
+    from oodil.weighting.transfer import run_transfer_job
 
     demos = _with_sim_state((30, 30, 30), [5.0, 30.0, 55.0])
     cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1, disc_batch=32)
@@ -188,8 +188,8 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
 
 
 def test_drivings_ours_weighs_trajectories_as_the_authors_do(repo):
-    from oodil.config import compose
-    from oodil.settings import load_settings
+    from oodil.config.compose import compose
+    from oodil.config.settings import load_settings
 
     params = compose(["scenario=driving"])
     assert params["transfer"]["score"] == "trajectory_logit"

@@ -31,17 +31,17 @@ from oodil.adversarial.discriminator import (
     save_discriminator,
 )
 from oodil.cli import main
+from oodil.cli.sweep import Grid
 from oodil.clustering import ClusterModel
-from oodil.config import compose
+from oodil.config.compose import compose
+from oodil.config.settings import ClusterConfig, GAILConfig, ParamsError
 from oodil.data import DataError, read_demos, write_demos
 from oodil.data.demos import validate_table
-from oodil.job_cache import JobCache
-from oodil.model_files import ModelFileError, load_sb3, load_vecnormalize
+from oodil.runtime.job_cache import JobCache
+from oodil.runtime.model_files import ModelFileError, load_sb3, load_vecnormalize
 from oodil.scenarios import target_env
-from oodil.scoring import CLUSTER_STAGE_MODEL, Scorer, save_scorer_spec
-from oodil.settings import ClusterConfig, GAILConfig, ParamsError
-from oodil.sweep import Grid
-from oodil.transfer import TransferJob, TransferResult
+from oodil.weighting.scoring import CLUSTER_STAGE_MODEL, Scorer, save_scorer_spec
+from oodil.weighting.transfer import TransferJob, TransferResult
 
 
 def one_line_error(capsys) -> str:
@@ -203,7 +203,8 @@ def test_a_zip_bomb_in_a_model_file_is_refused_before_inflating(tmp_path):
     with zipfile.ZipFile(real) as zf:
         members = {n: zf.read(n) for n in zf.namelist() if n != "data"}
     zip_bomb(tmp_path / "bomb.zip", members, "data", 2 << 30)  # 2 GiB of "JSON"
-    run = capped("from stable_baselines3 import PPO\nfrom oodil.model_files import load_sb3",
+    run = capped("from stable_baselines3 import PPO\n"
+                 "from oodil.runtime.model_files import load_sb3",
                  REFUSED.format(call="load_sb3(PPO, 'bomb.zip')"), tmp_path)
     refused_in_one_line(run, "bomb.zip", "'data'", "OODIL_LIMIT_MODEL_BYTES")
 

@@ -19,7 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from oodil.model_files import ModelFileError, check_network, load_tensors, model_field
+from oodil.runtime.model_files import ModelFileError, check_network, load_tensors, model_field
 
 
 class TransitionDiscriminator(nn.Module):

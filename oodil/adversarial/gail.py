@@ -32,10 +32,10 @@ from oodil.adversarial.discriminator import (
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.selection import Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
-from oodil.model_files import save_sb3
-from oodil.progress import silence_sb3
-from oodil.settings import GAILConfig
-from oodil.standardise import mean_and_std
+from oodil.config.settings import GAILConfig
+from oodil.data.standardise import mean_and_std
+from oodil.runtime.model_files import save_sb3
+from oodil.runtime.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
 Evaluator = Callable[[PPO, "TransitionDiscriminator"], dict]  # the policy and discriminator

@@ -7,9 +7,9 @@ import numpy as np
 from oodil.clustering.contrastive import Progress, train_contrastive
 from oodil.clustering.kmeans import single_cluster, train_kmeans
 from oodil.clustering.model import Assignment, ClusterModel
+from oodil.config.settings import ClusterConfig
 from oodil.data.demos import Demonstrations
-from oodil.settings import ClusterConfig
-from oodil.threads import one_torch_thread
+from oodil.runtime.threads import one_torch_thread
 
 
 def fit_clusters(demos: Demonstrations, cfg: ClusterConfig, seed: int,

@@ -27,8 +27,8 @@ from oodil.clustering.windows import (
     trajectory_strides,
     window_rows,
 )
+from oodil.config.settings import ClusterConfig
 from oodil.data.demos import Demonstrations
-from oodil.settings import ClusterConfig
 
 Progress = Callable[[int, dict], None]
 

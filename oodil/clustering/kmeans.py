@@ -12,8 +12,8 @@ from sklearn.cluster import KMeans
 
 from oodil.clustering.model import ClusterModel, normalisation
 from oodil.clustering.windows import all_windows, trajectory_strides
+from oodil.config.settings import ClusterConfig
 from oodil.data.demos import Demonstrations
-from oodil.settings import ClusterConfig
 
 
 def train_kmeans(demos: Demonstrations, cfg: ClusterConfig, seed: int) -> ClusterModel:

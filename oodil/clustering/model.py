@@ -19,18 +19,12 @@ import torch
 from torch import nn
 
 from oodil.clustering.windows import all_windows, trajectory_strides
+from oodil.config.settings import ClusterConfig
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
-from oodil.limits import check_limit
-from oodil.model_files import (
-    ModelFileError,
-    check_network,
-    load_tensors,
-    model_field,
-    read_json_file,
-)
-from oodil.settings import ClusterConfig
-from oodil.standardise import mean_and_std
+from oodil.data.limits import check_limit, read_json_file
+from oodil.data.standardise import mean_and_std
+from oodil.runtime.model_files import ModelFileError, check_network, load_tensors, model_field
 
 MODEL_VERSION = "1"
 

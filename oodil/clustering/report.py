@@ -6,7 +6,7 @@ import numpy as np
 
 from oodil.clustering.model import Assignment, ClusterModel
 from oodil.data.demos import Demonstrations
-from oodil.statistics import cluster_purities, nmi, purity
+from oodil.reporting.statistics import cluster_purities, nmi, purity
 
 
 def cluster_source_table(cluster: np.ndarray, source: np.ndarray,

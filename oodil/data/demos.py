@@ -19,7 +19,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from oodil.data.atomic import atomic_path
-from oodil.limits import LimitError, check_limit, limit
+from oodil.data.limits import LimitError, check_limit, limit
 
 FORMAT_VERSION = "1"
 REQUIRED = ("traj_id", "t", "obs")
@@ -212,6 +212,21 @@ def _var_list(values: np.ndarray, value_type: pa.DataType,
     arr = pa.ListArray.from_arrays(offsets, flat,
                                    mask=None if null is None else pa.array(null, pa.bool_()))
     return arr
+
+
+def demo_summary(demos: Demonstrations) -> list[dict]:
+    """Per source: trajectories, steps (transitions), mean length and share transferable."""
+    rows = []
+    lengths = demos.lengths
+    for name in dict.fromkeys(demos.source.tolist()):  # first-seen order
+        mask = demos.source == name
+        row = {"source": str(name), "trajectories": int(mask.sum()),
+               "steps": int((lengths[mask] - 1).sum()),
+               "mean_length": round(float((lengths[mask] - 1).mean()), 1)}
+        if demos.transferable is not None:
+            row["share_transferable"] = round(float(demos.transferable[mask].mean()), 4)
+        rows.append(row)
+    return rows
 
 
 def write_demos(path: str | os.PathLike, demos: Demonstrations) -> None:

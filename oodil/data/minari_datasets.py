@@ -23,9 +23,8 @@ from typing import Any
 import numpy as np
 
 from oodil.data.demos import DataError, Demonstrations, Problem, validate_table
-from oodil.extras import import_extra
-from oodil.limits import check_limit
-from oodil.model_files import read_json_file
+from oodil.data.extras import import_extra
+from oodil.data.limits import check_limit, read_json_file
 
 DATA_FORMAT = "arrow"  # the storage that fits our pyarrow stack (hdf5 would need h5py)
 DATASET_ID = re.compile(r"([\w.-]+/)*[\w.-]+-v\d+")

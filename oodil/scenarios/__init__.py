@@ -4,8 +4,8 @@
 from its own block of params.yaml (``params[params["scenario"]]``): every module of this
 package that defines ``BUILDERS`` adds its own, so a new scenario is one module (and its conf
 file). ``driving`` and ``panda`` have handmade rule demonstrators; ``hopper``, ``walker2d`` and
-``halfcheetah`` one TRPO expert per source dynamics (``oodil.experts``); ``gym`` any gymnasium
-env with an SB3 expert per source. The functions below are what the stages call.
+``halfcheetah`` one TRPO expert per source dynamics (``oodil.scenarios.experts``); ``gym`` any
+gymnasium env with an SB3 expert per source. The functions below are what the stages call.
 """
 
 from __future__ import annotations
@@ -15,12 +15,13 @@ import pkgutil
 from collections.abc import Callable
 from pathlib import Path
 
-from oodil import paths
+from oodil.config.settings import Settings
 from oodil.data.demos import Demonstrations
+from oodil.runtime import paths
 from oodil.scenarios.base import Scenario, TargetEnv
 
-__all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "composition",
-           "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
+__all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "check_params",
+           "composition", "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
 
 
 
@@ -114,7 +115,7 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
                experts_dir: str | Path = paths.EXPERTS) -> tuple[Demonstrations, dict]:
     """The pool for the demos stage: the user's file (validated) if ``demos.path`` is set, else
     the scenario's generated demonstrations. Returns (demos, sources.json content)."""
-    from oodil.report import demo_summary
+    from oodil.data.demos import demo_summary
 
     name = params["scenario"]
     scenario = build(params)
@@ -145,3 +146,10 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
             "trajectories": demos.n_trajectories, "steps": demos.n_transitions,
             "sources": sources}
     return demos, info
+
+
+def check_params(params: dict) -> Settings:
+    """Every setting of params.yaml checked, the scenario's block too (its envs are made)."""
+    settings = Settings.from_params(params)
+    build(params)
+    return settings

@@ -16,8 +16,8 @@ import numpy as np
 from oodil.envs.target import TargetEnv
 
 if TYPE_CHECKING:
+    from oodil.config.settings import ExpertConfig
     from oodil.data.demos import Demonstrations
-    from oodil.settings import ExpertConfig
 
 EVAL_SEED = 900_000  # demonstrators' evaluation episodes use seeds apart from the demos'
 

@@ -34,7 +34,7 @@ from oodil.scenarios.base import (
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.settings import ExpertConfig
+    from oodil.config.settings import ExpertConfig
 
 GAP_MARGIN = 1.5  # keep the crossing point this far from the gap's edges
 APPROACH_BELOW = 6.0  # first waypoint this far below the obstacles
@@ -313,7 +313,7 @@ class DrivingScenario(StepsPerSource):
 def evaluate_rule(source: DrivingSource, episodes: int, seed: int) -> dict:
     """The rule demonstrator on its own dynamics: return and success over ``episodes`` (all
     episodes, the failed ones too, before the demos stage keeps only the successful)."""
-    from oodil.experts import return_summary
+    from oodil.scenarios.experts import return_summary
 
     _, _, _, rewards, lengths, success = rollout_rule(
         source.dynamics, episodes, np.random.default_rng(seed),

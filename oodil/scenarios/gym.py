@@ -24,11 +24,11 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
-from oodil.model_files import load_sb3, save_sb3
+from oodil.runtime.model_files import load_sb3, save_sb3
 from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
 
 if TYPE_CHECKING:
-    from oodil.settings import ExpertConfig
+    from oodil.config.settings import ExpertConfig
 
 BLOCK_KEYS = {"target", "sources", "trajectories", "max_episode_steps"}
 SOURCE_KEYS = {"id", "kwargs", "transferable", "expert"}
@@ -224,7 +224,7 @@ class GymScenario:
         save_sb3(model, out / MODEL_FILE)
         env.close()
         part, returns = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed, 0)
-        from oodil.experts import return_summary
+        from oodil.scenarios.experts import return_summary
 
         return {"source": name, "kind": source.algo, **source.dynamics, "seed": seed,
                 "env_steps": source.expert_steps,
@@ -278,7 +278,7 @@ class GymScenario:
                  ) -> tuple[Demonstrations, dict]:
         """Every source's expert rolled out deterministically from seeds of its own; the
         description holds each source's demo returns."""
-        from oodil.experts import return_summary
+        from oodil.scenarios.experts import return_summary
 
         parts, description, next_id = [], self.describe(), 0
         for i, src in enumerate(self.sources):

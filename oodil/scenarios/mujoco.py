@@ -3,7 +3,7 @@
 ``transferable`` follows the paper's definition: the demonstrations of the two sources whose
 dynamics lie nearest the target's (Hopper: gravity 15 and 9.8 for a target of 12; Walker2d:
 friction 24.8 and 9.9 for 19.9; HalfCheetah: (1, 0.9) and (0.9, 1) for (1, 1)), unless a source
-states its own (``transferable: true|false``, e.g. from a replay, ``oodil.replay``). A
+states its own (``transferable: true|false``, e.g. from a replay, ``oodil.envs.replay``). A
 ``variant`` names a setting that is not the paper's: reports show ``<scenario>/<variant>`` and
 put no paper figure beside it.
 """
@@ -25,7 +25,7 @@ from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_sou
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.settings import ExpertConfig
+    from oodil.config.settings import ExpertConfig
 
 N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
 # Observation sizes of the v5 envs without the x-position (one more with it).
@@ -137,7 +137,7 @@ class MujocoScenario:
                  ) -> tuple[Demonstrations, dict]:
         """Roll every source's expert out; the description holds each source's demo
         returns."""
-        from oodil.experts import Expert, return_summary, rollout_demos
+        from oodil.scenarios.experts import Expert, return_summary, rollout_demos
 
         parts, returns = [], {}
         next_id = 0
@@ -168,8 +168,14 @@ class MujocoScenario:
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """TRPO on the source's own true reward, saved with its normaliser and evaluated on
         its own dynamics (under the source's ``expert_seed`` where it has one)."""
-        from oodil.experts import Expert, return_summary, rollout_demos, save_expert, train_expert
-        from oodil.progress import step_printer
+        from oodil.runtime.progress import step_printer
+        from oodil.scenarios.experts import (
+            Expert,
+            return_summary,
+            rollout_demos,
+            save_expert,
+            train_expert,
+        )
 
         source = self.source(name)
         if source.expert_seed is not None:

@@ -50,7 +50,7 @@ from oodil.scenarios.base import (
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.settings import ExpertConfig
+    from oodil.config.settings import ExpertConfig
 
 OBS_DIM = 6  # end-effector xyz, box xyz
 
@@ -315,7 +315,7 @@ class PandaScenario(StepsPerSource):
 def evaluate_rule(source: PandaSource, episodes: int, seed: int,
                   max_episode_steps: int = MAX_EPISODE_STEPS) -> dict:
     """The rule on its own arm: return and success over ``episodes`` (failures included)."""
-    from oodil.experts import return_summary
+    from oodil.scenarios.experts import return_summary
 
     env = source.make_env(max_episode_steps)
     rule = ScriptedPush(source.rule, np.random.default_rng([seed, 2]))

@@ -10,7 +10,7 @@ Two executors behind one call, ``run_jobs(fn, jobs, executor)``:
 
 Jobs are frozen dataclasses. Their files travel with them, so a job that ran on another machine
 leaves its outputs exactly where a local job would: a job's class declares where it writes and
-what it reads (``oodil.jobs``); on a Ray worker the output is redirected to a scratch folder
+what it reads (``oodil.runtime.jobs``); on a Ray worker the output is redirected to a scratch folder
 whose files come back with the result and are written, each atomically, in the stage's own
 output folder on this machine. The files a job reads are sent along when the worker cannot see
 them.
@@ -31,13 +31,13 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import torch
 
-from oodil.extras import import_extra
-from oodil.jobs import input_paths, output_root, relocated
-from oodil.settings import Executor, ExecutorError
-from oodil.threads import one_torch_thread
+from oodil.config.settings import Executor, ExecutorError
+from oodil.data.extras import import_extra
+from oodil.runtime.jobs import input_paths, output_root, relocated
+from oodil.runtime.threads import one_torch_thread
 
 if TYPE_CHECKING:
-    from oodil.job_cache import JobCache
+    from oodil.runtime.job_cache import JobCache
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -204,7 +204,7 @@ def _ray_settled(fn: Callable[[T], R], jobs: list[T], ex: Executor
                  ) -> Iterator[tuple[T, R | BaseException]]:
     if not jobs:
         return
-    ray = start_ray(ex, code_root=Path(__file__).resolve().parents[1])
+    ray = start_ray(ex, code_root=Path(__file__).resolve().parents[2])
     task = ray.remote(num_cpus=ex.cpus_per_job, max_retries=0)(_on_worker)
     pending = {task.remote(fn, job, _pack_inputs(job), int(ex.cpus_per_job)): job
                for job in jobs}

@@ -30,12 +30,13 @@ from pathlib import Path
 
 import yaml
 
-from oodil.config import CONF_DIR, check_no_env, compose, dump
+from oodil.config.compose import CONF_DIR, check_no_env, compose, dump
+from oodil.config.methods import check_methods
+from oodil.config.settings import Executor, ParamsError
 from oodil.data.atomic import atomic_path
-from oodil.jobs import DeclaresFiles
-from oodil.methods import check_methods
-from oodil.parallel import run_jobs_settled
-from oodil.settings import Executor, ParamsError, check_params
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.parallel import run_jobs_settled
+from oodil.scenarios import check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
 DONE = "run.json"
@@ -138,7 +139,7 @@ def is_finished(run: SweepRun) -> bool:
 
 def stage_dir() -> Path:
     """The pipeline's stage scripts, beside the oodil package this process imports."""
-    stages = Path(__file__).resolve().parents[1] / "stages"
+    stages = Path(__file__).resolve().parents[2] / "stages"
     if not stages.is_dir():
         raise FileNotFoundError(f"oodil sweep runs the pipeline's stage scripts, and there are "
                                 f"none at {stages}: use oodil from a checkout (pip install -e)")

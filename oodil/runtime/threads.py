@@ -1,6 +1,6 @@
-"""Training in one torch thread: every training job does (``oodil.parallel``), and so does the
-clustering fit, because with two threads the same seed did not always give the same clusters
-(docs/benchmarks.md#determinism)."""
+"""Training in one torch thread: every training job does (``oodil.runtime.parallel``), and so
+does the clustering fit, because with two threads the same seed did not always give the same
+clusters (docs/benchmarks.md#determinism)."""
 
 from __future__ import annotations
 

@@ -21,11 +21,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
+from oodil.config.settings import ExpertConfig
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
-from oodil.model_files import load_sb3, load_vecnormalize, save_sb3
-from oodil.progress import silence_sb3
-from oodil.settings import ExpertConfig
+from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
+from oodil.runtime.progress import silence_sb3
 
 
 class _Progress(BaseCallback):

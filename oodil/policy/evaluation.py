@@ -64,7 +64,7 @@ def evaluate_policy(path: str | Path, make_env: Callable[[int], VectorEnv], epis
     """A saved SB3 policy (zip), deterministic, on the fixed seeds ``seed``, ``seed + 1``, …"""
     from stable_baselines3 import PPO
 
-    from oodil.model_files import load_sb3
+    from oodil.runtime.model_files import load_sb3
 
     model = load_sb3(PPO, path)
     return evaluate(lambda o: model.predict(o, deterministic=True)[0], make_env, episodes, seed)

@@ -1,11 +1,11 @@
 """Transferability (paper §4.2, Eqs. 5-6): one state-only GAIL per cluster in the target env.
 
 The discriminator D_k of cluster k, trained against the imitator's own policy, scores every
-transition of that cluster: D_k(s, s'), the probability that the imitator produced it, kept as
-its logit; ``transfer.score`` (``oodil.transferability``) turns the logits into weights.
-Clusters are independent jobs (``oodil.weighting`` runs them side by side with the baselines').
-With ``transfer.starts: own`` a cluster's episodes begin at its own demonstrations' start
-states (``oodil.envs.starts``); with ``transfer.scaling: pool`` every D_k standardises its
+transition of that cluster: D_k(s, s'), the probability that the imitator produced it, kept as its
+logit; ``transfer.score`` (``oodil.weighting.transferability``) turns the logits into weights.
+Clusters are independent jobs (``oodil.weighting.registry`` runs them side by side with the
+baselines'). With ``transfer.starts: own`` a cluster's episodes begin at its own demonstrations'
+start states (``oodil.envs.starts``); with ``transfer.scaling: pool`` every D_k standardises its
 input by the whole pool's statistics.
 """
 
@@ -18,14 +18,14 @@ import numpy as np
 
 from oodil.adversarial.gail import save_gail, train_gail
 from oodil.adversarial.selection import Checkpoints, holdout_mask
+from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
+from oodil.data.standardise import mean_and_std
 from oodil.envs.starts import StartingFrom
 from oodil.envs.target import TargetEnv
-from oodil.jobs import DeclaresFiles
-from oodil.progress import step_printer
-from oodil.settings import GAILConfig
-from oodil.standardise import mean_and_std
-from oodil.transferability import sigmoid, transferability
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.progress import step_printer
+from oodil.weighting.transferability import sigmoid, transferability
 
 
 @dataclass(frozen=True)

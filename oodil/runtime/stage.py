@@ -7,8 +7,8 @@ import signal
 import sys
 from collections.abc import Callable
 
+from oodil.config.settings import ExecutorError, ParamsError
 from oodil.data.demos import DataError
-from oodil.settings import ExecutorError, ParamsError
 
 DEBUG_VARIABLE = "OODIL_DEBUG"
 

@@ -26,13 +26,13 @@ import torch
 from stable_baselines3 import PPO
 from torch import nn
 
-from oodil.baselines.tracking import state_scale, tracking_distances, tracking_input
+from oodil.config.settings import BaselineConfig
 from oodil.data.demos import Demonstrations
+from oodil.data.standardise import mean_and_std
 from oodil.envs.target import TargetEnv
-from oodil.jobs import DeclaresFiles
-from oodil.model_files import load_sb3
-from oodil.settings import BaselineConfig
-from oodil.standardise import mean_and_std
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.model_files import load_sb3
+from oodil.weighting.baselines.tracking import state_scale, tracking_distances, tracking_input
 
 Policy = Callable[[np.ndarray], np.ndarray]  # obs batch -> action batch
 

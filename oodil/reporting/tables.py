@@ -9,7 +9,7 @@ workspace, or any tree of copied metrics) or from ``dvc exp show --json``. Runs 
 scenario, composition and method are one cell; the run's score is its mean over its final
 seeds and evaluation episodes. Every cell gives n (runs), mean ± std over runs (ddof 1), the
 interquartile mean with a 95 % stratified-bootstrap interval, and the probability that
-``ours`` improves on the method (``oodil.statistics``), for return and success rate.
+``ours`` improves on the method (``oodil.reporting.statistics``), for return and success rate.
 """
 
 from __future__ import annotations
@@ -26,9 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.data.demos import Demonstrations
-from oodil.statistics import improvement_with_ci, iqm_with_ci
-from oodil.text import escaped
+from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
+from oodil.reporting.text import escaped
 
 EVALUATE, TRANSFER, RUN = "evaluate.json", "transfer.json", "run.json"
 REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
@@ -286,7 +285,7 @@ def write_report(rows: list[dict], out_dir: Path) -> list[Path]:
         tmp.write_text(to_markdown(rows))
     with atomic_path(paths[1]) as tmp:
         write_csv(rows, tmp)
-    from oodil.plots import plot_report
+    from oodil.reporting.plots import plot_report
 
     plot_report(rows, paths[2])
     return paths
@@ -348,23 +347,9 @@ def paper_claim(scenario: str, composition: str) -> str | None:
     return PAPER_CURVES.get((scenario, composition))
 
 
-def demo_summary(demos: Demonstrations) -> list[dict]:
-    """Per source: trajectories, steps (transitions), mean length and share transferable."""
-    rows = []
-    lengths = demos.lengths
-    for name in dict.fromkeys(demos.source.tolist()):  # first-seen order
-        mask = demos.source == name
-        row = {"source": str(name), "trajectories": int(mask.sum()),
-               "steps": int((lengths[mask] - 1).sum()),
-               "mean_length": round(float((lengths[mask] - 1).mean()), 1)}
-        if demos.transferable is not None:
-            row["share_transferable"] = round(float(demos.transferable[mask].mean()), 4)
-        rows.append(row)
-    return rows
-
-
 def format_table(rows: Sequence[dict], columns: Sequence[str] | None = None) -> str:
-    """A plain aligned text table (numbers right-aligned; text escaped, ``oodil.text``)."""
+    """A plain aligned text table (numbers right-aligned; text escaped by
+    ``oodil.reporting.text``)."""
     if not rows:
         return "(empty)"
     columns = list(columns or rows[0].keys())

@@ -9,8 +9,11 @@ limit and that variable.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
+from pathlib import Path
+from typing import Any
 
 DEFAULTS: dict[str, float] = {
     "rows": 2e7,  # rows (states) of a Parquet file, or steps of a Minari dataset
@@ -55,3 +58,19 @@ def check_limit(name: str, value: float, where: str, what: str) -> None:
 def mlp_parameters(sizes: list[int]) -> int:
     """Weights and biases of a fully connected network with these layer sizes."""
     return sum(a * b + b for a, b in itertools.pairwise(sizes))
+
+
+def check_file_size(path: str | os.PathLike) -> None:
+    """Refuse a model or metadata file larger than the ``model_bytes`` limit."""
+    check_limit("model_bytes", Path(path).stat().st_size, str(path), "its size in bytes")
+
+
+def read_json_file(path: str | os.PathLike) -> Any:
+    """A small JSON file of a models folder or dataset (``config.json``, ``scorer.json``,
+    ``metadata.json``), within the ``model_bytes`` limit; one line naming it if it does not
+    parse."""
+    check_file_size(path)
+    try:
+        return json.loads(Path(path).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from exc

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 from sklearn.cluster import KMeans
 
+from oodil.config.settings import Executor, GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
-from oodil.jobs import run_job
-from oodil.parallel import run_jobs
-from oodil.scoring import Scored, Scorer, pad_short
-from oodil.settings import Executor, GAILConfig
-from oodil.transfer import clustered_gail_weights, transfer_jobs
+from oodil.runtime.jobs import run_job
+from oodil.runtime.parallel import run_jobs
+from oodil.weighting.scoring import Scored, Scorer, pad_short
+from oodil.weighting.transfer import clustered_gail_weights, transfer_jobs
 
 METHOD = "adapt"  # the name the new clusters' GAIL jobs run under
 

@@ -12,14 +12,14 @@ from pathlib import Path
 
 import yaml
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 ENV_INTERPOLATION = re.compile(r"\$\{\s*oc\.env\s*:")
 
 
 def check_no_env(overrides: list[str], where: str = "override") -> None:
     """Refuse an override that reads an environment variable (``${oc.env:...}``): its value
     would land in params.yaml, every log and failed.json."""
-    from oodil.settings import ParamsError
+    from oodil.config.settings import ParamsError
 
     for override in overrides:
         if ENV_INTERPOLATION.search(override):
@@ -40,7 +40,7 @@ def compose(overrides: list[str] | None = None, conf_dir: str | os.PathLike = CO
     from omegaconf import OmegaConf
     from omegaconf.errors import OmegaConfBaseException
 
-    from oodil.settings import ParamsError
+    from oodil.config.settings import ParamsError
 
     if not allow_env:
         check_no_env(list(overrides or []))

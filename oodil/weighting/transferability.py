@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from oodil.config.settings import check_transfer_score
 from oodil.data.weights import runs
-from oodil.settings import check_transfer_score
 
 _FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor
 

@@ -8,8 +8,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from oodil import paths
-from oodil.settings import ParamsError
+from oodil.config.settings import ParamsError
+from oodil.runtime import paths
 
 FILE = "settings.json"
 # the params.yaml blocks each producing stage reads (the scenario's own block is added)

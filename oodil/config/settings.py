@@ -14,12 +14,12 @@ from typing import Any, TypeVar
 
 import yaml
 
-from oodil.methods import check_methods
+from oodil.config.methods import check_methods
 
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 EXECUTOR_KINDS = ("local", "ray")
-# transfer.score: how D_k becomes a weight (oodil/transferability.py)
+# transfer.score: how D_k becomes a weight (oodil/weighting/transferability.py)
 TRANSFER_SCORES = ("transition", "trajectory_logit", "trajectory", "trajectory_mean")
 TRANSFER_STARTS = ("target", "own")  # transfer.starts: where each cluster's GAIL episodes begin
 TRANSFER_SCALINGS = ("cluster", "pool")  # transfer.scaling: whose statistics scale D_k's input
@@ -315,7 +315,7 @@ class DemosSettings:
 @dataclass(frozen=True)
 class TransferSettings:
     """The per-cluster GAILs (``transfer``): env steps per cluster, how D becomes a weight
-    (``score``, ``oodil.transferability``), where their episodes start (``starts``: the
+    (``score``, ``oodil.weighting.transferability``), where their episodes start (``starts``: the
     target's own start states, or those of the cluster's demonstrations where they carry
     ``sim_state``), whose statistics standardise D_k's input (``scaling``: the cluster's, or
     the whole pool's, one for every cluster), and GAIL settings of their own on top of
@@ -475,15 +475,6 @@ def _block(params: dict, name: str) -> Any:
     if name not in params:
         raise ParamsError(f"params.yaml lacks the setting '{name}'")
     return params[name]
-
-
-def check_params(params: dict) -> Settings:
-    """Every setting of params.yaml checked, the scenario's block too (its envs are made)."""
-    from oodil import scenarios
-
-    settings = Settings.from_params(params)
-    scenarios.build(params)
-    return settings
 
 
 @contextmanager

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
-from oodil.limits import check_limit, mlp_parameters
+from oodil.data.limits import check_file_size, check_limit, mlp_parameters
 
 SERIALIZED = ":serialized:"
 NEUTRAL = {"learning_rate": 0.0, "lr_schedule": None, "clip_range": 0.2, "clip_range_vf": None,
@@ -263,7 +263,7 @@ def load_vecnormalize(path: str | os.PathLike) -> Any:
     from stable_baselines3.common.vec_env import VecNormalize
 
     path = Path(path)
-    _check_file_size(path)
+    check_file_size(path)
     try:
         norm = _VecNormalizeUnpickler(io.BytesIO(path.read_bytes())).load()
     except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, TypeError,
@@ -275,19 +275,11 @@ def load_vecnormalize(path: str | os.PathLike) -> Any:
     return norm
 
 
-def _check_file_size(path: Path) -> None:
-    try:
-        size = path.stat().st_size
-    except OSError as exc:
-        raise ModelFileError(f"{path}: cannot be read ({exc.strerror})") from exc
-    check_limit("model_bytes", size, str(path), "its size in bytes")
-
-
 def load_tensors(path: str | os.PathLike) -> Any:
     """A ``torch.save`` file of tensors and plain containers (weights-only), its size and
     (for the zip format) every member's decompressed size within the ``model_bytes`` limit."""
     path = Path(path)
-    _check_file_size(path)
+    check_file_size(path)
     if zipfile.is_zipfile(path):
         try:
             with zipfile.ZipFile(path) as zf:
@@ -331,15 +323,3 @@ def check_network(obs_dim: Any, hidden: Any, path: str | os.PathLike,
     count = (parameters or (lambda d, w: mlp_parameters([d, *w, 1])))(obs_dim, widths)
     check_limit("parameters", count, str(path), "its network's number of weights")
 
-
-def read_json_file(path: str | os.PathLike) -> Any:
-    """A small JSON file of a models folder (``config.json``, ``scorer.json``), within the
-    ``model_bytes`` limit; one-line refusal naming it when it does not parse."""
-    path = Path(path)
-    _check_file_size(path)
-    try:
-        return json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f"{path}: not valid JSON ({exc})") from exc
-    except OSError as exc:
-        raise ModelFileError(f"{path}: cannot be read ({exc.strerror})") from exc

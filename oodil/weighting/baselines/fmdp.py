@@ -25,19 +25,19 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from oodil.adversarial.gail import StandardisedInput, make_ppo
 from oodil.adversarial.vec_env import ImitationVecEnv
-from oodil.baselines.tracking import (
+from oodil.config.settings import BaselineConfig, GAILConfig
+from oodil.data.demos import Demonstrations
+from oodil.data.standardise import mean_and_std
+from oodil.envs.target import TargetEnv
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.model_files import save_sb3
+from oodil.runtime.progress import step_printer
+from oodil.weighting.baselines.tracking import (
     TrackingVectorEnv,
     normalised_distance,
     tracking_distances,
     tracking_input,
 )
-from oodil.data.demos import Demonstrations
-from oodil.envs.target import TargetEnv
-from oodil.jobs import DeclaresFiles
-from oodil.model_files import save_sb3
-from oodil.progress import step_printer
-from oodil.settings import BaselineConfig, GAILConfig
-from oodil.standardise import mean_and_std
 
 
 @dataclass(frozen=True)

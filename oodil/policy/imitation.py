@@ -18,14 +18,14 @@ from stable_baselines3 import PPO
 from oodil.adversarial.discriminator import load_discriminator
 from oodil.adversarial.gail import save_gail, train_gail
 from oodil.adversarial.selection import Checkpoints
+from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
-from oodil.evaluation import evaluate
-from oodil.jobs import DeclaresFiles
-from oodil.model_files import load_sb3
-from oodil.progress import step_printer
-from oodil.settings import GAILConfig
+from oodil.policy.evaluation import evaluate
+from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.model_files import load_sb3
+from oodil.runtime.progress import step_printer
 
 
 @dataclass(frozen=True)

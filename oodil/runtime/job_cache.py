@@ -25,7 +25,7 @@ import numpy as np
 
 from oodil.data.atomic import atomic_path
 from oodil.data.digest import content_sha256
-from oodil.jobs import input_paths
+from oodil.runtime.jobs import input_paths
 
 ROOT = Path(".oodil") / "jobs"
 DIGEST_FILE = "digest"  # SHA-256 of the entry's key and every other file in it
@@ -52,7 +52,7 @@ def entry_digest(entry: Path, key: str) -> str:
 @functools.cache
 def code_digest() -> str:
     """The sources of the oodil package and the stage scripts beside it."""
-    package = Path(__file__).resolve().parent
+    package = Path(__file__).resolve().parents[1]
     return "".join(content_sha256(folder, "*.py")
                    for folder in (package, package.parent / "stages"))
 
@@ -196,9 +196,9 @@ class JobCache:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-RESULT_CLASSES = ("oodil.transfer.TransferResult", "oodil.imitation.ImitateResult",
-                  "oodil.baselines.fmdp.FmdpResult",
-                  "oodil.baselines.inverse_dynamics.IdResult")
+RESULT_CLASSES = ("oodil.weighting.transfer.TransferResult", "oodil.policy.imitation.ImitateResult",
+                  "oodil.weighting.baselines.fmdp.FmdpResult",
+                  "oodil.weighting.baselines.inverse_dynamics.IdResult")
 
 
 def _result_class(name: str) -> type:

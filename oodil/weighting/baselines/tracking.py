@@ -22,8 +22,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from oodil.data.demos import Demonstrations
+from oodil.data.standardise import safe_std
 from oodil.envs.target import TargetEnv
-from oodil.standardise import safe_std
 
 Act = Callable[[np.ndarray], np.ndarray]
 NO_TIME_LIMIT = 10**9  # the inner env never truncates: a slot ends with its demonstration

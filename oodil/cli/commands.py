@@ -6,9 +6,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from oodil.data.demos import validate_file
-from oodil.report import demo_summary, format_table
-from oodil.text import escaped
+from oodil.data.demos import demo_summary, validate_file
+from oodil.reporting.tables import format_table
+from oodil.reporting.text import escaped
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -96,9 +96,10 @@ def _inspect_weights(args: argparse.Namespace) -> int:
 
 
 def _params(args: argparse.Namespace) -> int:
-    from oodil.config import compose, dump
+    from oodil.config.compose import compose, dump
+    from oodil.config.settings import dvc_lock
     from oodil.data.atomic import atomic_path
-    from oodil.settings import check_params, dvc_lock
+    from oodil.scenarios import check_params
 
     params = compose(args.overrides, conf_dir=args.conf, allow_env=args.allow_env)
     check_params(params)  # a bad setting is refused here, before DVC removes any output
@@ -117,12 +118,12 @@ def _score(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from oodil.data import read_demos
-    from oodil.scoring import Scorer
-    from oodil.statistics import roc_auc
+    from oodil.reporting.statistics import roc_auc
+    from oodil.weighting.scoring import Scorer
 
     settings = None
     if args.adapt:  # checked before anything is trained or written
-        from oodil.settings import load_settings
+        from oodil.config.settings import load_settings
 
         settings = load_settings(args.params)
     scorer = Scorer.load(args.models, args.method)
@@ -132,7 +133,7 @@ def _score(args: argparse.Namespace) -> int:
             raise FileNotFoundError(f"--pool {args.pool}: no such file (the pool the pipeline "
                                     f"was trained on, for the novelty score; --pool '' skips "
                                     f"it)")
-        from oodil.novelty import NoveltyModel
+        from oodil.weighting.novelty import NoveltyModel
 
         scorer.novelty = NoveltyModel.fit(read_demos(args.pool, obs_dim=scorer.obs_dim))
     start = time.perf_counter()
@@ -148,8 +149,8 @@ def _score(args: argparse.Namespace) -> int:
           f"{seconds:.2f} s; {int(scored.far.sum())} far (novel transitions or far from "
           f"every centre); ROC-AUC of trajectory weights vs transferable: {auc()}")
     if settings is not None:
-        from oodil.adaptation import adapt
         from oodil.scenarios import target_env
+        from oodil.weighting.adaptation import adapt
 
         out_dir = Path(args.output).with_name(Path(args.output).stem + "_adapted")
         scored, info = adapt(scorer, demos, scored, target_env(settings.params),
@@ -166,7 +167,7 @@ def _score(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from oodil.report import (
+    from oodil.reporting.tables import (
         runs_from_dvc_exps,
         runs_from_paths,
         table_rows,
@@ -175,7 +176,7 @@ def _report(args: argparse.Namespace) -> int:
     )
 
     if args.document:
-        from oodil.document import rebuild
+        from oodil.reporting.document import rebuild
 
         if args.paths or args.dvc_exps:
             raise ValueError("--document takes its run folders from the document's blocks; "
@@ -207,8 +208,8 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from oodil.settings import Executor, resolve_workers
-    from oodil.sweep import Grid, sweep
+    from oodil.cli.sweep import Grid, sweep
+    from oodil.config.settings import Executor, resolve_workers
 
     grid = Grid.load(args.grid)
     executor = Executor(kind=args.executor, n_workers=resolve_workers(args.workers),
@@ -332,10 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from oodil.stage import run_reporting_errors
+    from oodil.runtime.stage import run_reporting_errors
 
     return run_reporting_errors(lambda: args.func(args))
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -5,12 +5,12 @@ clustered method, its clustering model and one discriminator per cluster
 (``data/models/transfer/<method>/cluster_<k>``), and ``scorer.json`` beside them naming that
 clustering model and the method's ``transfer.score``. A new trajectory goes to the nearest
 centre that has a discriminator, and its transitions get D_k's weights under the method's
-``transfer.score`` (``oodil.transferability``), as the transfer stage weighed the pool it
+``transfer.score`` (``oodil.weighting.transferability``), as the transfer stage weighed the pool it
 trained on.
 
 Trajectories shorter than a sub-trajectory are padded with their last state for the assignment
 only, so any trajectory with at least one transition can be scored. A trajectory is flagged
-``far`` when its transitions are unlike the pool's (``oodil.novelty``, given the pool the
+``far`` when its transitions are unlike the pool's (``oodil.weighting.novelty``, given the pool the
 pipeline trained on) or its distance to its centre exceeds the training set's
 ``cluster.far_quantile``: its weight comes from a discriminator that never saw anything like
 it. ``adapt`` gives the far trajectories clusters and discriminators of their own.
@@ -29,13 +29,14 @@ import pyarrow.parquet as pq
 
 from oodil.adversarial.discriminator import TransitionDiscriminator, load_discriminator
 from oodil.clustering import ClusterModel
+from oodil.config.settings import check_transfer_score
 from oodil.data.atomic import atomic_path
 from oodil.data.demos import Demonstrations
+from oodil.data.limits import read_json_file
 from oodil.data.weights import Weights, write_weights
-from oodil.model_files import ModelFileError, model_field, read_json_file
-from oodil.novelty import NoveltyModel
-from oodil.settings import check_transfer_score
-from oodil.transferability import transferability
+from oodil.runtime.model_files import ModelFileError, model_field
+from oodil.weighting.novelty import NoveltyModel
+from oodil.weighting.transferability import transferability
 
 SPEC_FILE = "scorer.json"
 CLUSTER_STAGE_MODEL = "../../cluster"  # from data/models/transfer/<method>/ to the cluster stage's
@@ -46,7 +47,7 @@ class Scored:
     weights: Weights  # per transition, the weights schema
     cluster: np.ndarray  # (n_traj,) each trajectory's cluster
     distance: np.ndarray  # (n_traj,) distance of each trajectory to its centre
-    novelty: np.ndarray  # (n_traj,) oodil.novelty's score (NaN without the pool)
+    novelty: np.ndarray  # (n_traj,) oodil.weighting.novelty's score (NaN without the pool)
     far: np.ndarray  # (n_traj,) bool: novel transitions, or beyond the centres' threshold
 
     def trajectory_table(self) -> pa.Table:

@@ -17,26 +17,26 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from oodil.baselines.fmdp import FmdpResult, fmdp_jobs
-from oodil.baselines.inverse_dynamics import IdJob, IdResult
-from oodil.baselines.tracking import require_sim_state, state_scale
 from oodil.clustering import ClusterModel, fit_clusters
-from oodil.data.demos import Demonstrations
-from oodil.data.weights import Weights
-from oodil.envs.target import TargetEnv
-from oodil.job_cache import JobCache
-from oodil.jobs import run_job
-from oodil.methods import METHODS
-from oodil.parallel import run_jobs
-from oodil.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
-from oodil.settings import (
+from oodil.config.methods import METHODS
+from oodil.config.settings import (
     BaselineConfig,
     ClusterConfig,
     Executor,
     GAILConfig,
     check_transfer_score,
 )
-from oodil.transfer import clustered_gail_weights, transfer_jobs
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+from oodil.envs.target import TargetEnv
+from oodil.runtime.job_cache import JobCache
+from oodil.runtime.jobs import run_job
+from oodil.runtime.parallel import run_jobs
+from oodil.weighting.baselines.fmdp import FmdpResult, fmdp_jobs
+from oodil.weighting.baselines.inverse_dynamics import IdJob, IdResult
+from oodil.weighting.baselines.tracking import require_sim_state, state_scale
+from oodil.weighting.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
+from oodil.weighting.transfer import clustered_gail_weights, transfer_jobs
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class WeightSettings:
     cluster: ClusterConfig
     baselines: BaselineConfig
     seed: int
-    transfer_score: str = "transition"  # oodil.transferability's rules
+    transfer_score: str = "transition"  # oodil.weighting.transferability's rules
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
     transfer_select: tuple[str, int, float] = ("last", 0, 0.1)  # rule, checkpoints, holdout
@@ -228,7 +228,7 @@ WEIGHT_METHODS: dict[str, WeightMethod] = {m.name: m for m in (
     Fixed("oracle", lambda d: require_labels(d).astype(np.float32),
           lambda d: require_labels(d).astype(np.int32)),
 )}
-assert list(WEIGHT_METHODS) == list(METHODS), "every method of oodil.methods has its weights"
+assert list(WEIGHT_METHODS) == list(METHODS), "every method of oodil.config.methods has its weights"
 
 
 def with_needs(methods: list[str]) -> list[str]:

@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.report import (
+from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
+from oodil.reporting.tables import (
     REFERENCE,
     SCORES,
     Run,
@@ -35,7 +36,6 @@ from oodil.report import (
     table_rows,
     to_markdown,
 )
-from oodil.statistics import improvement_with_ci, iqm_with_ci
 
 BEGIN = re.compile(r"^<!-- oodil (?P<kind>report|summary) (?P<paths>\S+(?: \S+)*) -->$")
 END = "<!-- end oodil report -->"
@@ -82,7 +82,7 @@ def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: in
                  ) -> list[str]:
     """The lines of one block: what the runs under ``paths`` show (the figure is named after
     the first)."""
-    from oodil.plots import plot_report
+    from oodil.reporting.plots import plot_report
 
     runs = runs_from_paths(paths)
     rows = table_rows(runs, reps=reps)
