@@ -41,8 +41,10 @@ def final_success(args: tuple[list[str], str, int]) -> tuple[str, int, float]:
     env = target_env(params)
     result = train_gail(env.make, s, s_next, w, GAILConfig.from_params(params["gail"]),
                         int(params["imitate"]["steps"]), seed)
+    eval_seed = evaluation_seed(replicate=params["seed"],
+                                evaluate_seed=params["evaluate"]["seed"])
     summary = evaluate(lambda o: result.model.predict(o, deterministic=True)[0], env.make, 100,
-                       evaluation_seed(params)).summary()
+                       eval_seed).summary()
     return weights, seed, float(summary["success_rate"])
 
 

@@ -79,8 +79,10 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
         out[score] = {"roc_auc": q["roc_auc"], "within_source": q["roc_auc_within_source"],
                       "mass_transferable": round(mass, 4)}
         s, s_next, w = aligned_transitions(demos, weights)
+        eval_seed = evaluation_seed(replicate=params["seed"],
+                                    evaluate_seed=params["evaluate"]["seed"])
         finals += [ImitateJob(score, seed, s, s_next, w, env, final_gail,
-                              int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
+                              int(params["imitate"]["steps"]), 0, 0, eval_seed,
                               str(scratch / f"{score}_{seed}.zip"), terminal=terminal)
                    for seed in final_seeds]
     for score, seed, final in run_jobs(final_success, finals, executor):

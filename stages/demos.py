@@ -5,20 +5,19 @@ import json
 from tqdm import tqdm
 
 from oodil import scenarios
-from oodil.config.settings import load_settings
+from oodil.config.settings import Settings, load_settings
 from oodil.data import write_demos, write_json
 from oodil.runtime import paths
 from oodil.runtime.stage import run_stage
 
 
-def expert_report(params: dict, info: dict) -> dict:
+def expert_report(settings: Settings, info: dict) -> dict:
     """Every source's demonstrator on its own dynamics (experts stage), with the returns of the
     demonstrations actually kept (MuJoCo); none when the pool is the user's file."""
-    if params["demos"].get("path"):
-        return {"scenario": params["scenario"], "experts": {},
-                "demos_path": params["demos"]["path"]}
+    if settings.demos.path:
+        return {"scenario": settings.scenario, "experts": {}, "demos_path": settings.demos.path}
     report = {}
-    for name in scenarios.source_names(params):
+    for name in scenarios.source_names(settings.params):
         path = paths.EXPERTS / name / "expert.json"
         if not path.exists():
             raise FileNotFoundError(f"no {path}: run `dvc repro experts@{name}` first")
@@ -28,7 +27,7 @@ def expert_report(params: dict, info: dict) -> dict:
         if demo_return is not None:
             entry["demonstrations"] = demo_return
         report[name] = entry
-    return {"scenario": params["scenario"], "experts": report}
+    return {"scenario": settings.scenario, "experts": report}
 
 
 def main() -> None:
@@ -38,7 +37,7 @@ def main() -> None:
     with tqdm(total=steps, unit="step", desc="demos", mininterval=1.0,
               disable=steps == 0) as bar:
         demos, info = scenarios.make_demos(params, on_steps=bar.update)
-    experts = expert_report(params, info)
+    experts = expert_report(settings, info)
     write_demos(paths.DEMOS, demos)
     write_json(paths.SOURCES, info)
     write_json(paths.METRICS / "experts.json", experts)

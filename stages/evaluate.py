@@ -31,6 +31,7 @@ def main() -> None:
     settings = load_settings()
     provenance.check(settings.params, "transfer", "imitate")
     params = settings.params
+    eval_seed = evaluation_seed(replicate=settings.seed, evaluate_seed=settings.evaluate.seed)
     methods = list(settings.methods)
     demos = read_demos(paths.DEMOS)
     env = scenarios.target_env(params)
@@ -42,7 +43,7 @@ def main() -> None:
         per_seed = []
         for seed in settings.imitate.seeds:
             r = evaluate_policy(paths.policy_file(method, seed), env.make,
-                                settings.evaluate.episodes, evaluation_seed(params))
+                                settings.evaluate.episodes, eval_seed)
             per_seed.append({"seed": int(seed), **{k: round(v, 4) if isinstance(v, float) else v
                                                    for k, v in r.summary().items()},
                              **kept_step(paths.policy_file(method, seed))})
@@ -60,7 +61,7 @@ def main() -> None:
     write_json(paths.METRICS / "evaluate.json",
                {"scenario": scenarios.label(params), "composition": scenarios.composition(params),
                 "methods": results,
-                "episodes": settings.evaluate.episodes, "eval_seed": evaluation_seed(params)})
+                "episodes": settings.evaluate.episodes, "eval_seed": eval_seed})
     write_json(paths.METRICS / "transfer.json", quality)
     write_json(paths.timing_file("evaluate"), {"wall_clock_s": round(time.perf_counter() - start,
                                                                        2)})

@@ -33,6 +33,7 @@ def main() -> None:
         return
     method = p.method
     provenance.check(settings.params, "transfer", "imitate")
+    eval_seed = evaluation_seed(replicate=settings.seed, evaluate_seed=settings.evaluate.seed)
     old = read_demos(paths.DEMOS)
     scorer = Scorer.load(paths.MODELS, method, pool=old)
     new = read_demos(p.path, obs_dim=scorer.obs_dim)
@@ -56,7 +57,7 @@ def main() -> None:
 
     def returns(path: str) -> dict:
         return evaluate_policy(path, env.make, settings.evaluate.episodes,
-                               evaluation_seed(settings.params)).summary()
+                               eval_seed).summary()
 
     with atomic_path(paths.FINETUNE) as out:
         out.mkdir()

@@ -93,3 +93,36 @@ def test_an_unknown_key_in_the_scenario_block_is_refused_by_name(conf):
     p[name] = {**p[name], "bogus": 1}
     with pytest.raises(ValueError, match=rf"unknown {name} settings: {name}\.bogus; {name} takes"):
         scenarios.build(p)
+
+
+def test_conf_and_the_settings_objects_hold_the_same_defaults():
+    """One set of defaults: every common setting of conf/config.yaml (resolved, before any
+    scenario file) equals the default of the settings object that reads it, and every field
+    of those objects is in conf/ (a user reads conf/; code that builds a settings object
+    without params.yaml gets the same values)."""
+    import dataclasses
+
+    import yaml
+    from omegaconf import OmegaConf
+
+    from oodil.config import settings as s
+
+    raw = yaml.safe_load((REPO / "conf" / "config.yaml").read_text())
+    raw.pop("defaults")
+    conf = OmegaConf.to_container(OmegaConf.create(raw), resolve=True)
+    blocks = {"demos": s.DemosSettings, "experts": s.ExpertConfig, "cluster": s.ClusterConfig,
+              "gail": s.GAILConfig, "transfer": s.TransferSettings, "baselines": s.BaselineConfig,
+              "imitate": s.ImitateSettings, "evaluate": s.EvaluateSettings,
+              "finetune": s.FinetuneSettings, "executor": s.Executor}
+    differ = []
+    for block, cls in blocks.items():
+        for f in dataclasses.fields(cls):
+            if (block, f.name) == ("executor", "n_workers"):
+                continue  # the resolved count of the top-level n_workers (auto = the cores)
+            default = cls().__getattribute__(f.name)
+            default = list(default) if isinstance(default, tuple) else default
+            value = conf[block].get(f.name, "<missing from conf>")
+            if value != default:
+                differ.append(f"{block}.{f.name}: conf {value!r}, {cls.__name__} {default!r}")
+        assert set(conf[block]) <= {f.name for f in dataclasses.fields(cls)}, block
+    assert not differ, differ

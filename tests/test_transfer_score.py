@@ -56,6 +56,13 @@ def test_clustered_weights_follow_the_score_rule_not_each_transitions_d():
                                sigmoid(np.array([-3, -3, 5, 5])), rtol=1e-6)
 
 
+def test_every_transfer_score_name_has_its_rule_and_no_other():
+    from oodil.config.settings import TRANSFER_SCORES
+    from oodil.weighting.transferability import TRAJECTORY_RULES
+
+    assert set(TRAJECTORY_RULES) | {"transition"} == set(TRANSFER_SCORES)
+
+
 def test_unknown_settings_are_refused():
     assert check_transfer_score("trajectory_logit") == "trajectory_logit"
     with pytest.raises(ValueError, match=r"transfer\.score must be one of"):

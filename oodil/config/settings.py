@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -305,7 +305,7 @@ class DemosSettings:
     demonstrators, every source's amount scaled by ``fraction``."""
 
     path: str | None = None
-    fraction: float = 1.0
+    fraction: float = 0.04
 
     def __post_init__(self) -> None:
         if not 0 < self.fraction <= 1:
@@ -328,7 +328,7 @@ class TransferSettings:
     select: str = "last"  # which D_k is read: the last, or the least distinguishable's
     checkpoint_every: int = 0
     holdout: float = 0.1
-    gail: dict | None = None
+    gail: dict | None = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         require_at_least_one("transfer", self, "steps")
@@ -348,10 +348,10 @@ class ImitateSettings:
     is kept (``select``: the last, or the checkpoint every ``checkpoint_every`` steps least
     distinguishable from the held-out share ``holdout`` of the demonstrations)."""
 
-    steps: int = 786_432
+    steps: int = 1_500_000
     seeds: tuple[int, ...] = (0,)
-    eval_every: int = 0
-    eval_episodes: int = 10
+    eval_every: int = 150_000
+    eval_episodes: int = 30
     eval_seed: int = 5000
     select: str = "last"
     checkpoint_every: int = 0

@@ -16,10 +16,10 @@ Act = Callable[[np.ndarray], np.ndarray]
 REPLICATE_STRIDE = 10_000  # evaluation seeds between replicates
 
 
-def evaluation_seed(params: dict) -> int:
+def evaluation_seed(*, replicate: int, evaluate_seed: int) -> int:
     """The first evaluation episode's seed: ``evaluate.seed`` plus 10,000 per replicate
     ``seed``, so every replicate is evaluated on episodes of its own."""
-    return int(params["evaluate"]["seed"]) + REPLICATE_STRIDE * int(params["seed"])
+    return int(evaluate_seed) + REPLICATE_STRIDE * int(replicate)
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,6 @@ from oodil.config.settings import (
     ClusterConfig,
     Executor,
     GAILConfig,
-    check_transfer_score,
 )
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
@@ -50,9 +49,6 @@ class WeightSettings:
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
     transfer_select: tuple[str, int, float] = ("last", 0, 0.1)  # rule, checkpoints, holdout
-
-    def __post_init__(self) -> None:
-        check_transfer_score(self.transfer_score)
 
 
 @dataclass

@@ -97,7 +97,7 @@ class Scorer:
         self.cluster_model = cluster_model
         self.discriminators = discriminators
         self.novelty = novelty
-        self.score_kind = check_transfer_score(score)
+        self.score_kind = score  # a transfer.score name (checked where it was read)
         self.clusters = np.array(sorted(discriminators), dtype=np.int64)
         # for trajectories nearest an empty cluster's centre: the centres with a discriminator
         self._assigner = dataclasses.replace(cluster_model,
@@ -170,7 +170,7 @@ def save_scorer_spec(method_dir: str | Path, clustering: str, score: str) -> Non
     ``method_dir`` (``CLUSTER_STAGE_MODEL`` for the cluster stage's), ``score`` the method's
     ``transfer.score``."""
     Path(method_dir, SPEC_FILE).write_text(json.dumps(
-        {"clustering": clustering, "score": check_transfer_score(score)}, indent=2) + "\n")
+        {"clustering": clustering, "score": score}, indent=2) + "\n")
 
 
 def pad_short(demos: Demonstrations, length: int) -> Demonstrations:

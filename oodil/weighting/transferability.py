@@ -16,12 +16,14 @@ later segments are drawn as often as its start (docs/protocol.md: why).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from oodil.config.settings import check_transfer_score
 from oodil.data.weights import runs
 
 _FLOOR = 1e-6  # D of a float32 sigmoid can round to 0; log needs a floor
+Rule = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]  # logits, starts, counts
 
 
 def sigmoid(logit: np.ndarray) -> np.ndarray:
@@ -29,19 +31,31 @@ def sigmoid(logit: np.ndarray) -> np.ndarray:
     return np.exp(-np.logaddexp(0.0, -x))
 
 
+def _sigmoid_of_mean_logit(logits: np.ndarray, starts: np.ndarray, counts: np.ndarray
+                           ) -> np.ndarray:
+    return sigmoid(np.add.reduceat(logits, starts) / counts)
+
+
+def _geometric_mean(logits: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    log_d = np.log(np.clip(sigmoid(logits), _FLOOR, 1.0))
+    return np.exp(np.add.reduceat(log_d, starts) / counts)
+
+
+def _arithmetic_mean(logits: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    return np.add.reduceat(sigmoid(logits), starts) / counts
+
+
+TRAJECTORY_RULES: dict[str, Rule] = {"trajectory_logit": _sigmoid_of_mean_logit,
+                                     "trajectory": _geometric_mean,
+                                     "trajectory_mean": _arithmetic_mean}
+
+
 def transferability(logits: np.ndarray, traj: np.ndarray, score: str) -> np.ndarray:
-    """Weights per transition from D_k's ``logits`` per transition under rule ``score``;
-    ``traj``: each transition's trajectory index, sorted."""
-    check_transfer_score(score)
+    """Weights per transition from D_k's ``logits`` per transition under rule ``score`` (a
+    name of ``transfer.score``, checked where settings or ``scorer.json`` are read); ``traj``:
+    each transition's trajectory index, sorted."""
     logits = np.asarray(logits, dtype=np.float64)
     if score == "transition":
         return sigmoid(logits).astype(np.float32)
     starts, counts = runs(traj)
-    if score == "trajectory_logit":
-        per_traj = sigmoid(np.add.reduceat(logits, starts) / counts)
-    elif score == "trajectory":
-        log_d = np.log(np.clip(sigmoid(logits), _FLOOR, 1.0))
-        per_traj = np.exp(np.add.reduceat(log_d, starts) / counts)
-    else:
-        per_traj = np.add.reduceat(sigmoid(logits), starts) / counts
-    return np.repeat(per_traj, counts).astype(np.float32)
+    return np.repeat(TRAJECTORY_RULES[score](logits, starts, counts), counts).astype(np.float32)
