@@ -23,6 +23,7 @@ from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.policy.evaluation import evaluate
+from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.model_files import load_sb3
 from oodil.runtime.progress import step_printer
@@ -54,6 +55,7 @@ class ImitateJob(DeclaresFiles):
         return run_imitate_job(self)
 
 
+@cached_result
 @dataclass(frozen=True)
 class ImitateResult:
     method: str

@@ -196,16 +196,18 @@ class JobCache:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-RESULT_CLASSES = ("oodil.weighting.transfer.TransferResult", "oodil.policy.imitation.ImitateResult",
-                  "oodil.weighting.baselines.fmdp.FmdpResult",
-                  "oodil.weighting.baselines.inverse_dynamics.IdResult")
+RESULT_CLASSES: dict[str, type] = {}  # dotted name -> class, filled by ``cached_result``
+
+
+def cached_result(cls: type) -> type:
+    """Mark a job's result class as one the cache may restore (a decorator, applied where the
+    class is defined): a cached entry can only name a class its job's module declared."""
+    RESULT_CLASSES[f"{cls.__module__}.{cls.__qualname__}"] = cls
+    return cls
 
 
 def _result_class(name: str) -> type:
-    """A job result class by its dotted name, from the known ones only."""
-    import importlib
-
+    """A job result class by its dotted name, from the declared ones only (nothing imported)."""
     if name not in RESULT_CLASSES:
         raise ValueError(f"the job cache holds a result of class {name}, not one oodil keeps")
-    module, _, cls = name.rpartition(".")
-    return getattr(importlib.import_module(module), cls)
+    return RESULT_CLASSES[name]

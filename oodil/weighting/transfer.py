@@ -23,6 +23,7 @@ from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.envs.starts import StartingFrom
 from oodil.envs.target import TargetEnv
+from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.progress import step_printer
 from oodil.weighting.transferability import sigmoid, transferability
@@ -50,6 +51,7 @@ class TransferJob(DeclaresFiles):
         return run_transfer_job(self)
 
 
+@cached_result
 @dataclass(frozen=True)
 class TransferResult:
     method: str

@@ -29,6 +29,7 @@ from oodil.config.settings import BaselineConfig, GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.envs.target import TargetEnv
+from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.model_files import save_sb3
 from oodil.runtime.progress import step_printer
@@ -58,6 +59,7 @@ class FmdpJob(DeclaresFiles):
         return run_fmdp_job(self)
 
 
+@cached_result
 @dataclass(frozen=True)
 class FmdpResult:
     method: str

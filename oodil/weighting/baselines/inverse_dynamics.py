@@ -30,6 +30,7 @@ from oodil.config.settings import BaselineConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.envs.target import TargetEnv
+from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.model_files import load_sb3
 from oodil.weighting.baselines.tracking import state_scale, tracking_distances, tracking_input
@@ -191,6 +192,7 @@ class IdJob(DeclaresFiles):
         return run_id_job(self)
 
 
+@cached_result
 @dataclass(frozen=True)
 class IdResult:
     method: str
