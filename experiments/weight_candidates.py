@@ -36,7 +36,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from oodil.adversarial.selection import holdout_mask  # noqa: E402
+from oodil.adversarial.selection import selection_rule  # noqa: E402
 from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.config.compose import compose  # noqa: E402
 from oodil.config.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
@@ -193,6 +193,8 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
     seeds = [int(x) for x in args.final_seeds.split(",") if x]
     _, traj = demos.transition_index()
     select = args.checkpoint_every > 0  # imitate.select least_distinguishable
+    rule = selection_rule("least_distinguishable" if select else "last", args.checkpoint_every)
+    eval_seed = evaluation_seed(replicate=params["seed"], evaluate_seed=params["evaluate"]["seed"])
     jobs = []
     for cand in args.candidates.split(","):
         weights = candidate_weights(cand, demos, saved["labels"], saved["ours"],
@@ -202,10 +204,9 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
         entry["diagnostics"] = weight_quality(demos, weights, start_groups)
         s, s_next, w = aligned_transitions(demos, weights)
         jobs += [ImitateJob(key, seed, s, s_next, w, env, final_gail,
-                            int(params["imitate"]["steps"]), 0, 0, evaluation_seed(params),
+                            int(params["imitate"]["steps"]), 0, 0, eval_seed,
                             str(folder / "policies" / f"{key}_{seed}.zip"), terminal=terminal,
-                            holdout=holdout_mask(traj, 0.1, seed) if select else None,
-                            checkpoint_every=args.checkpoint_every)
+                            holdout=rule.held_out(traj, seed), selection=rule)
                  for seed in seeds if str(seed) not in entry["final"]]
     for cand, seed, final in run_jobs(final_success, jobs, executor):
         figures[cand]["final"][str(seed)] = final

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.adversarial.selection import holdout_mask
+from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.policy.imitation import ImitateJob, aligned_transitions
@@ -31,7 +31,7 @@ def main() -> None:
     env = target_env(settings.params)
     terminal = demos.terminal_transitions(env.max_episode_steps)
     _, traj = demos.transition_index()
-    select = p.select != "last"
+    rule = selection_rule(p.select, p.checkpoint_every, p.holdout)
     jobs = []
     with atomic_path(paths.POLICY_MODELS) as models:
         models.mkdir()
@@ -39,14 +39,13 @@ def main() -> None:
         for method in methods:
             s, s_next, w = aligned_transitions(demos, read_weights(paths.weights_file(method)))
             for seed in p.seeds:
-                held = holdout_mask(traj, p.holdout, seed) if select else None
+                held = rule.held_out(traj, seed)
                 jobs.append(ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w,
                                        env=env, gail=settings.gail, steps=p.steps,
                                        eval_every=p.eval_every, eval_episodes=p.eval_episodes,
                                        eval_seed=p.eval_seed,
                                        out_path=str(paths.policy_file(method, seed, models)),
-                                       terminal=terminal, holdout=held,
-                                       checkpoint_every=p.checkpoint_every))
+                                       terminal=terminal, holdout=held, selection=rule))
         executor = settings.executor
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
               f"{p.steps} steps on {executor.describe()}", flush=True)

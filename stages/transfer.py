@@ -4,6 +4,7 @@ import json
 import sys
 import time
 
+from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
@@ -26,9 +27,10 @@ def main() -> None:
                                      seed=settings.seed, transfer_score=settings.transfer.score,
                                      transfer_starts=settings.transfer.starts,
                                      transfer_scaling=settings.transfer.scaling,
-                                     transfer_select=(settings.transfer.select,
-                                                      settings.transfer.checkpoint_every,
-                                                      settings.transfer.holdout))
+                                     transfer_select=selection_rule(
+                                         settings.transfer.select,
+                                         settings.transfer.checkpoint_every,
+                                         settings.transfer.holdout))
     env = target_env(settings.params)
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

@@ -6,7 +6,12 @@ import pytest
 import torch
 
 from oodil.adversarial.gail import train_gail
-from oodil.adversarial.selection import Checkpoints, holdout_mask, two_sample_auc
+from oodil.adversarial.selection import (
+    Checkpoints,
+    LeastDistinguishable,
+    holdout_mask,
+    two_sample_auc,
+)
 from oodil.config.settings import GAILConfig, ImitateSettings
 from oodil.envs import DrivingVectorEnv
 from oodil.policy.imitation import ImitateJob, run_imitate_job
@@ -106,7 +111,8 @@ def test_an_imitate_job_with_holdout_never_trains_on_the_held_out_demos(monkeypa
     job = ImitateJob(method="ours", seed=0, s=s, s_next=s + 0.1, weights=np.ones(100),
                      env=SimpleNamespace(make=None), gail=GAILConfig(), steps=100,
                      eval_every=0, eval_episodes=1, eval_seed=0,
-                     out_path=str(tmp_path / "p.zip"), holdout=held, checkpoint_every=50)
+                     out_path=str(tmp_path / "p.zip"), holdout=held,
+                     selection=LeastDistinguishable(50))
     with pytest.raises(RuntimeError, match="stop here"):
         run_imitate_job(job)
     assert (seen["weights"][held] == 0).all() and (seen["weights"][~held] == 1).all()
@@ -149,3 +155,20 @@ def test_the_pipeline_keeps_the_chosen_checkpoint_and_says_which(tmp_path):
         assert steps == [512, 1024, 2048, 3072, 4096]  # the first rollout, every 1024, the last
         assert selection["kept_step"] in steps
         assert evaluation["methods"][method]["per_seed"][0]["kept_step"] == selection["kept_step"]
+
+
+def test_each_select_name_is_one_rule_class_chosen_once():
+    from oodil.adversarial.selection import RULES, KeepLast, selection_rule
+    from oodil.config.settings import SELECT_RULES
+
+    assert set(RULES) == set(SELECT_RULES)
+    traj = np.repeat(np.arange(10), 5)
+    assert selection_rule("last", 8, 0.2) == KeepLast()
+    assert selection_rule("last", 8, 0.2).held_out(traj, 0) is None
+    rule = selection_rule("least_distinguishable", 8, 0.2)
+    assert rule == LeastDistinguishable(8, 0.2)
+    np.testing.assert_array_equal(rule.held_out(traj, 3), holdout_mask(traj, 0.2, 3))
+    s = np.zeros((50, 2), np.float32)
+    w, checkpoints = rule.checkpoints(s, s + 1, None, rule.held_out(traj, 3), 100, 3)
+    assert checkpoints.rule == "least_distinguishable" and checkpoints.every == 8
+    assert (w[rule.held_out(traj, 3)] == 0).all()

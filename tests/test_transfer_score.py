@@ -6,6 +6,7 @@ import pyarrow as pa
 import pytest
 from conftest import make_table
 
+from oodil.adversarial.selection import LeastDistinguishable
 from oodil.config.settings import GAILConfig, check_transfer_score
 from oodil.data import validate_table
 from oodil.envs.driving_world import DrivingDynamics
@@ -151,13 +152,14 @@ def test_select_holds_whole_trajectories_out_of_clusters_that_have_two_or_more(t
     labels = np.array([0, 1, 0, 2, 0])
     jobs = {j.cluster: j for j in transfer_jobs(
         demos, "ours", labels, _driving(), GAILConfig(), 10, 0, tmp_path,
-        select=("least_distinguishable", 4, 0.34))}
+        select=LeastDistinguishable(4, 0.34))}
     held = jobs[0].holdout  # cluster 0: trajectories of 4, 5 and 6 transitions
     assert held is not None and len(held) == 15
     runs = [held[:4], held[4:9], held[9:]]
     assert all(r.all() or not r.any() for r in runs) and sum(r[0] for r in runs) == 1
     assert jobs[1].holdout is None and jobs[2].holdout is None  # one trajectory each
-    assert jobs[0].checkpoint_every == 4
+    assert jobs[0].selection == LeastDistinguishable(4, 0.34)
+    assert jobs[1].selection.name == "last"  # nothing to hold out: the last D_k
 
 
 def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
@@ -172,7 +174,7 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
     demos = _with_sim_state((30, 30, 30), [5.0, 30.0, 55.0])
     cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1, disc_batch=32)
     (job,) = transfer_jobs(demos, "ours", np.zeros(3, int), _driving(20), cfg, 96, 0,
-                           tmp_path, select=("least_distinguishable", 32, 0.34))
+                           tmp_path, select=LeastDistinguishable(32, 0.34))
     held = job.holdout
     cp = Checkpoints.from_holdout(job.s[held], job.s_next[held], np.ones(int(held.sum())), 32,
                                   96, job.seed, keep_discriminator=True)

@@ -295,7 +295,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         model.policy.load_state_dict(checkpoints.states[kept])
         if checkpoints.keep_discriminator:
             disc.load_state_dict(checkpoints.discriminators[kept])
-        selection = {"rule": "least_distinguishable", "kept_step": checkpoints.steps[kept],
+        selection = {"rule": checkpoints.rule, "kept_step": checkpoints.steps[kept],
                      "checkpoints": scores}
     return GAILResult(model=model, discriminator=disc, curve=callback.curve,
                       env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start,

@@ -23,6 +23,7 @@ checkpoint, which needs the reward).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -75,6 +76,7 @@ class Checkpoints:
     next_step: int = 0
     keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
     discriminators: list[dict] = field(default_factory=list)
+    rule: str = "least_distinguishable"  # the selection rule's name, for the record
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
@@ -129,3 +131,65 @@ class Checkpoints:
         best = min(range(len(scores)), key=lambda i: (scores[i], -i))
         return best, [{"step": step, "distinguishability": round(score, 4)}
                       for step, score in zip(self.steps, scores, strict=True)]
+
+
+@dataclass(frozen=True)
+class KeepLast:
+    """``select: last``: the policy (and discriminator) at the end of training; nothing is
+    held out and no checkpoint kept."""
+
+    name: ClassVar[str] = "last"
+
+    @classmethod
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> KeepLast:
+        return cls()
+
+    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
+        return None
+
+    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
+                    held: np.ndarray | None, total: int, seed: int,
+                    keep_discriminator: bool = False) -> tuple[np.ndarray | None, None]:
+        return weights, None
+
+
+@dataclass(frozen=True)
+class LeastDistinguishable:
+    """``select: least_distinguishable``: a share ``holdout`` of the trajectories held out, a
+    checkpoint every ``checkpoint_every`` env steps, the least distinguishable one kept."""
+
+    checkpoint_every: int
+    holdout: float = 0.1
+    name: ClassVar[str] = "least_distinguishable"
+
+    @classmethod
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> LeastDistinguishable:
+        return cls(checkpoint_every, holdout)
+
+    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
+        return holdout_mask(traj, self.holdout, seed)
+
+    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
+                    held: np.ndarray | None, total: int, seed: int,
+                    keep_discriminator: bool = False) -> tuple[np.ndarray, Checkpoints]:
+        """The GAIL's training weights (0 on the held-out transitions) and the checkpoints
+        handed to ``train_gail``."""
+        if held is None:
+            raise ValueError("least_distinguishable needs the held-out transitions")
+        w = np.ones(len(s)) if weights is None else weights
+        w, checkpoints = Checkpoints.held_out(s, s_next, w, held, self.checkpoint_every, total,
+                                              seed, keep_discriminator)
+        checkpoints.rule = self.name
+        return w, checkpoints
+
+
+Selection = KeepLast | LeastDistinguishable
+KEEP_LAST = KeepLast()  # the default rule
+RULES: dict[str, type[KeepLast] | type[LeastDistinguishable]] = {
+    rule.name: rule for rule in (KeepLast, LeastDistinguishable)}
+
+
+def selection_rule(name: str, checkpoint_every: int = 0, holdout: float = 0.1) -> Selection:
+    """The rule ``imitate.select`` / ``transfer.select`` names (checked by the settings), with
+    its settings: chosen once, then handed to the jobs and the trainer."""
+    return RULES[name].from_settings(checkpoint_every, holdout)

@@ -17,7 +17,7 @@ from stable_baselines3 import PPO
 
 from oodil.adversarial.discriminator import load_discriminator
 from oodil.adversarial.gail import save_gail, train_gail
-from oodil.adversarial.selection import Checkpoints
+from oodil.adversarial.selection import KEEP_LAST, Selection
 from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
@@ -49,7 +49,7 @@ class ImitateJob(DeclaresFiles):
     init_discriminator: str | None = None  # and the discriminator trained with it
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
     holdout: np.ndarray | None = None  # per transition: held out to choose the checkpoint kept
-    checkpoint_every: int = 0  # env steps between the checkpoints judged (with holdout)
+    selection: Selection = KEEP_LAST  # which checkpoint is kept (with holdout)
 
     def run(self) -> ImitateResult:
         return run_imitate_job(self)
@@ -96,13 +96,10 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
         s = r.summary()
         return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
 
-    weights, checkpoints = job.weights, None
-    if job.holdout is not None:
-        weights, checkpoints = Checkpoints.held_out(job.s, job.s_next, job.weights,
-                                                    job.holdout, job.checkpoint_every,
-                                                    job.steps, job.seed)
-        if not weights.sum() > 0:
-            raise ValueError(f"{job.method}: every demonstration it weighs is held out")
+    weights, checkpoints = job.selection.checkpoints(job.s, job.s_next, job.weights,
+                                                     job.holdout, job.steps, job.seed)
+    if checkpoints is not None and not weights.sum() > 0:
+        raise ValueError(f"{job.method}: every demonstration it weighs is held out")
     init = load_sb3(PPO, job.init_policy) if job.init_policy else None
     disc = (load_discriminator(job.init_discriminator)
             if job.init_discriminator and Path(job.init_discriminator).exists() else None)

@@ -17,6 +17,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from oodil.adversarial.selection import KEEP_LAST, Selection
 from oodil.clustering import ClusterModel, fit_clusters
 from oodil.config.methods import METHODS
 from oodil.config.settings import (
@@ -48,7 +49,7 @@ class WeightSettings:
     transfer_score: str = "transition"  # oodil.weighting.transferability's rules
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
-    transfer_select: tuple[str, int, float] = ("last", 0, 0.1)  # rule, checkpoints, holdout
+    transfer_select: Selection = KEEP_LAST  # which checkpoint's D_k each cluster keeps
 
 
 @dataclass

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from oodil.adversarial.gail import save_gail, train_gail
-from oodil.adversarial.selection import Checkpoints, holdout_mask
+from oodil.adversarial.selection import KEEP_LAST, Selection
 from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
@@ -45,7 +45,7 @@ class TransferJob(DeclaresFiles):
     starts: np.ndarray | None = None  # sim_states its episodes begin at; None: the target's own
     disc_scaling: tuple[np.ndarray, np.ndarray] | None = None  # D_k's input mean, std
     holdout: np.ndarray | None = None  # per transition: held out to choose the D_k kept
-    checkpoint_every: int = 0  # env steps between the checkpoints judged (with holdout)
+    selection: Selection = KEEP_LAST  # which checkpoint's D_k is kept (with holdout)
 
     def run(self) -> TransferResult:
         return run_transfer_job(self)
@@ -74,12 +74,9 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
     """GAIL on one cluster; returns D_k's logits on that cluster's transitions and saves both
     models."""
     env = job.env if job.starts is None else StartingFrom(job.env, job.starts)
-    weights, checkpoints = None, None
-    if job.holdout is not None:
-        weights, checkpoints = Checkpoints.held_out(job.s, job.s_next, np.ones(len(job.s)),
-                                                    job.holdout, job.checkpoint_every,
-                                                    job.steps, job.seed,
-                                                    keep_discriminator=True)
+    weights, checkpoints = job.selection.checkpoints(job.s, job.s_next, None, job.holdout,
+                                                     job.steps, job.seed,
+                                                     keep_discriminator=True)
     result = train_gail(env.make, job.s, job.s_next, weights, job.gail, job.steps, job.seed,
                         demo_terminal=job.terminal, disc_scaling=job.disc_scaling,
                         checkpoints=checkpoints,
@@ -98,13 +95,13 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
 def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
                   gail: GAILConfig, steps: int, seed: int, out_dir: Path,
                   starts: str = "target", scaling: str = "cluster",
-                  select: tuple[str, int, float] = ("last", 0, 0.1)) -> list[TransferJob]:
+                  select: Selection = KEEP_LAST) -> list[TransferJob]:
     """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``.
     ``starts`` own: each job's episodes begin at its own trajectories' first ``sim_state``
     (the target's starts where the pool has none); ``scaling`` pool: one input scaling,
-    the whole pool's, for every discriminator; ``select`` (rule, checkpoint_every, holdout):
-    with least_distinguishable, a cluster of 2 or more trajectories holds that share out and
-    keeps the D_k of its least distinguishable checkpoint."""
+    the whole pool's, for every discriminator; ``select`` (``selection_rule``): with
+    least_distinguishable, a cluster of 2 or more trajectories holds a share out and keeps the
+    D_k of its least distinguishable checkpoint (a cluster of one keeps its last)."""
     traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
     trans_cluster = traj_cluster[traj]
@@ -119,12 +116,11 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
         own = None if first_states is None else first_states[traj_cluster == k]
         job_seed = seed * 1000 + int(k)
         member = traj[trans_cluster == k]
-        held = (holdout_mask(member, select[2], job_seed)
-                if select[0] != "last" and len(np.unique(member)) > 1 else None)
+        held = select.held_out(member, job_seed) if len(np.unique(member)) > 1 else None
         jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
                                 steps, job_seed, str(out_dir / f"cluster_{k}"),
                                 terminal[trans_cluster == k], own, disc_scaling, held,
-                                select[1]))
+                                select if held is not None else KEEP_LAST))
     return jobs
 
 
