@@ -19,6 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from oodil.data.limits import mlp_parameters
 from oodil.runtime.model_files import ModelFileError, check_network, load_tensors, model_field
 
 
@@ -130,10 +131,12 @@ def load_discriminator(path: str) -> TransitionDiscriminator:
     blob = load_tensors(path)
     d = model_field(blob, "obs_dim", int, path)
     hidden = tuple(model_field(blob, "hidden", tuple | list, path))
-    check_network(d, hidden, path)
+    absorbing = bool(blob.get("absorbing", False))
+    check_network(d, hidden, path,
+                  lambda dim, w: mlp_parameters([2 * (dim + absorbing), *w, 1]))
     try:
         disc = TransitionDiscriminator(d, hidden, np.zeros(d), np.ones(d),
-                                       absorbing=bool(blob.get("absorbing", False)))
+                                       absorbing=absorbing)
         disc.load_state_dict(model_field(blob, "state", dict, path))
     except (RuntimeError, TypeError, ValueError) as exc:
         raise ModelFileError(f"{path}: its weights do not fit the network it names "

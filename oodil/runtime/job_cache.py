@@ -38,13 +38,15 @@ class DamagedEntry(ValueError):
 def entry_digest(entry: Path, key: str) -> str:
     """SHA-256 of ``key`` and the entry's files (names and bytes, in name order, the digest
     file left out); a link anywhere in the entry is refused."""
-    digest = hashlib.sha256(key.encode())
-    for folder, dirs, names in os.walk(entry):
+    own = entry / DIGEST_FILE
+    files = []
+    for folder, dirs, names in os.walk(entry):  # one walk: links refused, files collected
         for name in (*dirs, *names):
             if Path(folder, name).is_symlink():
                 raise DamagedEntry(f"{Path(folder, name)} is a link")
-    own = entry / DIGEST_FILE
-    for f in sorted(q for q in entry.rglob("*") if q.is_file() and q != own):
+        files += [Path(folder, name) for name in names if Path(folder, name) != own]
+    digest = hashlib.sha256(key.encode())
+    for f in sorted(files):
         digest.update(str(f.relative_to(entry)).encode() + b"\0" + f.read_bytes())
     return digest.hexdigest()
 

@@ -188,23 +188,18 @@ def _policy_kwargs(entry: dict, path: Path) -> dict:
         elif not _is_plain(value):
             raise ModelFileError(f"{path}: its policy_kwargs.{key} is not a plain value")
         kwargs[key] = value
-    arch = kwargs.get("net_arch") or []
-    layers = list(arch.values()) if isinstance(arch, dict) else [arch]
-    for widths in layers:
-        widths = widths if isinstance(widths, list) else [widths]
-        check_limit("layers", len(widths), str(path), "its policy's number of layers")
-        for width in widths:
-            check_limit("width", width if isinstance(width, int | float) else float("nan"),
-                        str(path), "a layer width of its policy")
     return kwargs
 
 
 def _check_policy_size(kwargs: dict, obs_dim: int, act_dim: int, path: Path) -> None:
-    """The policy ``net_arch`` builds (actor and critic), within the ``parameters`` limit."""
+    """The networks ``net_arch`` builds (actor and critic): each head within the layer and
+    width limits (``check_network``), all their weights within the ``parameters`` limit."""
     arch = kwargs.get("net_arch") or [64, 64]
-    heads = (list(arch.values()) if isinstance(arch, dict) else [arch, arch])
-    count = sum(mlp_parameters([obs_dim, *[int(w) for w in (h if isinstance(h, list) else [h])],
-                                act_dim]) for h in heads)
+    heads = list(arch.values()) if isinstance(arch, dict) else [arch, arch]
+    heads = [h if isinstance(h, list) else [h] for h in heads]
+    for widths in heads:
+        check_network(obs_dim, widths, path, lambda d, w: mlp_parameters([d, *w, act_dim]))
+    count = sum(mlp_parameters([obs_dim, *widths, act_dim]) for widths in heads)
     check_limit("parameters", count, str(path), "its policy's number of weights")
 
 
