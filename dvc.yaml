@@ -7,8 +7,13 @@ stages:
     deps:
       - stages/check.py
       - oodil/__init__.py
+      - oodil/adversarial
+      - oodil/clustering/__init__.py
+      - oodil/clustering/contrastive.py
+      - oodil/clustering/kmeans.py
+      - oodil/clustering/model.py
+      - oodil/clustering/windows.py
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/atomic.py
@@ -17,6 +22,7 @@ stages:
       - oodil/data/extras.py
       - oodil/data/limits.py
       - oodil/data/minari_datasets.py
+      - oodil/data/standardise.py
       - oodil/data/weights.py
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
@@ -27,13 +33,27 @@ stages:
       - oodil/envs/panda.py
       - oodil/envs/quiet.py
       - oodil/envs/seeding.py
+      - oodil/envs/starts.py
       - oodil/envs/target.py
       - oodil/runtime/__init__.py
+      - oodil/runtime/job_cache.py
+      - oodil/runtime/jobs.py
       - oodil/runtime/model_files.py
+      - oodil/runtime/parallel.py
       - oodil/runtime/paths.py
       - oodil/runtime/progress.py
       - oodil/runtime/stage.py
+      - oodil/runtime/threads.py
       - oodil/scenarios
+      - oodil/weighting/__init__.py
+      - oodil/weighting/method.py
+      - oodil/weighting/methods
+      - oodil/weighting/novelty.py
+      - oodil/weighting/registry.py
+      - oodil/weighting/scoring.py
+      - oodil/weighting/tracking.py
+      - oodil/weighting/transfer.py
+      - oodil/weighting/transferability.py
     params:
       - params.yaml:
     outs:
@@ -46,7 +66,6 @@ stages:
         - stages/experts.py
         - oodil/__init__.py
         - oodil/config/__init__.py
-        - oodil/config/methods.py
         - oodil/config/settings.py
         - oodil/data/__init__.py
         - oodil/data/atomic.py
@@ -88,7 +107,6 @@ stages:
       - stages/demos.py
       - oodil/__init__.py
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/atomic.py
@@ -137,7 +155,6 @@ stages:
       - oodil/__init__.py
       - oodil/clustering
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/assignments.py
@@ -182,7 +199,6 @@ stages:
       - oodil/clustering/model.py
       - oodil/clustering/windows.py
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data
       - oodil/envs/__init__.py
@@ -199,10 +215,12 @@ stages:
       - oodil/runtime
       - oodil/scenarios
       - oodil/weighting/__init__.py
-      - oodil/weighting/baselines
+      - oodil/weighting/method.py
+      - oodil/weighting/methods
       - oodil/weighting/novelty.py
       - oodil/weighting/registry.py
       - oodil/weighting/scoring.py
+      - oodil/weighting/tracking.py
       - oodil/weighting/transfer.py
       - oodil/weighting/transferability.py
       - data/demos/demos.parquet
@@ -231,7 +249,6 @@ stages:
       - oodil/__init__.py
       - oodil/adversarial
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/atomic.py
@@ -283,7 +300,6 @@ stages:
       - stages/evaluate.py
       - oodil/__init__.py
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/atomic.py
@@ -351,7 +367,6 @@ stages:
       - oodil/clustering/model.py
       - oodil/clustering/windows.py
       - oodil/config/__init__.py
-      - oodil/config/methods.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
       - oodil/data/atomic.py

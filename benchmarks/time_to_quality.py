@@ -54,7 +54,7 @@ from oodil.reporting.statistics import weight_quality  # noqa: E402
 from oodil.reporting.tables import format_table  # noqa: E402
 from oodil.runtime.parallel import run_jobs  # noqa: E402
 from oodil.scenarios import TargetEnv, target_env  # noqa: E402
-from oodil.weighting.registry import clustered_weights  # noqa: E402
+from oodil.weighting.methods.clustered_gail import clustered_weights  # noqa: E402
 from oodil.weighting.transfer import TransferJob, TransferResult, transfer_jobs  # noqa: E402
 
 AUC_TARGET = 0.95

@@ -40,7 +40,7 @@ from oodil.reporting.statistics import weight_quality  # noqa: E402
 from oodil.runtime.parallel import run_jobs  # noqa: E402
 from oodil.runtime.paths import EXPERTS  # noqa: E402
 from oodil.scenarios import build, target_env  # noqa: E402
-from oodil.weighting.registry import clustered_weights  # noqa: E402
+from oodil.weighting.methods.clustered_gail import clustered_weights  # noqa: E402
 from oodil.weighting.transfer import TransferJob, run_transfer_job, transfer_jobs  # noqa: E402
 
 

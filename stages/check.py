@@ -8,7 +8,7 @@ file whatever the settings, so a passing check reruns nothing after it.
 from oodil.config.settings import load_params
 from oodil.runtime import paths
 from oodil.runtime.stage import run_stage
-from oodil.scenarios import check_params
+from oodil.weighting.registry import check_params
 
 
 def main() -> None:

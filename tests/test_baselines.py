@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.config.methods import METHODS
 from oodil.config.settings import BaselineConfig
 from oodil.data import read_demos, read_weights
 from oodil.data.assignments import read_assignments
@@ -15,12 +14,13 @@ from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.scenarios.driving import DrivingTarget
-from oodil.weighting.baselines.inverse_dynamics import (
+from oodil.weighting.methods.inverse_dynamics import (
     calibrated_weights,
     fit_inverse_dynamics,
     inverse_dynamics_weights,
 )
-from oodil.weighting.baselines.tracking import state_scale, tracking_distances
+from oodil.weighting.registry import WEIGHT_METHODS as METHODS
+from oodil.weighting.tracking import state_scale, tracking_distances
 
 TARGET = DrivingTarget(DrivingDynamics((0.4, 0.25), 1.0), 700)
 

@@ -4,7 +4,6 @@ branch on neither)."""
 from dataclasses import dataclass
 from pathlib import Path
 
-from oodil.config.methods import METHODS
 from oodil.policy.imitation import ImitateJob
 from oodil.runtime.jobs import DeclaresFiles, input_paths, output_root, relocated
 from oodil.weighting.registry import WEIGHT_METHODS, with_needs
@@ -30,8 +29,10 @@ def test_a_job_is_shipped_by_the_fields_its_class_declares(tmp_path):
     assert ImitateJob.OUTPUT == ("out_path", "file")
 
 
-def test_every_method_has_its_weights_and_needed_methods_run_first():
-    assert list(WEIGHT_METHODS) == list(METHODS)
+def test_the_registry_finds_every_method_module_and_needed_methods_run_first():
+    assert set(WEIGHT_METHODS) == {"ours", "ours_no_cluster", "kmeans", "naive_gail", "oracle",
+                                   "fmdp", "fmdp_oracle", "id_random", "id_gail"}
+    assert all(m.description for m in WEIGHT_METHODS.values())
     assert with_needs(["id_gail"]) == ["ours_no_cluster", "id_gail"]
     assert with_needs(["ours_no_cluster", "id_gail", "ours"]) == ["ours_no_cluster", "id_gail",
                                                                   "ours"]

@@ -8,12 +8,15 @@ from scipy.stats import trim_mean
 
 from oodil.cli import main
 from oodil.reporting.tables import (
+    Comparison,
     composition_label,
     runs_from_exp_show,
     runs_from_paths,
     table_rows,
 )
+from oodil.weighting.registry import comparison
 
+ROLES = Comparison(**comparison())  # the registry's: ours, naive_gail, oracle
 HOPPER = ["gravity_15", "gravity_9p8", "gravity_2", "gravity_1"]
 
 
@@ -52,7 +55,7 @@ def test_a_cell_is_its_replicates_with_iqm_interval_and_improvement(tmp_path):
                    {"ours": 0.9, "naive_gail": 0.5})
     _write_run(runs / "c" / "deeper", _evaluate([10, 10, 10, 10], {"ours": [2500, 2700]}),
                {"ours": 0.7})
-    rows = table_rows(runs_from_paths([runs]), reps=2000)
+    rows = table_rows(runs_from_paths([runs]), ROLES, reps=2000)
     by = {(r["composition"], r["method"]): r for r in rows}
     cell = by[("1:1:25:25", "ours")]
     assert cell["n"] == 5 and cell["final_seeds"] == 10
@@ -104,7 +107,7 @@ def test_dvc_experiments_are_read_once_each():
     for run in runs:  # dvc exp show drops lists from metrics: the summaries must suffice
         for result in run.evaluate["methods"].values():
             del result["per_seed"]
-    assert {r["composition"]: r["return_mean"] for r in table_rows(runs)} == \
+    assert {r["composition"]: r["return_mean"] for r in table_rows(runs, ROLES)} == \
         {"1:1:1:1": 1.0, "1:1:2:2": 2.0}
 
 
@@ -150,14 +153,14 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
     figure.write_bytes(b"edited")
     assert main(["report", "--document", str(doc), "--check"]) == 1  # figures are checked too
     summary = render_document(f"<!-- oodil summary {tmp_path / 'sweep'} -->\n"
-                              "<!-- end oodil report -->", tmp_path / "unused")
+                              "<!-- end oodil report -->", tmp_path / "unused", ROLES)
     assert ("| hopper 1:1:25:25 | 4 | return | 3100 [2800, 3400] | 1050 [900, 1200] | – | "
             "1.00 [1.00, 1.00]: better, beyond noise | `ours` 3113 ± 413, GAIL 1083 ± 244"
             in summary)
     with pytest.raises(DocumentError, match="no '<!-- end oodil report -->'"):
-        render_document("<!-- oodil report x -->\n", tmp_path)
+        render_document("<!-- oodil report x -->\n", tmp_path, ROLES)
     with pytest.raises(DocumentError, match="without its begin"):
-        render_document("<!-- end oodil report -->\n", tmp_path)
+        render_document("<!-- end oodil report -->\n", tmp_path, ROLES)
 
 
 def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
@@ -170,13 +173,13 @@ def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
                    {"fmdp": 0.7, "oracle": 1.0})
         (run / "run.json").write_text(json.dumps({"seconds": 1800.0}))
     text = render_document(f"<!-- oodil report {tmp_path / 'sweep'} {tmp_path / 'baselines'} "
-                           "-->\n<!-- end oodil report -->\n", tmp_path / "docs")
+                           "-->\n<!-- end oodil report -->\n", tmp_path / "docs", ROLES)
     assert "(`ours`, `naive_gail` in one run): median 10 min (10–10) over 3 runs" in text
     assert "(`fmdp`, `oracle` in one run): median 30 min (30–30) over 3 runs" in text
     assert "| `fmdp` | 3 |" in text and "| `oracle` | 3 |" in text
     summary = render_document(f"<!-- oodil summary {tmp_path / 'sweep'} "
                               f"{tmp_path / 'baselines'} -->\n<!-- end oodil report -->\n",
-                              tmp_path / "docs")
+                              tmp_path / "docs", ROLES)
     rows = [line for line in summary.splitlines() if line.startswith("| hopper")]
     assert len(rows) == 1 and "3400 [3300, 3500]" in rows[0]  # oracle beside ours, one row
 

@@ -54,13 +54,22 @@ def test_an_unknown_top_level_key_and_a_missing_block_are_refused():
     ("transfer.score=mean", "transfer.score must be one of transition, trajectory"),
     ("gail.learning_rate=fast", "gail.learning_rate must be float"),
     ("evaluate.episodes=0", "evaluate.episodes must be >= 1"),
-    ("methods=[bogus]", "unknown methods"),
+    ("methods=[]", "lists no method"),
+    ("methods=[ours,ours]", "names a method twice"),
     ("cluster.n_clusters=0", "cluster.n_clusters must be >= 1"),
     ("n_workers=0", "n_workers must be >= 1"),
 ])
 def test_bad_values_are_refused_by_name(override, message):
     with pytest.raises(ValueError, match=message):
         Settings.from_params(compose([override]))
+
+
+def test_the_settings_check_refuses_a_method_the_registry_does_not_know():
+    from oodil.weighting.registry import check_params
+
+    with pytest.raises(ValueError, match=r"unknown methods \['bogus'\]; known: ours, "):
+        check_params(compose(["methods=[ours,bogus]"]))
+    assert check_params(compose(["methods=[ours,oracle]"])).methods == ("ours", "oracle")
 
 
 def test_ints_are_taken_where_floats_are_asked_and_lists_become_tuples():

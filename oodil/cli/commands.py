@@ -99,7 +99,7 @@ def _params(args: argparse.Namespace) -> int:
     from oodil.config.compose import compose, dump
     from oodil.config.settings import dvc_lock
     from oodil.data.atomic import atomic_path
-    from oodil.scenarios import check_params
+    from oodil.weighting.registry import check_params
 
     params = compose(args.overrides, conf_dir=args.conf, allow_env=args.allow_env)
     check_params(params)  # a bad setting is refused here, before DVC removes any output
@@ -168,12 +168,16 @@ def _report(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from oodil.reporting.tables import (
+        Comparison,
         runs_from_dvc_exps,
         runs_from_paths,
         table_rows,
         to_markdown,
         write_report,
     )
+    from oodil.weighting.registry import comparison
+
+    roles = Comparison(**comparison())
 
     if args.document:
         from oodil.reporting.document import rebuild
@@ -183,7 +187,7 @@ def _report(args: argparse.Namespace) -> int:
                              "drop the paths and --dvc-exps")
         stale = []
         for document in args.document:
-            unchanged = rebuild(document, check=args.check)
+            unchanged = rebuild(document, roles, check=args.check)
             if args.check and not unchanged:
                 stale.append(document)
             print(f"{document}: " + ("up to date" if unchanged else
@@ -200,9 +204,9 @@ def _report(args: argparse.Namespace) -> int:
         runs += runs_from_paths(args.paths or ["data/metrics"])
     if not runs:
         raise FileNotFoundError("no runs with an evaluate.json were found")
-    rows = table_rows(runs)
-    paths = write_report(rows, Path(args.output))
-    print(to_markdown(rows), end="")
+    rows = table_rows(runs, roles)
+    paths = write_report(rows, Path(args.output), roles.proposed)
+    print(to_markdown(rows, roles.proposed), end="")
     print(f"{len(runs)} runs -> {', '.join(map(str, paths))}")
     return 0
 

@@ -31,12 +31,11 @@ from pathlib import Path
 import yaml
 
 from oodil.config.compose import CONF_DIR, check_no_env, compose, dump
-from oodil.config.methods import check_methods
 from oodil.config.settings import Executor, ParamsError
 from oodil.data.atomic import atomic_path
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.parallel import run_jobs_settled
-from oodil.scenarios import check_params
+from oodil.weighting.registry import check_methods, check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
 DONE = "run.json"

@@ -14,8 +14,6 @@ from typing import Any, TypeVar
 
 import yaml
 
-from oodil.config.methods import check_methods
-
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 EXECUTOR_KINDS = ("local", "ray")
@@ -427,9 +425,12 @@ class Settings:
                               f"block ({scenario})")
         _block(params, scenario)
         methods = _block(params, "methods")
-        if not isinstance(methods, list):
+        if not isinstance(methods, list) or not all(isinstance(m, str) for m in methods):
             raise ParamsError("params 'methods' must be a list of method names")
-        check_methods(list(methods))
+        if not methods:
+            raise ParamsError("params 'methods' lists no method")
+        if len(set(methods)) < len(methods):
+            raise ParamsError(f"params 'methods' names a method twice: {methods}")
         transfer = dataclass_from_section(TransferSettings, "transfer",
                                           _block(params, "transfer"))
         return cls(

@@ -4,10 +4,11 @@ A block starts with a line ``<!-- oodil report PATH [PATH ...] -->`` (folders of
 summaries, relative to the working directory) and ends with ``<!-- end oodil report -->``.
 Everything between the two is rebuilt from the runs under them: per (scenario, composition)
 the table of ``oodil report``, each run's budget (env steps and wall-clock), the paper's claim
-and a verdict on ``ours`` against ``naive_gail`` (and on ``oracle`` against ``naive_gail``:
-what any weighting could win), then an interval figure written beside the document
-(``figures/<name>.png``). ``<!-- oodil summary PATH [PATH ...] -->`` (same end line) is one
-table, a line per (scenario, composition) of all of them: the headline table a README quotes.
+and a verdict on the proposed method against the baseline (and on the upper bound against the
+baseline: what any weighting could win; the roles are the `Comparison` handed in), then an
+interval figure written beside the document (``figures/<name>.png``).
+``<!-- oodil summary PATH [PATH ...] -->`` (same end line) is one table, a line per
+(scenario, composition) of all of them: the headline table a README quotes.
 The prose outside the blocks is kept as written, so the same command rebuilds the document
 byte for byte from the committed summaries; ``--check`` says whether it would change it.
 
@@ -27,8 +28,8 @@ import numpy as np
 
 from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
 from oodil.reporting.tables import (
-    REFERENCE,
     SCORES,
+    Comparison,
     Run,
     paper_claim,
     run_scores,
@@ -39,8 +40,6 @@ from oodil.reporting.tables import (
 
 BEGIN = re.compile(r"^<!-- oodil (?P<kind>report|summary) (?P<paths>\S+(?: \S+)*) -->$")
 END = "<!-- end oodil report -->"
-BASELINE = "naive_gail"  # the paper's main comparison: ours against plain GAIL on every demo
-UPPER = "oracle"  # the weights any method could at best give: the labels
 MIN_REPLICATES = 3  # runs per side below which no verdict is given
 
 
@@ -48,8 +47,8 @@ class DocumentError(ValueError):
     """A document whose blocks do not parse (a begin without an end, nested blocks)."""
 
 
-def render_document(text: str, figures_dir: Path, link_prefix: str = "figures",
-                    reps: int = 50_000) -> str:
+def render_document(text: str, figures_dir: Path, comparison: Comparison,
+                    link_prefix: str = "figures", reps: int = 50_000) -> str:
     """The document with every block rebuilt; figures are written into ``figures_dir``."""
     lines = text.split("\n")
     out: list[str] = []
@@ -71,21 +70,21 @@ def render_document(text: str, figures_dir: Path, link_prefix: str = "figures",
             raise DocumentError(f"line {nested + 1}: a block begins inside the block of line "
                                 f"{i + 1}")
         paths = match.group("paths").split()
-        body = (render_block(paths, figures_dir, link_prefix, reps)
-                if match.group("kind") == "report" else render_summary(paths, reps))
+        body = (render_block(paths, figures_dir, comparison, link_prefix, reps)
+                if match.group("kind") == "report" else render_summary(paths, comparison, reps))
         out += [line, *body, END]
         i = end + 1
     return "\n".join(out)
 
 
-def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: int
-                 ) -> list[str]:
+def render_block(paths: list[str], figures_dir: Path, comparison: Comparison,
+                 link_prefix: str, reps: int) -> list[str]:
     """The lines of one block: what the runs under ``paths`` show (the figure is named after
     the first)."""
     from oodil.reporting.plots import plot_report
 
     runs = runs_from_paths(paths)
-    rows = table_rows(runs, reps=reps)
+    rows = table_rows(runs, comparison, reps=reps)
     name = Path(paths[0]).name
     where = ", ".join(f"`{p}/`" for p in paths)
     lines = [f"_Built by `oodil report --document` from {len(runs)} run summaries under "
@@ -93,35 +92,37 @@ def render_block(paths: list[str], figures_dir: Path, link_prefix: str, reps: in
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]
         cell_runs = [run for run in runs if (run.scenario, run.composition) == (scenario, comp)]
-        lines += to_markdown(mine, level=3).rstrip("\n").split("\n")
-        lines += ["", *budget_lines(cell_runs, mine)]
+        lines += to_markdown(mine, comparison.proposed, level=3).rstrip("\n").split("\n")
+        lines += ["", *budget_lines(cell_runs, mine, comparison.proposed)]
         claim = paper_claim(scenario, comp)
         if claim:
             lines.append(f"- The paper: {claim}.")
-        lines += verdict_lines(cell_runs, reps)
+        lines += verdict_lines(cell_runs, comparison, reps)
         lines.append("")
     figures_dir.mkdir(parents=True, exist_ok=True)
-    plot_report(rows, figures_dir / f"{name}.png")
+    plot_report(rows, figures_dir / f"{name}.png", comparison.proposed)
     lines += [f"![IQM and 95 % intervals per method, {name}]({link_prefix}/{name}.png)"]
     return lines
 
 
-def render_summary(paths: list[str], reps: int) -> list[str]:
+def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[str]:
     """One line per (scenario, composition) over the runs under all of ``paths``: n
-    (replicates of ``ours``), the headline score's IQM [95 % CI] of ``ours``, ``naive_gail``
-    and ``oracle``, the verdict on ``ours`` against ``naive_gail``, and the paper's result."""
-    head = ["scenario, composition", "n", "score", f"`{REFERENCE}`", f"`{BASELINE}`",
-            f"`{UPPER}`", f"P({REFERENCE} > {BASELINE})", "the paper"]
+    (replicates of the proposed method), the headline score's IQM [95 % CI] of the proposed
+    method, the baseline and the upper bound, the verdict on the proposed method against the
+    baseline, and the paper's result."""
+    proposed, baseline, upper = comparison.proposed, comparison.baseline, comparison.upper_bound
+    head = ["scenario, composition", "n", "score", f"`{proposed}`", f"`{baseline}`",
+            f"`{upper}`", f"P({proposed} > {baseline})", "the paper"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     runs = runs_from_paths(paths)  # a cell's runs may lie in several grids (baselines apart)
     for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
         mine = [run for run in runs if (run.scenario, run.composition) == cell]
         score = headline_score(mine)
-        columns = {m: scores(mine, m, score) for m in (REFERENCE, BASELINE, UPPER)}
-        ours, naive = columns[REFERENCE], columns[BASELINE]
+        columns = [scores(mine, m, score) if m else None for m in (proposed, baseline, upper)]
+        ours, naive = columns[0], columns[1]
         cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
                  score]
-        for values in columns.values():
+        for values in columns:
             if values is None:
                 cells.append("–")
                 continue
@@ -152,11 +153,11 @@ def scores(runs: list[Run], method: str, score: str) -> np.ndarray | None:
     return run_scores(holding, SCORES[score]) if holding else None
 
 
-def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
-    """Env steps of each method's weights and final policy, and the wall-clock of the runs
-    holding each set of methods."""
+def budget_lines(runs: list[Run], rows: list[dict], proposed: str) -> list[str]:
+    """Env steps of each method's weights and final policy (``proposed`` first), and the
+    wall-clock of the runs holding each set of methods."""
     parts = []
-    for r in sorted(rows, key=lambda r: r["method"] != REFERENCE):
+    for r in sorted(rows, key=lambda r: r["method"] != proposed):
         final = r.get("final_env_steps")
         weights = r.get("weight_env_steps")
         text = f"`{r['method']}` " + (f"{weights / 1e6:.2f}M (weights) + " if weights else "")
@@ -174,11 +175,15 @@ def budget_lines(runs: list[Run], rows: list[dict]) -> list[str]:
     return lines
 
 
-def verdict_lines(runs: list[Run], reps: int) -> list[str]:
-    """``ours`` against ``naive_gail`` and ``oracle`` against ``naive_gail``, by the rule."""
+def verdict_lines(runs: list[Run], comparison: Comparison, reps: int) -> list[str]:
+    """The proposed method against the baseline and the upper bound against the baseline, by
+    the rule."""
     score = headline_score(runs)
     lines = []
-    for x, y in ((REFERENCE, BASELINE), (UPPER, BASELINE)):
+    for x, y in ((comparison.proposed, comparison.baseline),
+                 (comparison.upper_bound, comparison.baseline)):
+        if x is None or y is None:
+            continue
         xs, ys = scores(runs, x, score), scores(runs, y, score)
         if xs is None or ys is None:
             continue
@@ -199,7 +204,8 @@ def verdict(low: float, high: float, n: int = MIN_REPLICATES) -> str:
     return "within noise"
 
 
-def rebuild(document: str | os.PathLike, check: bool = False, reps: int = 50_000) -> bool:
+def rebuild(document: str | os.PathLike, comparison: Comparison, check: bool = False,
+            reps: int = 50_000) -> bool:
     """Rebuild the document's blocks and figures in place, or with ``check`` only compare;
     returns whether the document and its figures are (or would stay) unchanged."""
     import tempfile
@@ -215,7 +221,7 @@ def rebuild(document: str | os.PathLike, check: bool = False, reps: int = 50_000
                             f"summary PATH ... -->' block")
     figures = path.parent / "figures"
     with tempfile.TemporaryDirectory() as tmp_dir:
-        new = render_document(text, Path(tmp_dir), "figures", reps)
+        new = render_document(text, Path(tmp_dir), comparison, "figures", reps)
         made = sorted(Path(tmp_dir).iterdir())
         same = new == text and all(
             (figures / f.name).is_file() and (figures / f.name).read_bytes() == f.read_bytes()

@@ -68,10 +68,10 @@ def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike)
     save_figure(fig, path)
 
 
-def plot_report(rows: list[dict], path: str | os.PathLike) -> None:
+def plot_report(rows: list[dict], path: str | os.PathLike, proposed: str) -> None:
     """Interval plot: one row of panels per (scenario, composition), return and success rate
-    side by side; each method's IQM over replicates with its 95 % bootstrap interval, and the
-    paper's mean as a black tick where it exists."""
+    side by side; each method's IQM over replicates with its 95 % bootstrap interval
+    (``proposed`` on top), and the paper's mean as a black tick where it exists."""
     cells = list(dict.fromkeys((r["scenario"], r["composition"]) for r in rows))
     metrics = [m for m in ("return", "success") if any(r[f"{m}_iqm"] is not None for r in rows)]
     fig, axes = plt.subplots(len(cells), len(metrics), squeeze=False,
@@ -80,7 +80,7 @@ def plot_report(rows: list[dict], path: str | os.PathLike) -> None:
                                  for c in cells) * len(cells) + 0.8 * len(cells)))
     for row_axes, (scenario, comp) in zip(axes, cells, strict=True):
         mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
-                      key=lambda r: r["method"] != "ours")
+                      key=lambda r: r["method"] != proposed)
         for ax, metric in zip(row_axes, metrics, strict=True):
             for y, r in enumerate(mine):
                 if r[f"{metric}_iqm"] is None:

@@ -8,8 +8,10 @@ beside it (ROC-AUC of each method's weights). Runs come from folders (``data/met
 workspace, or any tree of copied metrics) or from ``dvc exp show --json``. Runs with the same
 scenario, composition and method are one cell; the run's score is its mean over its final
 seeds and evaluation episodes. Every cell gives n (runs), mean ± std over runs (ddof 1), the
-interquartile mean with a 95 % stratified-bootstrap interval, and the probability that
-``ours`` improves on the method (``oodil.reporting.statistics``), for return and success rate.
+interquartile mean with a 95 % stratified-bootstrap interval, and the probability that the
+proposed method improves on the method (``oodil.reporting.statistics``), for return and success
+rate. Which method is proposed, which is the baseline and which column of the paper's tables
+each method's figures sit in is the `Comparison` the caller hands in (the method registry's).
 """
 
 from __future__ import annotations
@@ -18,8 +20,8 @@ import csv
 import io
 import json
 import subprocess
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from functools import reduce
 from math import gcd
 from pathlib import Path
@@ -30,13 +32,24 @@ from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
 from oodil.reporting.text import escaped
 
 EVALUATE, TRANSFER, RUN = "evaluate.json", "transfer.json", "run.json"
-REFERENCE = "ours"  # the method whose probability of improvement over each other is reported
 SCORES = {"return": "return_mean", "success": "success_rate"}
 SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high")
 FIELDS = ["scenario", "composition", "method", "n",
           *(f"{name}_{part}" for name in SCORES for part in SCORE_PARTS),
           "roc_auc", "weight_env_steps", "final_env_steps", "final_seeds", "run_seconds",
           "ess_share", "second_half", "paper_mean", "paper_std"]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Whom a report compares: the proposed method (whose probability of improvement over each
+    other is reported, listed first), the baseline it must beat, the upper bound any weighting
+    could reach, and each method's column in the paper's tables (``PAPER``)."""
+
+    proposed: str
+    baseline: str | None = None
+    upper_bound: str | None = None
+    paper_names: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -121,7 +134,7 @@ def runs_from_exp_show(entries: list) -> list[Run]:
     return runs
 
 
-def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
+def table_rows(runs: list[Run], comparison: Comparison, reps: int = 50_000) -> list[dict]:
     """One row per (scenario, composition, method) over its runs (see the module's rule)."""
     groups: dict[tuple[str, str, str], list[tuple[Run, dict]]] = {}
     for run in runs:
@@ -130,12 +143,12 @@ def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
     rows = []
     for (scenario, comp, method), members in groups.items():
         results = [r for _, r in members]
-        reference = groups.get((scenario, comp, REFERENCE))
+        reference = groups.get((scenario, comp, comparison.proposed))
         row: dict = {"scenario": scenario, "composition": comp, "method": method,
                      "n": len(members)}
         for name, key in SCORES.items():
             row.update(score_cells(name, run_scores(results, key), None if (
-                reference is None or method == REFERENCE) else
+                reference is None or method == comparison.proposed) else
                 run_scores([r for _, r in reference], key), reps))
         aucs = [a for a in (run.transfer.get(method, {}).get("roc_auc") for run, _ in members)
                 if a is not None]
@@ -145,7 +158,7 @@ def table_rows(runs: list[Run], reps: int = 50_000) -> list[dict]:
         seconds = [run.seconds for run, _ in members if run.seconds is not None]
         sampling = [s for s in (run.transfer.get(method, {}).get("sampling")
                                 for run, _ in members) if s is not None]
-        paper = paper_cell(scenario, comp, method)
+        paper = paper_cell(scenario, comp, comparison.paper_names.get(method))
         rows.append({**row,
                      "roc_auc": round(float(np.mean(aucs)), 3) if aucs else None,
                      "weight_env_steps": int(np.mean(steps)) if steps else None,
@@ -198,9 +211,9 @@ def _comp_key(label: str) -> tuple:
         return (float("inf"),)
 
 
-def to_markdown(rows: list[dict], level: int = 2) -> str:
-    """One table per (scenario, composition), a row per method (``ours`` first): n, return and
-    success (IQM [95 % CI] and mean ± std over replicates), the probability that ``ours``
+def to_markdown(rows: list[dict], proposed: str, level: int = 2) -> str:
+    """One table per (scenario, composition), a row per method (``proposed`` first): n, return
+    and success (IQM [95 % CI] and mean ± std over replicates), the probability that it
     improves on the method, the weights' ROC-AUC against ``transferable`` at the env steps
     they cost, where the runs carry them the sampling diagnostics (effective sample size as a
     share of the trajectories, mass on trajectories' second halves), and the paper's
@@ -208,16 +221,16 @@ def to_markdown(rows: list[dict], level: int = 2) -> str:
     out = io.StringIO()
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
-                      key=lambda r: r["method"] != REFERENCE)
+                      key=lambda r: r["method"] != proposed)
         success = any(r["success_iqm"] is not None for r in mine)
         paper = any(r["paper_mean"] is not None for r in mine)
         sampling = any(r.get("ess_share") is not None for r in mine)
         head = ["method", "n", "return: IQM [95 % CI]", "return: mean ± std"]
         if success:
             head += ["success: IQM [95 % CI]", "success: mean ± std"]
-        head += [f"P({REFERENCE} > method): return"]
+        head += [f"P({proposed} > method): return"]
         if success:
-            head += [f"P({REFERENCE} > method): success"]
+            head += [f"P({proposed} > method): success"]
         head += ["ROC-AUC @ env steps of the weights"]
         head += ["ESS / trajectories, mass on 2nd halves"] if sampling else []
         head += ["paper"] if paper else []
@@ -275,27 +288,26 @@ def write_csv(rows: list[dict], path: Path) -> None:
         writer.writerows(rows)
 
 
-def write_report(rows: list[dict], out_dir: Path) -> list[Path]:
+def write_report(rows: list[dict], out_dir: Path, proposed: str) -> list[Path]:
     """report.md, report.csv and report.png in ``out_dir`` (each written atomically)."""
     from oodil.data.atomic import atomic_path
 
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / "report.md", out_dir / "report.csv", out_dir / "report.png"]
     with atomic_path(paths[0]) as tmp:
-        tmp.write_text(to_markdown(rows))
+        tmp.write_text(to_markdown(rows, proposed))
     with atomic_path(paths[1]) as tmp:
         write_csv(rows, tmp)
     from oodil.reporting.plots import plot_report
 
-    plot_report(rows, paths[2])
+    plot_report(rows, paths[2], proposed)
     return paths
 
 
 # The paper's published returns (Appendix C, Tables 2-4). Composition = trajectories from
 # sources (i):(ii):(iii):(iv) in the order of the scenario's conf file; each cell is (mean,
 # std) of the return on the target.
-# the paper's f-MDP grouped demonstrations by their demonstrator: our fmdp_oracle
-_COLUMNS = ("naive_gail", "fmdp_oracle", "id_random", "id_gail", "ours")
+_COLUMNS = ("GAIL", "f-MDP", "ID-Random", "ID-GAIL", "Ours")
 
 
 def _table(rows: dict[str, tuple[tuple[float, float], ...]]) -> dict[str, dict]:
@@ -326,8 +338,10 @@ PAPER = {
 }
 
 
-def paper_cell(scenario: str, composition: str, method: str) -> tuple[float, float] | None:
-    return PAPER.get(scenario, {}).get(composition, {}).get(method)
+def paper_cell(scenario: str, composition: str, column: str | None
+               ) -> tuple[float, float] | None:
+    """(mean, std) of the paper's column in a cell, or None."""
+    return PAPER.get(scenario, {}).get(composition, {}).get(column or "")
 
 
 # Where the paper gives curves, not a table: its claim in words, for its own composition.
@@ -338,10 +352,10 @@ PAPER_CURVES = {
 
 
 def paper_claim(scenario: str, composition: str) -> str | None:
-    """The paper's result for a cell in words: its table's `ours` and GAIL, or its figure."""
+    """The paper's result for a cell in words: its table's Ours and GAIL, or its figure."""
     cells = PAPER.get(scenario, {}).get(composition)
     if cells:
-        ours, gail = cells["ours"], cells["naive_gail"]
+        ours, gail = cells["Ours"], cells["GAIL"]
         return (f"`ours` {ours[0]:.0f} ± {ours[1]:.0f}, GAIL {gail[0]:.0f} ± {gail[1]:.0f} "
                 f"(return over its seeds)")
     return PAPER_CURVES.get((scenario, composition))

@@ -15,14 +15,12 @@ import pkgutil
 from collections.abc import Callable
 from pathlib import Path
 
-from oodil.config.settings import Settings
 from oodil.data.demos import Demonstrations
 from oodil.runtime import paths
 from oodil.scenarios.base import Scenario, TargetEnv
 
-__all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "check_params",
-           "composition", "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
-
+__all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "composition",
+           "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
 
 
 def _registry() -> dict[str, Callable[[dict, float], Scenario]]:
@@ -146,10 +144,3 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
             "trajectories": demos.n_trajectories, "steps": demos.n_transitions,
             "sources": sources}
     return demos, info
-
-
-def check_params(params: dict) -> Settings:
-    """Every setting of params.yaml checked, the scenario's block too (its envs are made)."""
-    settings = Settings.from_params(params)
-    build(params)
-    return settings

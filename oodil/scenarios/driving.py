@@ -303,10 +303,10 @@ class DrivingScenario(StepsPerSource):
 
     def plot_weights(self, demos: Demonstrations, traj_weight: dict[str, np.ndarray],
                      path: Path) -> None:
-        """The paths coloured by weight, one panel per method (uniform ones left out)."""
+        """The paths coloured by weight, one panel per method (constant ones left out)."""
         from oodil.scenarios.figures import plot_driving_weights
 
-        shown = {m: w for m, w in traj_weight.items() if m != "naive_gail"} or traj_weight
+        shown = {m: w for m, w in traj_weight.items() if np.ptp(w) > 0} or traj_weight
         plot_driving_weights(demos, shown, self.target, path)
 
 

@@ -29,11 +29,18 @@ from torch import nn
 from oodil.config.settings import BaselineConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
+from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.model_files import load_sb3
-from oodil.weighting.baselines.tracking import state_scale, tracking_distances, tracking_input
+from oodil.weighting.method import Role, WeightRun, uniform_groups
+from oodil.weighting.tracking import (
+    require_sim_state,
+    state_scale,
+    tracking_distances,
+    tracking_input,
+)
 
 Policy = Callable[[np.ndarray], np.ndarray]  # obs batch -> action batch
 
@@ -224,3 +231,43 @@ def run_id_job(job: IdJob) -> IdResult:
         "env_steps": env_steps,
         "mean_weight": float(weights.mean())}, indent=2) + "\n")
     return IdResult(job.method, weights.astype(np.float32), env_steps, seconds)
+
+
+@dataclass(frozen=True)
+class IdReplay:
+    """Closed-loop replay through inverse dynamics fitted on random actions (id_random) or on
+    the rollouts of the policy of the method it ``needs`` (id_gail, charged that policy's
+    steps)."""
+
+    name: str
+    description: str
+    role: Role = ""
+    paper_name: str = ""
+    needs: tuple[str, ...] = ()
+
+    def check(self, demos: Demonstrations) -> None:
+        require_sim_state(demos, self.name)
+
+    def jobs(self, run: WeightRun, done: dict[str, list]) -> list:
+        s = run.settings
+        out = str(run.models_dir / self.name)
+        if not self.needs:
+            return [IdJob(self.name, run.demos, run.target, s.baselines, s.seed, out)]
+        (gail_all,) = done[self.needs[0]]
+        policy = run.models_dir / self.needs[0] / f"cluster_{gail_all.cluster}" / "policy.zip"
+        return [IdJob(self.name, run.demos, run.target, s.baselines, s.seed, out, str(policy),
+                      gail_all.env_steps)]
+
+    def assemble(self, run: WeightRun, results: list) -> Weights:
+        (res,) = results
+        assert isinstance(res, IdResult)
+        _, traj = run.demos.transition_index()
+        return Weights.for_demos(run.demos, res.weights[traj], uniform_groups(run.demos))
+
+
+METHODS = (
+    IdReplay("id_random", "inverse dynamics fitted on random actions, closed-loop replay",
+             paper_name="ID-Random"),
+    IdReplay("id_gail", "inverse dynamics fitted on a GAIL policy's rollouts, closed-loop "
+                        "replay", paper_name="ID-GAIL", needs=("ours_no_cluster",)),
+)

@@ -28,14 +28,18 @@ from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import BaselineConfig, GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
+from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.model_files import save_sb3
 from oodil.runtime.progress import step_printer
-from oodil.weighting.baselines.tracking import (
+from oodil.weighting.method import Role, WeightRun
+from oodil.weighting.tracking import (
     TrackingVectorEnv,
     normalised_distance,
+    require_sim_state,
+    state_scale,
     tracking_distances,
     tracking_input,
 )
@@ -144,3 +148,47 @@ def fmdp_jobs(method: str, demos: Demonstrations, groups: np.ndarray, scale: np.
         jobs.append(FmdpJob(method, str(g), np.flatnonzero(groups == g), demos, scale, target,
                             gail, cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{g}")))
     return jobs
+
+
+@dataclass(frozen=True)
+class Fmdp:
+    """A tracking policy per group, exp(-distance) as the weight."""
+
+    name: str
+    description: str
+    by_source: bool  # group by the true `source` (fmdp_oracle), else by the cluster stage's
+    role: Role = ""
+    paper_name: str = ""
+    needs: tuple[str, ...] = ()
+
+    def check(self, demos: Demonstrations) -> None:
+        require_sim_state(demos, self.name)
+
+    def jobs(self, run: WeightRun, done: dict[str, list]) -> list:
+        s = run.settings
+        groups = (run.demos.source.astype(str) if self.by_source
+                  else np.asarray(run.cluster_labels).astype(str))
+        return fmdp_jobs(self.name, run.demos, groups, state_scale(run.demos), run.target,
+                         s.gail, s.baselines, s.seed, run.models_dir / self.name)
+
+    def assemble(self, run: WeightRun, results: list) -> Weights:
+        demos = run.demos
+        _, traj = demos.transition_index()
+        per_traj = np.zeros(demos.n_trajectories, dtype=np.float32)
+        groups = np.zeros(demos.n_trajectories, dtype=np.int32)
+        # jobs finish in any order: number the groups by where they first appear
+        results_by_start: list[FmdpResult] = sorted(results,
+                                                    key=lambda r: int(r.trajectories[0]))
+        for i, res in enumerate(results_by_start):
+            per_traj[res.trajectories] = res.weights
+            groups[res.trajectories] = i
+        return Weights.for_demos(demos, per_traj[traj], groups)
+
+
+METHODS = (
+    Fmdp("fmdp", "a tracking policy per group of the cluster stage's clusters (f-MDP), "
+                 "exp(-distance)", by_source=False),
+    # the paper's f-MDP grouped demonstrations by their demonstrator: its f-MDP column
+    Fmdp("fmdp_oracle", "f-MDP with the true demonstrator groups (`source`): information no "
+                        "user has", by_source=True, paper_name="f-MDP"),
+)

@@ -1,0 +1,80 @@
+"""What a weighting method is: a name, what it needs of the pool, its jobs and its weights.
+
+A method module (``oodil/weighting/methods/<module>.py``) defines its ``METHODS``, a tuple of
+objects with this shape; the registry finds them there. ``role`` says where the comparison puts
+a method (``proposed``: the paper's method; ``baseline``: plain GAIL, what ``proposed`` must beat;
+``upper_bound``: the labels' weights; empty for the rest) and ``paper_name`` the column of the
+paper's tables its figures sit in, if any. Reports learn both from the registry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal, Protocol
+
+import numpy as np
+
+from oodil.adversarial.selection import KEEP_LAST, Selection
+from oodil.config.settings import BaselineConfig, ClusterConfig, GAILConfig
+from oodil.data.demos import Demonstrations
+from oodil.data.weights import Weights
+from oodil.envs.target import TargetEnv
+
+Role = Literal["proposed", "baseline", "upper_bound", ""]
+ROLES: tuple[Role, ...] = ("proposed", "baseline", "upper_bound")
+
+
+@dataclass(frozen=True)
+class WeightSettings:
+    gail: GAILConfig
+    transfer_steps: int
+    cluster: ClusterConfig
+    baselines: BaselineConfig
+    seed: int
+    transfer_score: str = "transition"  # oodil.weighting.transferability's rules
+    transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
+    transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
+    transfer_select: Selection = KEEP_LAST  # which checkpoint's D_k each cluster keeps
+
+
+@dataclass
+class WeightRun:
+    """What every method's jobs and weights are made from, in one transfer stage."""
+
+    demos: Demonstrations
+    cluster_labels: np.ndarray  # the cluster stage's label per trajectory
+    target: TargetEnv
+    settings: WeightSettings
+    models_dir: Path
+    groups: dict[str, np.ndarray] = field(default_factory=dict)  # method -> label per traj
+
+
+class WeightMethod(Protocol):
+    """One compared method: what it needs of the pool, its jobs, and its weights."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def description(self) -> str: ...
+
+    @property
+    def needs(self) -> tuple[str, ...]: ...  # methods whose results its jobs are made from
+
+    @property
+    def role(self) -> Role: ...
+
+    @property
+    def paper_name(self) -> str: ...
+
+    def check(self, demos: Demonstrations) -> None: ...
+
+    def jobs(self, run: WeightRun, done: dict[str, list]) -> list: ...
+
+    def assemble(self, run: WeightRun, results: list) -> Weights: ...
+
+
+def uniform_groups(demos: Demonstrations) -> np.ndarray:
+    """Every trajectory in group 0."""
+    return np.zeros(demos.n_trajectories, dtype=np.int32)
