@@ -27,6 +27,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py
@@ -78,6 +79,7 @@ stages:
         - oodil/envs/__init__.py
         - oodil/envs/driving.py
         - oodil/envs/driving_world.py
+        - oodil/envs/exact_math.py
         - oodil/envs/gym_state.py
         - oodil/envs/mujoco_dynamics.py
         - oodil/envs/mujoco_vector.py
@@ -119,6 +121,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py
@@ -204,6 +207,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py
@@ -262,6 +266,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py
@@ -312,6 +317,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py
@@ -380,6 +386,7 @@ stages:
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
       - oodil/envs/driving_world.py
+      - oodil/envs/exact_math.py
       - oodil/envs/gym_state.py
       - oodil/envs/mujoco_dynamics.py
       - oodil/envs/mujoco_vector.py

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oodil.envs import exact_math
+
 WIDTH = 60.0
 HEIGHT = 50.0
 DT = 0.1
@@ -109,11 +111,16 @@ def bicycle_step(state: np.ndarray, action: np.ndarray, speed: float
     observation.
     """
     steer = np.clip(action, -1.0, 1.0) * MAX_STEER
-    beta = np.arctan(LR / (LF + LR) * np.tan(steer))
-    course = state[:, 2] + beta
-    vx = speed * np.cos(course)
-    vy = speed * np.sin(course)
-    yaw_rate = speed / LR * np.sin(beta)
+    # slip angle beta = atan(u), u = lr / (lf + lr) tan(steer); the course heading + beta
+    # by the angle-addition formulas (exact_math: the same bytes on every CPU)
+    sin_steer, cos_steer = exact_math.sincos(steer)
+    u = LR / (LF + LR) * (sin_steer / cos_steer)
+    cos_beta = 1.0 / np.sqrt(1.0 + u * u)
+    sin_beta = u * cos_beta
+    sin_heading, cos_heading = exact_math.sincos(state[:, 2])
+    vx = speed * (cos_heading * cos_beta - sin_heading * sin_beta)
+    vy = speed * (sin_heading * cos_beta + cos_heading * sin_beta)
+    yaw_rate = speed / LR * sin_beta
     new = np.empty_like(state)
     new[:, 0] = state[:, 0] + vx * DT
     new[:, 1] = state[:, 1] + vy * DT
@@ -141,7 +148,8 @@ def obs_to_xy(obs: np.ndarray) -> np.ndarray:
 
 def rest_kinematics(state: np.ndarray, speed: float) -> np.ndarray:
     """Kinematics of a car that has not steered yet (used at reset)."""
-    return np.stack([speed * np.cos(state[:, 2]), speed * np.sin(state[:, 2]),
+    sin_heading, cos_heading = exact_math.sincos(state[:, 2])
+    return np.stack([speed * cos_heading, speed * sin_heading,
                      np.zeros(state.shape[0])], axis=1)
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
+from oodil.envs import exact_math
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.scenarios.base import (
     EVAL_SEED,
@@ -81,11 +82,12 @@ class Demonstrator:
         """The steering command (before noise and the clip to [-1, 1]) of cars ``state`` heading
         to ``target``."""
         dx, dy = target[:, 0] - state[:, 0], target[:, 1] - state[:, 1]
-        error = world.wrap_angle(np.arctan2(dy, dx) - state[:, 2])
+        error = world.wrap_angle(exact_math.arctan2(dy, dx) - state[:, 2])
         if self.controller == "heading":
             return self.gain * error
-        lookahead = np.clip(np.hypot(dx, dy), *PURSUIT_LOOKAHEAD)
-        angle = np.arctan(2 * (world.LR + world.LF) * np.sin(error) / lookahead)
+        lookahead = np.clip(exact_math.hypot(dx, dy), *PURSUIT_LOOKAHEAD)
+        angle = exact_math.arctan(2 * (world.LR + world.LF) * exact_math.sin(error)
+                                 / lookahead)
         return self.gain * angle / world.MAX_STEER
 
 
