@@ -14,12 +14,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.neighbors import NearestNeighbors
+from scipy.spatial import cKDTree
 
 from oodil.data.demos import Demonstrations
 
 MAX_REFERENCE = 30_000
 QUANTILE = 0.99
+QUERY_CHUNK = 65_536  # transitions per nearest-neighbour query: memory bounded for any pool
 
 
 def transition_features(demos: Demonstrations) -> tuple[np.ndarray, np.ndarray]:
@@ -80,5 +81,13 @@ class NoveltyModel:
 
 
 def _nearest(reference: np.ndarray, query: np.ndarray) -> np.ndarray:
-    dist, _ = NearestNeighbors(n_neighbors=1).fit(reference).kneighbors(query)
-    return dist[:, 0]
+    """Euclidean distance of each query row to its nearest reference row: an exact k-d tree
+    search (scipy's; sliding-midpoint splits, which build and search fastest on these
+    trajectory-shaped sets: docs/benchmarks.md), in chunks of ``QUERY_CHUNK`` rows, on every
+    core (each row's answer is exact, so the same on any number)."""
+    tree = cKDTree(np.asarray(reference, dtype=np.float64), leafsize=32, balanced_tree=False)
+    out = np.empty(len(query))
+    for start in range(0, len(query), QUERY_CHUNK):
+        out[start:start + QUERY_CHUNK], _ = tree.query(query[start:start + QUERY_CHUNK], k=1,
+                                                       workers=-1)
+    return out
