@@ -17,8 +17,9 @@ install: $(BIN)/.oodil-installed
 run: install
 	PATH="$(abspath $(BIN)):$$PATH" dvc repro
 
+# two pytest workers (the machine's cores), a test file on one of them (its fixtures built once)
 test: install
-	PATH="$(abspath $(BIN)):$$PATH" python -m pytest -q
+	PATH="$(abspath $(BIN)):$$PATH" python -m pytest -q -n 2 --dist loadfile
 
 lint: install
 	$(BIN)/ruff check .

@@ -21,6 +21,8 @@ import argparse
 import tempfile
 import time
 
+import numpy as np
+
 from oodil.config.compose import compose
 from oodil.config.settings import GAILConfig
 from oodil.data import read_demos
@@ -105,6 +107,20 @@ def main() -> None:
         print(f"  after adapting: {roc_auc(w_after, demos.transferable):.3f} (the "
               f"{info.flagged} far trajectories in {len(info.new_clusters)} new clusters, "
               f"{info.env_steps} env steps, {info.seconds:.0f} s of GAIL)")
+    group_of = {name: group for name, (group, _) in sources.items()}
+    groups = np.array([group_of[str(s)] for s in demos.source])
+    for group in ("new demonstrator", "pool's own source"):
+        near = (groups == group) & ~scored.far
+        labels = demos.transferable[near]
+        line = (f"ROC-AUC among the {int(near.sum())} not-far trajectories of the group "
+                f"'{group}' ({int(labels.sum())} transferable): ")
+        if labels.all() or not labels.any():
+            print(line + "undefined (one class)")
+            continue
+        line += f"{roc_auc(w_before[near], labels):.3f} as scored"
+        if info is not None:
+            line += f", {roc_auc(w_after[near], labels):.3f} after adapting"
+        print(line)
     print(f"scoring {demos.n_transitions} transitions: {score_s:.2f} s; loading the models and "
           f"fitting the novelty score on the pool: {load_s:.2f} s; novelty threshold "
           f"{scorer.novelty.threshold:.3f}")

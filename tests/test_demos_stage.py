@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import pytest
 from conftest import make_table, run_stage, tiny_params
 
 from oodil.data import read_demos
@@ -17,6 +18,7 @@ def run_demos(workdir, **demos_params):
     return run_stage(workdir, "demos", params)
 
 
+@pytest.mark.slow  # the experts stages of every source, then the demos stage
 def test_generates_small_driving_pool(tmp_path):
     run = run_demos(tmp_path, fraction=0.002)
     assert run.returncode == 0, run.stderr

@@ -38,6 +38,7 @@ def _stage_in_process(stage: str, monkeypatch, workdir) -> None:
         signal.signal(signal.SIGTERM, handler)
 
 
+@pytest.mark.slow
 def test_a_method_from_one_file_runs_through_transfer_imitate_and_evaluate(
         toy_registered, tmp_path, monkeypatch):
     params = tiny_params(**{

@@ -263,7 +263,7 @@ def test_a_models_folder_config_with_a_huge_sub_length_is_refused_by_oodil_score
     models = scorer_folder(tmp_path)
     assert Scorer.load(models).score(read_demos(tmp_path / "new.parquet")).far.shape == (3,)
     edit_json(models / "cluster" / "config.json", config__sub_length=1e9)
-    run = capped("from oodil.cli import main",
+    run = capped("from oodil.cli import main; import oodil.weighting.scoring, sklearn.metrics",
                  "sys.exit(main(['score', 'new.parquet', '--models', 'models', '--pool', '',"
                  " '-o', 'out.parquet']))", tmp_path)
     refused_in_one_line(run, "config.json", "sub_length", "OODIL_LIMIT_SUB_LENGTH")

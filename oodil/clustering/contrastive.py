@@ -17,7 +17,6 @@ from collections.abc import Callable
 import numpy as np
 import torch
 import torch.nn.functional as F
-from sklearn.cluster import kmeans_plusplus
 
 from oodil.clustering.model import ClusterModel, SequenceEncoder, normalisation, sq_distances
 from oodil.clustering.windows import (
@@ -78,6 +77,8 @@ def _init_centres(cfg: ClusterConfig, features: np.ndarray, rng: np.random.Gener
     k = min(cfg.n_clusters, len(features))
     if cfg.centre_init == "random":  # the paper: K random trajectories' sub-trajectories
         return features[rng.choice(len(features), k, replace=False)].astype(np.float64)
+    from sklearn.cluster import kmeans_plusplus  # lazily: scikit-learn imports in ~1.8 s
+
     centres, _ = kmeans_plusplus(features.astype(np.float64), k,
                                  random_state=int(rng.integers(2**31)))
     return centres

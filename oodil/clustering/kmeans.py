@@ -8,7 +8,6 @@ the same majority vote as the contrastive method, so the two differ only in the 
 from __future__ import annotations
 
 import numpy as np
-from sklearn.cluster import KMeans
 
 from oodil.clustering.model import ClusterModel, normalisation
 from oodil.clustering.windows import all_windows, trajectory_strides
@@ -25,6 +24,8 @@ def train_kmeans(demos: Demonstrations, cfg: ClusterConfig, seed: int) -> Cluste
         rows = rows[np.sort(rng.choice(len(rows), cfg.kmeans_max_windows, replace=False))]
     x = (((demos.obs - mean) / std).astype(np.float32)[rows]).reshape(len(rows), -1)
     k = min(cfg.n_clusters, len(x))
+    from sklearn.cluster import KMeans  # lazily: scikit-learn imports in ~1.8 s
+
     km = KMeans(n_clusters=k, n_init=4, random_state=seed).fit(x)
     return ClusterModel(cfg, demos.obs_dim, mean, std, km.cluster_centers_.astype(np.float32))
 

@@ -23,8 +23,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.stats import trim_mean
-from sklearn.metrics import normalized_mutual_info_score, roc_auc_score
 
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights, runs
@@ -35,6 +33,8 @@ CHUNK = 5_000  # replications evaluated at once
 
 def iqm(scores: np.ndarray, axis: int | None = None) -> np.ndarray:
     """Interquartile mean: the mean of the middle 50 % of all scores (along ``axis``)."""
+    from scipy.stats import trim_mean  # lazily, as scikit-learn below: stages start faster
+
     return trim_mean(scores, proportiontocut=0.25, axis=axis)
 
 
@@ -117,6 +117,8 @@ def cluster_purities(cluster: np.ndarray, label: np.ndarray) -> dict[int, float]
 
 
 def nmi(cluster: np.ndarray, label: np.ndarray) -> float:
+    from sklearn.metrics import normalized_mutual_info_score
+
     return float(normalized_mutual_info_score(np.asarray(label).astype(str), cluster))
 
 
@@ -125,6 +127,8 @@ def roc_auc(scores: np.ndarray, positive: np.ndarray) -> float:
     positive = np.asarray(positive, dtype=bool)
     if positive.all() or not positive.any():
         return float("nan")
+    from sklearn.metrics import roc_auc_score
+
     return float(roc_auc_score(positive, scores))
 
 

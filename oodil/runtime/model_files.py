@@ -23,7 +23,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 from gymnasium import spaces
 
 from oodil.data.limits import check_file_size, check_limit, mlp_parameters
@@ -283,6 +282,8 @@ def load_tensors(path: str | os.PathLike) -> Any:
             raise ModelFileError(f"{path}: not a weights file ({exc})") from exc
         check_limit("model_bytes", sum(i.file_size for i in infos), str(path),
                     "its decompressed size")
+    import torch  # lazily: a stage that loads no model starts ~1.6 s sooner
+
     try:
         return torch.load(path, weights_only=True)
     except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as exc:

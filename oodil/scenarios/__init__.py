@@ -23,10 +23,14 @@ __all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "compositi
            "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
 
 
+SHARED = ("base", "experts", "figures")  # what the scenario modules share: no scenario in them
+
+
 def _registry() -> dict[str, Callable[[dict, float], Scenario]]:
-    """name -> (its params.yaml block, demos.fraction) -> Scenario, from every module here."""
+    """name -> (its params.yaml block, demos.fraction) -> Scenario, from every module here but
+    the shared ones (which the scenarios import when they need them: SB3, matplotlib)."""
     found: dict[str, Callable[[dict, float], Scenario]] = {}
-    for module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
+    for module in sorted(m.name for m in pkgutil.iter_modules(__path__) if m.name not in SHARED):
         builders = getattr(importlib.import_module(f"{__name__}.{module}"), "BUILDERS", {})
         clash = set(builders) & set(found)
         if clash:

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from sklearn.cluster import KMeans
 
 from oodil.config.settings import Executor, GAILConfig
 from oodil.data.demos import Demonstrations
@@ -56,6 +55,8 @@ def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
     model = scorer.cluster_model
     mine = demos.select(flagged)
     embedding = model.assign(pad_short(mine, model.config.sub_length)).embedding
+    from sklearn.cluster import KMeans  # lazily: scikit-learn imports in ~1.8 s
+
     kmeans = KMeans(min(new_clusters, len(flagged)), n_init=4, random_state=seed)
     labels = kmeans.fit_predict(embedding.astype(np.float64))
     mine_cluster = int(max(len(model.centres), scored.cluster.max() + 1)) + labels
