@@ -16,6 +16,7 @@ install: $(BIN)/.oodil-installed
 
 run: install
 	PATH="$(abspath $(BIN)):$$PATH" dvc repro
+	PATH="$(abspath $(BIN)):$$PATH" oodil verdict
 
 # two pytest workers (the machine's cores), a test file on one of them (its fixtures built once)
 test: install

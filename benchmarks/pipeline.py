@@ -2,9 +2,11 @@
 
     python benchmarks/pipeline.py [--keep DIR] [-S key=value ...]
 
-For each stage (run with ``dvc repro <stage>`` one after the other): wall-clock and its share
-of the total, environment steps, steps/s, and peak memory of the whole process tree (sampled
-every 0.2 s with psutil, workers included). The raw speed of the vectorised target env is
+For each stage (run with ``dvc repro --single-item <stage>`` one after the other): wall-clock
+and its share of the total, the stage's own work (its ``<stage>_timing.json``, where it writes
+one) and the rest (Python start-up, imports and DVC's own bookkeeping), environment steps,
+steps/s, and peak memory of the whole process tree (sampled every 0.2 s with psutil, workers
+included). The raw speed of the vectorised target env is
 measured in the same run, so the ratio of GAIL training to raw simulation speed can be read
 off directly.
 """
@@ -26,7 +28,7 @@ import psutil
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-STAGES = ("experts", "demos", "cluster", "transfer", "imitate", "evaluate")
+STAGES = ("check", "experts", "demos", "cluster", "transfer", "imitate", "evaluate")
 sys.path.insert(0, str(REPO))
 
 
@@ -84,7 +86,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--keep", type=Path, help="run in this directory and keep it")
     parser.add_argument("-S", dest="overrides", action="append", default=[],
-                        help="params override key=value (YAML value), like dvc exp run -S")
+                        help="a setting key=value or a conf group (driving_pool=mixed), as dvc "
+                             "exp run -S takes them")
     args = parser.parse_args()
     from oodil.envs import DrivingVectorEnv
     from oodil.reporting.tables import format_table
@@ -92,15 +95,11 @@ def main() -> None:
     work = args.keep or Path(tempfile.mkdtemp(prefix="oodil-bench-"))
     work.mkdir(parents=True, exist_ok=True)
     copy_repo(work)
+    if args.overrides:  # composed from conf/ as `dvc exp run -S` does (groups too)
+        from oodil.config.compose import compose, dump
+
+        (work / "params.yaml").write_text(dump(compose(args.overrides)))
     params = yaml.safe_load((work / "params.yaml").read_text())
-    for item in args.overrides:
-        key, value = item.split("=", 1)
-        node = params
-        *parents, leaf = key.split(".")
-        for p in parents:
-            node = node[p]
-        node[leaf] = yaml.safe_load(value)
-    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
 
     env = DrivingVectorEnv(params["gail"]["n_envs"], max_episode_steps=700)
     env.reset(seed=0)
@@ -123,12 +122,20 @@ def main() -> None:
             sys.exit(1)
         total += seconds
         steps = env_steps(work, stage)
-        rows.append({"stage": stage, "wall_clock_s": round(seconds, 1), "env_steps": steps,
+        timing = work / "data/metrics" / f"{stage}_timing.json"  # the stage's own work
+        own = json.loads(timing.read_text())["wall_clock_s"] if timing.exists() else None
+        rows.append({"stage": stage, "wall_clock_s": round(seconds, 1),
+                     "its_work_s": "" if own is None else round(own, 1),
+                     "start_up_and_dvc_s": "" if own is None else round(seconds - own, 1),
+                     "env_steps": steps,
                      "steps_per_s": round(steps / seconds) if steps else "",
                      "peak_memory_MB": round(peak / 2**20)})
     for row in rows:
         row["share"] = f"{100 * row['wall_clock_s'] / total:.0f} %"
-    rows.append({"stage": "total", "wall_clock_s": round(total, 1), "env_steps": "",
+    work_s = sum(r["its_work_s"] for r in rows if r["its_work_s"] != "")
+    rows.append({"stage": "total", "wall_clock_s": round(total, 1),
+                 "its_work_s": round(work_s, 1), "start_up_and_dvc_s": round(total - work_s, 1),
+                 "env_steps": "",
                  "steps_per_s": "", "peak_memory_MB": max(r["peak_memory_MB"] for r in rows),
                  "share": "100 %"})
     print(f"raw DrivingVectorEnv (N = {params['gail']['n_envs']}, one process): "

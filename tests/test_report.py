@@ -199,3 +199,19 @@ def test_the_committed_results_page_is_what_its_summaries_give(monkeypatch):
 
     monkeypatch.chdir(Path(__file__).resolve().parents[1])
     assert main(["report", "--document", "docs/results.md", "README.md", "--check"]) == 0
+
+
+def test_the_verdict_of_one_run_names_each_role_and_says_it_is_one_replicate(tmp_path, capsys):
+    evaluate = {"scenario": "driving", "composition": {"a": 5, "b": 1, "c": 2},
+                "methods": {m: {"return_mean": r, "success_rate": s} for m, r, s in (
+                    ("naive_gail", 10.0, 0.36), ("oracle", 50.0, 0.8), ("ours", 30.0, 0.52))}}
+    _write_run(tmp_path / "metrics", evaluate, {})
+    assert main(["verdict", "--metrics", str(tmp_path / "metrics")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "verdict: one run of driving (composition 5:1:2), success on the target:"
+    assert out[1:4] == ["  ours 0.52", "  naive_gail 0.36 (plain GAIL on every demonstration)",
+                        "  oracle 0.80 (weights = the true labels: the best any weighting "
+                        "gives)"]
+    assert "ours is 0.16 above naive_gail in this run." in out[4]
+    assert "one replicate" in out[5] and "docs/results.md" in out[5]
+    assert main(["verdict", "--metrics", str(tmp_path / "none")]) == 2

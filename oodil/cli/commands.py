@@ -211,6 +211,21 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _verdict(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from oodil.reporting.document import one_run_verdict
+    from oodil.reporting.tables import Comparison, runs_from_paths
+    from oodil.weighting.registry import comparison
+
+    evaluate = Path(args.metrics) / "evaluate.json"
+    if not evaluate.is_file():
+        raise FileNotFoundError(f"no {evaluate}: run `dvc repro` first")
+    (run,) = runs_from_paths([evaluate])
+    print("\n".join(one_run_verdict(run, Comparison(**comparison()))))
+    return 0
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from oodil.cli.sweep import Grid, sweep
     from oodil.config.settings import Executor, resolve_workers
@@ -287,6 +302,11 @@ def build_parser() -> argparse.ArgumentParser:
     em.add_argument("--dataset-id", required=True, help="NAMESPACE/NAME-v0 (must be new)")
     em.add_argument("--description", default=None, help="the dataset's description")
     em.set_defaults(func=_export_minari)
+
+    v = sub.add_parser("verdict", help="what the last run shows, in a few lines: each "
+                                       "method's score and that one run is one replicate")
+    v.add_argument("--metrics", default="data/metrics", help="the run's metrics folder")
+    v.set_defaults(func=_verdict)
 
     r = sub.add_parser("report", help="tables of methods x compositions (mean ± std over "
                                       "seeds, ROC-AUC), beside the paper's Tables 2-4")

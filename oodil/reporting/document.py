@@ -235,3 +235,27 @@ def rebuild(document: str | os.PathLike, comparison: Comparison, check: bool = F
     with atomic_path(path) as tmp:
         tmp.write_text(new)
     return False
+
+
+def one_run_verdict(run: Run, comparison: Comparison) -> list[str]:
+    """What a single run shows, for a newcomer: each compared method's headline score (success
+    where the run has one, else return), the proposed method against the baseline, and that one
+    run is one replicate, whose difference says nothing about spread."""
+    score = headline_score([run])
+    key, fmt = SCORES[score], ".2f" if score == "success" else ".0f"
+    methods = run.evaluate["methods"]
+    roles = {comparison.proposed: "", comparison.baseline: " (plain GAIL on every demonstration)",
+             comparison.upper_bound: " (weights = the true labels: the best any weighting gives)"}
+    shown = [m for m in roles if m in methods] + [m for m in methods if m not in roles]
+    lines = [f"verdict: one run of {run.scenario} (composition {run.composition}), "
+             f"{score} on the target:"]
+    lines += [f"  {m} {methods[m][key]:{fmt}}{roles.get(m, '')}" for m in shown]
+    ours, base = methods.get(comparison.proposed), methods.get(comparison.baseline)
+    if ours is not None and base is not None:
+        gap = ours[key] - base[key]
+        lines.append(f"  {comparison.proposed} is {abs(gap):{fmt}} "
+                     f"{'above' if gap > 0 else 'below' if gap < 0 else 'level with'} "
+                     f"{comparison.baseline} in this run.")
+    lines.append("  One run is one replicate: it says nothing about spread. The replicated "
+                 "comparison (n, IQM, 95 % CI, verdict) is in docs/results.md.")
+    return lines
