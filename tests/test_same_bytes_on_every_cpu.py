@@ -75,4 +75,3 @@ def test_the_stand_in_cpu_moves_numpys_results_and_exact_math_stays_within_ulps_
         np.testing.assert_allclose(getattr(exact_math, name)(x), getattr(np, name)(x),
                                    rtol=0, atol=4e-16)
     np.testing.assert_allclose(exact_math.arctan2(x, x[::-1]), np.arctan2(x, x[::-1]), atol=1e-15)
-    np.testing.assert_allclose(exact_math.tan(x / 2), np.tan(x / 2), rtol=1e-14)

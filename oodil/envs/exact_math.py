@@ -1,12 +1,12 @@
-"""sin, cos, tan, arctan, arctan2 and hypot of float64 arrays from IEEE-exact operations only.
+"""sin, cos, arctan, arctan2 and hypot of float64 arrays from IEEE-exact operations only.
 
 numpy picks its float64 ``sin``/``cos`` (X86_V2, X86_V3, X86_V4) and ``tan``/``arctan``/
 ``arctan2`` (X86_V2 libm or X86_V4 SVML) by the CPU it runs on, and the variants differ in the
 last bits, so a simulation written with them gives other states on another CPU
 (docs/benchmarks.md, "The same bytes on every CPU"). These use only +, −, ×, ÷, sqrt, floor
 and comparisons, which IEEE 754 rounds the same way on every CPU and SIMD width: fdlibm's
-kernels (accurate to about 1 ulp for |x| < 1e5), not correctly rounded, but the same bytes
-everywhere. A simulator's steps call them in place of numpy's.
+kernels (within 3 ulp of numpy's sin/cos and 1 ulp of its arctan for |x| ≤ 10), not correctly
+rounded, but the same bytes everywhere. A simulator's steps call them in place of numpy's.
 """
 
 from __future__ import annotations
@@ -67,12 +67,6 @@ def sin(x: np.ndarray) -> np.ndarray:
 
 def cos(x: np.ndarray) -> np.ndarray:
     return sincos(x)[1]
-
-
-def tan(x: np.ndarray) -> np.ndarray:
-    s, c = sincos(x)
-    with np.errstate(divide="ignore"):
-        return s / c
 
 
 def arctan(x: np.ndarray) -> np.ndarray:
