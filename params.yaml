@@ -2,7 +2,7 @@ seed: 0
 methods:
 - ours
 - naive_gail
-- ours_no_cluster
+- oracle
 n_workers: auto
 executor:
   kind: local
@@ -38,7 +38,7 @@ cluster:
   lam: 0.01
   temperature: 0.5
   pretrain_iters: 200
-  joint_iters: 600
+  joint_iters: 300
   batch_sampling: length
   centre_init: kmeans++
   init_max_windows: 5000
@@ -72,7 +72,7 @@ gail:
   disc_batch: 1024
   disc_grad_penalty: 0.0
 transfer:
-  steps: 600000
+  steps: 300000
   gail:
     n_envs: 256
     n_steps: 16
@@ -101,7 +101,7 @@ baselines:
   id_learning_rate: 0.001
   fmdp_steps: 300000
 imitate:
-  steps: 786432
+  steps: 393216
   seeds:
   - 0
   eval_every: 131072
@@ -137,16 +137,19 @@ driving:
       - 0.1
       - 0.5
       speed: 1.0
-      steps: 500000
+      steps: 2500000
+      controller: pursuit
+      noise: 0.2
     obstacles_0p5_0p25_speed_1:
       obstacles:
       - 0.5
       - 0.25
       speed: 1.0
-      steps: 2500000
+      steps: 500000
     obstacles_0p25_0p25_speed_5:
       obstacles:
       - 0.25
       - 0.25
       speed: 5.0
-      steps: 2500000
+      steps: 1000000
+      noise: 0.05

@@ -11,7 +11,7 @@ defaults:
   - scenario: driving
 
 seed: 0                  # seeds demonstration generation, clustering and the transfer GAILs
-methods: [ours, naive_gail, ours_no_cluster]  # compared by imitate and evaluate; all:
+methods: [ours, naive_gail, oracle]  # compared by imitate and evaluate (oracle: the upper bound); all:
                          # ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp,
                          # and the upper bounds no user has: fmdp_oracle, oracle
 n_workers: auto          # parallel training jobs (auto = one per core)

@@ -5,7 +5,7 @@
 # seed 101 (naive_gail against oracle, docs/protocol.md); the replicates use seeds 1-5.
 scenario: driving
 compositions:
-  mixed: [driving_pool=mixed]
+  mixed: [driving_pool=mixed, driving_budget=full]
 methods: [ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp, fmdp_oracle,
           oracle]
 seeds: [1, 2, 3, 4, 5]

@@ -4,7 +4,7 @@
 # seed holds every method, so all methods of a replicate share its pool and clusters.
 scenario: driving
 compositions:
-  paper: []
+  paper: [driving_pool=paper, driving_budget=full]
 methods: [ours, naive_gail, ours_no_cluster, kmeans, id_random, id_gail, fmdp, fmdp_oracle,
           oracle]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]

@@ -5,7 +5,7 @@
 # 2026-12-17), the K = 1 ablation, naive_gail and oracle. Resumable.
 scenario: driving
 compositions:
-  paper: []
+  paper: [driving_pool=paper, driving_budget=full]
 methods: [ours, naive_gail, ours_no_cluster, oracle]
 seeds: [201, 202, 203, 204, 205, 206, 207, 208, 209, 210]
 overrides: []

@@ -2,7 +2,10 @@
 # The paper's Driving setting (§5.2): rule-based demonstrators, a few minutes on 2 cores.
 defaults:
   - _self_
-  - /driving_pool: paper  # the demonstration sources: conf/driving_pool/<name>.yaml
+  - /driving_pool: mixed  # the demonstration sources: conf/driving_pool/<name>.yaml (paper:
+                          # the paper's pool)
+  - /driving_budget: quick  # cluster, transfer and final budgets: conf/driving_budget/ (full:
+                            # the replicated one of docs/results.md)
 
 scenario: driving
 source_names: ${oc.dict.keys:driving.sources}  # one experts@<name> stage per source
@@ -17,12 +20,10 @@ gail: {n_envs: 128, n_steps: 32, batch_size: 1024, n_epochs: 5, learning_rate: 0
        disc_lr: 0.002, disc_updates: 8}
 transfer:                # the per-cluster GAILs only: a discriminator that ranks quickly
   gail: {n_envs: 256, n_steps: 16, batch_size: 4096, n_epochs: 2, learning_rate: 0.001,
-         disc_lr: 0.003}  # (transfer.steps stays 600k: at 196k the final GAIL failed)
+         disc_lr: 0.003}  # (transfer.steps: conf/driving_budget/)
   # the authors' transferability: each cluster's GAIL from its own start states, one input
   # scaling, sigmoid of the mean logit per trajectory (was Eq. 6 per transition; chosen on
   # the validation pools, docs/protocol.md#the-weights-on-driving-issue-15)
   score: trajectory_logit
   starts: own
   scaling: pool
-imitate: {steps: 786432, eval_every: 131072}  # was 1.5M and 150k
-cluster: {joint_iters: 600}  # was 2000: the same purity on the validation pools (seeds 1, 2)
