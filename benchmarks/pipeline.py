@@ -2,13 +2,15 @@
 
     python benchmarks/pipeline.py [--keep DIR] [-S key=value ...]
 
-For each stage (run with ``dvc repro --single-item <stage>`` one after the other): wall-clock
-and its share of the total, the stage's own work (its ``<stage>_timing.json``, where it writes
-one) and the rest (Python start-up, imports and DVC's own bookkeeping), environment steps,
-steps/s, and peak memory of the whole process tree (sampled every 0.2 s with psutil, workers
-included). The raw speed of the vectorised target env is
-measured in the same run, so the ratio of GAIL training to raw simulation speed can be read
-off directly.
+One ``dvc repro``, as a user runs it, timed from its own output: a stage's wall-clock runs from
+DVC's "Running stage" line to the next stage's (a foreach stage's items count as one stage),
+so it holds DVC's bookkeeping of that stage too; DVC's start before the first stage and its
+end after the last are their own row. For each stage: wall-clock and its share of the total,
+the stage's own work (its ``<stage>_timing.json``, where it writes one) and the rest (Python
+start-up, imports and DVC), environment steps, steps/s, and peak memory of the whole process
+tree (sampled every 0.2 s with psutil, workers included). The raw speed of the vectorised
+target env is measured in the same run, so the ratio of GAIL training to raw simulation speed
+can be read off directly.
 """
 
 from __future__ import annotations
@@ -17,11 +19,14 @@ import argparse
 import contextlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import psutil
@@ -40,22 +45,60 @@ def tree_rss(proc: psutil.Process) -> int:
     return total
 
 
-def run_measured(cmd: list[str], cwd: Path, log: Path) -> tuple[float, int, int]:
+RUNNING = re.compile(r"Running stage '([^'@]+)")
+
+
+@dataclass
+class StageClock:
+    """When each stage began (from DVC's output) and the peak memory seen while it ran."""
+    starts: dict[str, float] = field(default_factory=dict)
+    peaks: dict[str, int] = field(default_factory=dict)
+    current: str = "dvc"
+
+    def line(self, text: str, now: float) -> None:
+        match = RUNNING.search(text)
+        if match and match.group(1) not in self.starts:
+            self.current = match.group(1)
+            self.starts[self.current] = now
+
+    def memory(self, rss: int) -> None:
+        self.peaks[self.current] = max(self.peaks.get(self.current, 0), rss)
+
+
+def run_repro(cwd: Path, log: Path) -> tuple[StageClock, float, int]:
+    """``dvc repro`` in ``cwd`` (its output to ``log``): the stage clock, the total seconds
+    and the exit status."""
     # Stages run `python ...`: make that this interpreter, as with an activated environment.
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}"
-                                 f"{os.environ.get('PATH', '')}"}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1",
+           "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    dvc = str(Path(sys.executable).with_name("dvc"))
+    clock = StageClock()
     start = time.perf_counter()
-    with open(log, "w") as out:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT, env=env)
-        ps = psutil.Process(proc.pid)
-        peak = 0
-        while proc.poll() is None:
+    proc = subprocess.Popen([dvc, "repro"], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, env=env, text=True, bufsize=1)
+    ps = psutil.Process(proc.pid)
+    done = threading.Event()
+
+    def sample() -> None:
+        while not done.is_set():
             with contextlib.suppress(psutil.Error):
-                peak = max(peak, tree_rss(ps))
+                clock.memory(tree_rss(ps))
             time.sleep(0.2)
+
+    sampler = threading.Thread(target=sample, daemon=True)
+    sampler.start()
+    with open(log, "w") as out:
+        assert proc.stdout is not None
+        for text in proc.stdout:
+            clock.line(text, time.perf_counter() - start)
+            out.write(text)
+    proc.wait()
+    done.set()
+    sampler.join()
+    total = time.perf_counter() - start
     if proc.returncode != 0:
         print(log.read_text()[-3000:], file=sys.stderr)
-    return time.perf_counter() - start, peak, proc.returncode
+    return clock, total, proc.returncode
 
 
 def copy_repo(dst: Path) -> None:
@@ -111,16 +154,22 @@ def main() -> None:
         n += 64 * env.num_envs
     raw = n / (time.perf_counter() - start)
 
-    rows = []
-    dvc = str(Path(sys.executable).with_name("dvc"))
-    total = 0.0
-    for stage in STAGES:
-        seconds, peak, rc = run_measured([dvc, "repro", "--single-item", stage], work,
-                                         work / f"{stage}.log")
-        if rc != 0:
-            print(f"stage {stage} failed (exit {rc}); directory kept: {work}")
-            sys.exit(1)
-        total += seconds
+    clock, total, rc = run_repro(work, work / "repro.log")
+    if rc != 0:
+        print(f"dvc repro failed (exit {rc}); directory kept: {work}")
+        sys.exit(1)
+    missing = [s for s in STAGES if s not in clock.starts]
+    if missing:
+        print(f"dvc repro ran no stage {', '.join(missing)} (see {work / 'repro.log'})")
+        sys.exit(1)
+    ends = [*(clock.starts[s] for s in STAGES[1:]), total]  # the last: until DVC exits
+    rows = [{"stage": "dvc start", "wall_clock_s": round(clock.starts[STAGES[0]], 1),
+             "its_work_s": "", "start_up_and_dvc_s": round(clock.starts[STAGES[0]], 1),
+             "env_steps": 0, "steps_per_s": "",
+             "peak_memory_MB": round(clock.peaks.get("dvc", 0) / 2**20)}]
+    for stage, end in zip(STAGES, ends, strict=True):
+        began = clock.starts[stage]
+        seconds = end - began
         steps = env_steps(work, stage)
         timing = work / "data/metrics" / f"{stage}_timing.json"  # the stage's own work
         own = json.loads(timing.read_text())["wall_clock_s"] if timing.exists() else None
@@ -129,7 +178,7 @@ def main() -> None:
                      "start_up_and_dvc_s": "" if own is None else round(seconds - own, 1),
                      "env_steps": steps,
                      "steps_per_s": round(steps / seconds) if steps else "",
-                     "peak_memory_MB": round(peak / 2**20)})
+                     "peak_memory_MB": round(clock.peaks.get(stage, 0) / 2**20)})
     for row in rows:
         row["share"] = f"{100 * row['wall_clock_s'] / total:.0f} %"
     work_s = sum(r["its_work_s"] for r in rows if r["its_work_s"] != "")
