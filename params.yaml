@@ -101,7 +101,7 @@ baselines:
   id_learning_rate: 0.001
   fmdp_steps: 300000
 imitate:
-  steps: 393216
+  steps: 786432
   seeds:
   - 0
   eval_every: 131072

@@ -4,8 +4,8 @@ defaults:
   - _self_
   - /driving_pool: mixed  # the demonstration sources: conf/driving_pool/<name>.yaml (paper:
                           # the paper's pool)
-  - /driving_budget: quick  # cluster, transfer and final budgets: conf/driving_budget/ (full:
-                            # the replicated one of docs/results.md)
+  - /driving_budget: half_weights  # cluster, transfer and final budgets: conf/driving_budget/
+                                   # (full: the replicated one; quick: a smoke run)
 
 scenario: driving
 source_names: ${oc.dict.keys:driving.sources}  # one experts@<name> stage per source
