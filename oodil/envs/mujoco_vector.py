@@ -3,7 +3,9 @@
 A step calls ``mujoco.mj_step`` on each env's compiled model and computes the v5 envs'
 observation, reward and termination for all N envs at once (``LocomotionRule``), with the same
 floating-point operations as the v5 envs, so every stream equals the gymnasium env's (tested).
-Resets go through the gymnasium env, so its reset noise is the same too. gymnasium's
+Resets go through the gymnasium env, so its reset noise is the same too. ``reset_envs`` and
+``advance`` step chosen envs with no time limit and no autoreset (the experts' rollouts, whose
+episodes each start from their own seed). gymnasium's
 ``SyncVectorEnv`` would call each env's Python ``step`` and merge its info dict on every step;
 that costs about as much as the physics (``benchmarks/mujoco_throughput.py``).
 """
@@ -98,12 +100,54 @@ class MujocoVectorEnv(VectorEnv):
         self._rule = LocomotionRule.of(first, include_x)
         self._frame_skip = first.frame_skip
         self._dt = first.dt
-        self._qpos = np.zeros((self.num_envs, first.model.nq))
-        self._qvel = np.zeros((self.num_envs, first.model.nv))
+        self._nq, self._nv = first.model.nq, first.model.nv
+        self._all = np.arange(self.num_envs)
 
-    def sim_states(self) -> np.ndarray:
-        """(num_envs, nq + nv) qpos ‖ qvel of every env: what ``reset_to`` takes back."""
-        return np.stack([np.concatenate([e.data.qpos, e.data.qvel]) for e in self._envs])
+    @property
+    def time_limit(self) -> int | None:
+        """The gymnasium env's own episode limit (its spec's ``max_episode_steps``)."""
+        spec = self._wrapped[0].spec
+        return None if spec is None else spec.max_episode_steps
+
+    def sim_states(self, indices: np.ndarray | None = None) -> np.ndarray:
+        """(envs, nq + nv) qpos ‖ qvel of envs ``indices`` (default: all): what ``reset_to``
+        takes back."""
+        envs = self._envs if indices is None else [self._envs[i] for i in indices]
+        return np.stack([np.concatenate([e.data.qpos, e.data.qvel]) for e in envs])
+
+    def reset_envs(self, indices: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+        """Reset envs ``indices`` with ``seeds`` through the gymnasium env (a new episode each);
+        their float64 observations."""
+        obs = np.stack([self._wrapped[i].reset(seed=int(s))[0]
+                        for i, s in zip(indices, seeds, strict=True)])
+        self._obs[indices] = obs
+        self.steps[indices] = 0
+        return obs
+
+    def advance(self, indices: np.ndarray, actions: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One step of envs ``indices`` with no time limit and no reset: their float64
+        observations, rewards and terminations, as the gymnasium env's step gives them."""
+        actions = np.asarray(actions).reshape(len(indices), -1)
+        qpos = np.empty((len(indices), self._nq))
+        qvel = np.empty((len(indices), self._nv))
+        x_before = np.empty(len(indices))
+        for j, i in enumerate(indices):
+            env = self._envs[i]
+            data = env.data
+            x_before[j] = data.qpos[0]
+            data.ctrl[:] = actions[j]
+            mujoco.mj_step(env.model, data, nstep=self._frame_skip)
+            qpos[j] = data.qpos
+            qvel[j] = data.qvel
+        rule = self._rule
+        x_velocity = (qpos[:, 0] - x_before) / self._dt
+        healthy = rule.healthy(qpos, qvel)
+        reward = rule.reward(x_velocity, healthy, actions)
+        terminated = ~healthy & rule.terminate_when_unhealthy
+        obs = rule.obs(qpos, qvel)
+        self._obs[indices] = obs
+        return obs, reward, terminated
 
     def reset_to(self, indices: np.ndarray, states: np.ndarray) -> np.ndarray:
         """Put envs ``indices`` at stored sim_states (a new episode each); their observations."""
@@ -133,21 +177,7 @@ class MujocoVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        actions = np.asarray(actions).reshape(self.num_envs, -1)
-        x_before = np.empty(self.num_envs)
-        for i, env in enumerate(self._envs):
-            data = env.data
-            x_before[i] = data.qpos[0]
-            data.ctrl[:] = actions[i]
-            mujoco.mj_step(env.model, data, nstep=self._frame_skip)
-            self._qpos[i] = data.qpos
-            self._qvel[i] = data.qvel
-        rule = self._rule
-        x_velocity = (self._qpos[:, 0] - x_before) / self._dt
-        healthy = rule.healthy(self._qpos, self._qvel)
-        reward = rule.reward(x_velocity, healthy, actions)
-        terminated = ~healthy & rule.terminate_when_unhealthy
-        self._obs[:] = rule.obs(self._qpos, self._qvel)
+        _, reward, terminated = self.advance(self._all, actions)
         self.steps += 1
         truncated = (self.steps >= self.max_episode_steps) & ~terminated
         done = terminated | truncated

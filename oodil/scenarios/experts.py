@@ -13,17 +13,22 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
+import torch
+import torch.nn.functional as F
 from sb3_contrib import TRPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.policies import BaseModel
 from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.config.settings import ExpertConfig
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import make_mujoco_env
+from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.runtime.progress import silence_sb3
 
@@ -73,57 +78,103 @@ class Expert:
         self.model = load_sb3(TRPO, path / "policy.zip")
         norm: VecNormalize = load_vecnormalize(path / "vecnormalize.pkl")
         self.obs_rms, self.clip, self.eps = norm.obs_rms, norm.clip_obs, norm.epsilon
+        policy = self.model.policy
+        self._actor = [partial(F.linear, weight=m.weight, bias=m.bias)
+                       if isinstance(m, torch.nn.Linear) else m.forward
+                       for m in (*policy.mlp_extractor.policy_net, policy.action_net)]
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        """One action per row of ``obs`` (n, d), each row run through the policy as a batch of
+        its own: the bits of SB3's ``predict`` on that row alone, whatever the other rows
+        (torch's one-row and many-row matrix products round differently)."""
         x = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.eps),
                     -self.clip, self.clip)
-        return self.model.predict(x, deterministic=True)[0]
+        policy = self.model.policy
+        with torch.no_grad():
+            rows = BaseModel.extract_features(policy, torch.as_tensor(x),
+                                              policy.pi_features_extractor)
+            out = []
+            for row in rows.split(1):
+                for layer in self._actor:
+                    row = layer(row)
+                out.append(row)
+            actions = torch.cat(out).numpy()
+        space = policy.action_space
+        return np.clip(actions.reshape(-1, *space.shape), space.low, space.high)
+
+
+ROLLOUT_ENVS = 32  # episodes stepped side by side; the demonstrations do not depend on it
 
 
 def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: int,
                   source: str, steps: int = 1000, include_x: bool = False,
                   first_traj_id: int = 0,
-                  on_steps: Callable[[int], None] | None = None
-                  ) -> tuple[Demonstrations, np.ndarray]:
+                  on_steps: Callable[[int], None] | None = None,
+                  n_envs: int = ROLLOUT_ENVS) -> tuple[Demonstrations, np.ndarray]:
     """``n`` demonstrations of up to ``steps`` interaction steps (episode ``i`` reset with seed
     ``seed + i``); returns them and the true return of each on the source's own dynamics.
 
     The simulator always reports x (it is qpos[0], the first entry of the observation); the
     expert acts on the observation without it, and ``include_x`` decides what is stored.
+    Up to ``n_envs`` episodes run side by side (``MujocoVectorEnv``: the gymnasium env's
+    physics bit for bit) and ``Expert.act`` gives each row its own action, so the result is
+    that of the episodes rolled out one after another with the gymnasium env.
     """
-    env = make_mujoco_env(scenario, dynamics, include_x=True)
+    if n < 1 or n_envs < 1:
+        raise ValueError(f"rollout_demos needs n >= 1 and n_envs >= 1, got {n} and {n_envs}")
+    envs = MujocoVectorEnv(min(n_envs, n), scenario, dynamics, include_x=True)
+    limit = steps if envs.time_limit is None else min(steps, envs.time_limit)
     first = 0 if include_x else 1
-    obs_l, state_l, act_l, rew_l, lengths, returns = [], [], [], [], [], []
-    for i in range(n):
-        obs, info = env.reset(seed=seed + i)
-        o, s, a, r = [obs[first:]], [info["sim_state"]], [], []
-        for _ in range(steps):
-            action = expert.act(obs[None, 1:])[0]
-            obs, reward, terminated, truncated, info = env.step(action)
-            o.append(obs[first:])
-            s.append(info["sim_state"])
-            a.append(action)
-            r.append(reward)
-            if terminated or truncated:
-                break
-        a.append(np.full_like(a[0], np.nan))
-        r.append(np.nan)
-        obs_l += o
-        state_l += s
-        act_l += a
-        rew_l += r
-        lengths.append(len(o))
-        returns.append(float(np.nansum(r)))
-        if on_steps is not None:
-            on_steps(len(o) - 1)
-    env.close()
+    lanes = np.arange(envs.num_envs)
+    obs_dim = envs.single_observation_space.shape[0]
+    act_dim = envs.single_action_space.shape[0]
+    obs = np.empty((len(lanes), limit + 1, obs_dim))
+    states = np.empty((len(lanes), limit + 1, envs.sim_states(lanes[:1]).shape[1]))
+    actions = np.empty((len(lanes), limit + 1, act_dim), dtype=np.float32)
+    rewards = np.empty((len(lanes), limit + 1))
+    t = np.zeros(len(lanes), dtype=np.int64)
+    episode = lanes.copy()
+    obs[lanes, 0] = envs.reset_envs(lanes, seed + episode)
+    states[lanes, 0] = envs.sim_states(lanes)
+    parts: list[tuple] = [()] * n
+    next_episode = len(lanes)
+    active = lanes
+    while active.size:
+        step = t[active]
+        act = expert.act(obs[active, step, 1:])
+        actions[active, step] = act
+        new_obs, reward, terminated = envs.advance(active, act)
+        rewards[active, step] = reward
+        t[active] = step = step + 1
+        obs[active, step] = new_obs
+        states[active, step] = envs.sim_states(active)
+        ended = active[terminated | (step >= limit)]
+        for lane in ended:
+            length = t[lane]
+            parts[episode[lane]] = (obs[lane, :length + 1, first:].astype(np.float32),
+                                    states[lane, :length + 1].copy(),
+                                    np.concatenate([actions[lane, :length],
+                                                    np.full((1, act_dim), np.nan, np.float32)]),
+                                    np.append(rewards[lane, :length], np.nan))
+            if on_steps is not None:
+                on_steps(int(length))
+        restart = ended[:n - next_episode]
+        if restart.size:
+            episode[restart] = next_episode + np.arange(restart.size)
+            next_episode += restart.size
+            t[restart] = 0
+            obs[restart, 0] = envs.reset_envs(restart, seed + episode[restart])
+            states[restart, 0] = envs.sim_states(restart)
+        active = np.setdiff1d(active, ended[restart.size:])
+    envs.close()
+    o, s, a, r = (list(x) for x in zip(*parts, strict=True))
     demos = Demonstrations(
         traj_id=np.arange(first_traj_id, first_traj_id + n, dtype=np.int64),
-        offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
-        obs=np.asarray(obs_l, dtype=np.float32), source=np.full(n, source, dtype=object),
-        sim_state=np.asarray(state_l), action=np.asarray(act_l, dtype=np.float32),
-        reward=np.asarray(rew_l, dtype=np.float32))
-    return demos, np.asarray(returns)
+        offsets=np.concatenate([[0], np.cumsum([len(x) for x in o])]).astype(np.int64),
+        obs=np.concatenate(o), source=np.full(n, source, dtype=object),
+        sim_state=np.concatenate(s), action=np.concatenate(a),
+        reward=np.concatenate(r).astype(np.float32))
+    return demos, np.asarray([float(np.nansum(x)) for x in r])
 
 
 def return_summary(returns: np.ndarray, lengths: np.ndarray) -> dict:
