@@ -58,9 +58,18 @@ class Scenario(Protocol):
         source) for ``sources.json``."""
         ...
 
+    expert_files: tuple[str, ...]  # the files train_demonstrator saves beside expert.json
+
+    def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
+        """What expert.json says of source ``name``'s demonstrator before its evaluation
+        (its source, kind, dynamics, and for a trained one its seed and steps); ``seed`` None
+        leaves out a seed the source does not fix itself."""
+        ...
+
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """Make source ``name``'s demonstrator in ``out`` (train and save it, or nothing for a
-        rule) and return its description with an ``evaluation`` on its own dynamics."""
+        rule) and return its ``demonstrator_record`` with an ``evaluation`` on its own
+        dynamics."""
         ...
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None: ...

@@ -284,12 +284,19 @@ class DrivingScenario(StepsPerSource):
                                      "requested_steps": s.steps}
                             for s in self.sources}}
 
-    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
-        """Nothing to train: the rule, evaluated on its own dynamics."""
+    expert_files = ()  # a rule: nothing saved
+
+    def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
+        """expert.json's description of source ``name``'s rule, without its evaluation."""
         source = self.source(name)
         return {"source": name, "kind": "rule", **source.dynamics.to_dict(),
-                **source.demonstrator.to_dict(),
-                "evaluation": evaluate_rule(source, cfg.eval_episodes, EVAL_SEED + seed)}
+                **source.demonstrator.to_dict()}
+
+    def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
+        """Nothing to train: the rule, evaluated on its own dynamics."""
+        return {**self.demonstrator_record(name, cfg, seed),
+                "evaluation": evaluate_rule(self.source(name), cfg.eval_episodes,
+                                            EVAL_SEED + seed)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
         from oodil.scenarios.figures import plot_driving_demos

@@ -213,10 +213,20 @@ class GymScenario:
                 "sources": {s.name: {**s.dynamics, "requested_trajectories": s.trajectories}
                             for s in self.sources}}
 
+    expert_files = (MODEL_FILE,)  # what train_demonstrator saves
+
+    def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
+        """expert.json's description of source ``name``'s expert, without its evaluation
+        (``seed`` None: no seed stated)."""
+        source = self.source(name)
+        return {"source": name, "kind": source.algo, **source.dynamics,
+                **({} if seed is None else {"seed": seed}), "env_steps": source.expert_steps}
+
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """The source's algorithm on its own reward (``cfg``, TRPO's settings, is not read),
         saved as ``model.zip`` and evaluated on its own env."""
         source = self.source(name)
+        record = self.demonstrator_record(name, cfg, seed)
         env = source.env.make(self.max_episode_steps)
         model = algorithm(source.algo)("MlpPolicy", env, seed=seed, verbose=0, device="cpu",
                                        **dict(source.expert_kwargs))
@@ -226,9 +236,7 @@ class GymScenario:
         part, returns = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed, 0)
         from oodil.scenarios.experts import return_summary
 
-        return {"source": name, "kind": source.algo, **source.dynamics, "seed": seed,
-                "env_steps": source.expert_steps,
-                "evaluation": return_summary(returns, part.lengths - 1)}
+        return {**record, "evaluation": return_summary(returns, part.lengths - 1)}
 
     def _rollouts(self, source: GymSource, model: Any, episodes: int, seed: int,
                   first_traj_id: int, on_steps: Callable[[int], None] | None = None

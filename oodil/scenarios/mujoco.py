@@ -165,6 +165,18 @@ class MujocoScenario:
                 "sources": {s.name: {**s.dynamics, "requested_trajectories": s.demos,
                                      "transferable": s.transferable} for s in self.sources}}
 
+    expert_files = ("policy.zip", "vecnormalize.pkl")  # what train_demonstrator saves
+
+    def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
+        """expert.json's description of source ``name``'s TRPO expert, without its
+        evaluation; trained under the source's ``expert_seed`` where it has one, else under
+        ``seed`` (None: no seed stated)."""
+        source = self.source(name)
+        if source.expert_seed is not None:
+            seed = source.expert_seed
+        return {"source": name, "kind": "trpo", **source.dynamics,
+                **({} if seed is None else {"seed": seed}), "env_steps": cfg.steps}
+
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """TRPO on the source's own true reward, saved with its normaliser and evaluated on
         its own dynamics (under the source's ``expert_seed`` where it has one)."""
@@ -178,8 +190,8 @@ class MujocoScenario:
         )
 
         source = self.source(name)
-        if source.expert_seed is not None:
-            seed = source.expert_seed
+        record = self.demonstrator_record(name, cfg, seed)
+        seed = record["seed"]
         report = step_printer(f"experts {name}", cfg.steps, every=0.1)
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
                                    progress=lambda n: report(n, {}))
@@ -187,9 +199,7 @@ class MujocoScenario:
         demos, returns = rollout_demos(Expert(out), self.scenario, source.dynamics,
                                        cfg.eval_episodes, EVAL_SEED + seed, name,
                                        steps=self.max_episode_steps)
-        return {"source": name, "kind": "trpo", **source.dynamics, "seed": seed,
-                "env_steps": cfg.steps,
-                "evaluation": return_summary(returns, demos.lengths - 1)}
+        return {**record, "evaluation": return_summary(returns, demos.lengths - 1)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
         """Each source's demonstration returns."""

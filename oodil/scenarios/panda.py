@@ -287,12 +287,18 @@ class PandaScenario(StepsPerSource):
                 "sources": {s.name: {**s.dynamics, "requested_steps": s.steps}
                             for s in self.sources}}
 
+    expert_files = ()  # a rule: nothing saved
+
+    def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
+        """expert.json's description of source ``name``'s scripted push, without its
+        evaluation."""
+        return {"source": name, "kind": "rule", **self.source(name).dynamics}
+
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """Nothing to train: the scripted push, evaluated on its own arm."""
-        source = self.source(name)
-        return {"source": name, "kind": "rule", **source.dynamics,
-                "evaluation": evaluate_rule(source, cfg.eval_episodes, EVAL_SEED + seed,
-                                            self.max_episode_steps)}
+        return {**self.demonstrator_record(name, cfg, seed),
+                "evaluation": evaluate_rule(self.source(name), cfg.eval_episodes,
+                                            EVAL_SEED + seed, self.max_episode_steps)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
         """The hand's paths over a frame of the target arm at its start."""
