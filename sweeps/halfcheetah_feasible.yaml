@@ -1,9 +1,10 @@
 # oodil sweep sweeps/halfcheetah_feasible.yaml -o results/sweeps/halfcheetah_feasible
 # The physical variant (conf/scenario/halfcheetah_feasible.yaml): the non-transferable sources
 # have one leg 3x stronger than the target's, so the target cannot replay them. Same methods,
-# budgets and seeds as halfcheetah_table4.yaml; its own experts (four TRPO, seed 0) reused.
+# budgets and seeds as halfcheetah_table4.yaml; its own experts (four TRPO, seed 0) reused,
+# committed in experts/halfcheetah_feasible (experts/README.md).
 scenario: halfcheetah_feasible
 compositions: {"2:2:5:5": []}
 methods: [ours, naive_gail, fmdp, oracle]
 seeds: [2, 3, 4]
-experts: data/models/experts
+experts: experts/halfcheetah_feasible

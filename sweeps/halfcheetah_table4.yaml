@@ -2,9 +2,10 @@
 # The paper's Table 4 at 2:2:5:5 (leg force (1, 0.9), (0.9, 1), (1, 0.05), (0.05, 1); target
 # (1, 1)), at the scenario's defaults, 3 whole-pipeline replicates of ours, naive_gail, fmdp
 # and oracle. The paper's labels are a convention here: the target can replay every source
-# (benchmarks/halfcheetah_replay.py). Experts trained once under seed 0 and reused.
+# (benchmarks/halfcheetah_replay.py). Experts trained once under seed 0, committed in
+# experts/halfcheetah (experts/README.md) and reused.
 scenario: halfcheetah
 compositions: {"2:2:5:5": []}
 methods: [ours, naive_gail, fmdp, oracle]
 seeds: [2, 3, 4]
-experts: data/models/experts
+experts: experts/halfcheetah

@@ -3,8 +3,8 @@
 # 15, 9.8, 2, 1): 3 whole-pipeline replicates each of ours and naive_gail, every method 1M
 # final GAIL steps, 1M steps per cluster (a tenth of the authors' ~1e7 each). fmdp and oracle
 # on the same pools: hopper_table2_baselines.yaml. Settings frozen by docs/protocol.md before these runs;
-# seeds 0 and 1 chose them, so the replicates use 2-4. The experts are trained once (dvc repro
-# -s experts with params scenario=hopper, seed 0) and reused by every run.
+# seeds 0 and 1 chose them, so the replicates use 2-4. The experts are trained once (scenario
+# hopper, seed 0), committed in experts/hopper (experts/README.md) and reused by every run.
 scenario: hopper
 compositions:
   "1:1:25:25": []
@@ -12,4 +12,4 @@ compositions:
 methods: [ours, naive_gail]
 seeds: [2, 3, 4]
 overrides: [transfer.steps=1000000, imitate.steps=1000000, imitate.eval_every=250000]
-experts: data/models/experts
+experts: experts/hopper

@@ -9,4 +9,4 @@ compositions:
 methods: [fmdp, oracle]
 seeds: [2, 3, 4]
 overrides: [transfer.steps=1000000, imitate.steps=1000000, imitate.eval_every=250000]
-experts: data/models/experts
+experts: experts/hopper

@@ -96,3 +96,26 @@ def test_an_action_does_not_depend_on_the_other_rows(tiny_expert):
                 -tiny_expert.clip, tiny_expert.clip)[None], deterministic=True)[0][0]
         for r in rows])
     assert tiny_expert.act(rows).tobytes() == alone.tobytes()
+
+
+def test_the_experts_stage_output_serves_as_a_saved_experts_folder(tmp_path):
+    """train_demonstrator's expert.json passes the sweep's check; other dynamics fail it."""
+    from oodil import scenarios
+    from oodil.config.compose import compose
+    from oodil.data import write_json
+    from oodil.scenarios.saved_experts import ExpertsFolderError, check_experts
+
+    tiny = ["scenario=hopper", "experts.steps=256", "experts.n_steps=128",
+            "experts.batch_size=64", "experts.n_critic_updates=1", "experts.eval_episodes=1",
+            "experts.policy_hidden=[8,8]", "hopper.max_episode_steps=20"]
+    params = compose(tiny)
+    scenario = scenarios.build(params)
+    cfg = ExpertConfig.from_params(params["experts"])
+    for name in params["source_names"]:
+        (tmp_path / name).mkdir()
+        write_json(tmp_path / name / "expert.json",
+                   scenario.train_demonstrator(name, cfg, 0, tmp_path / name))
+    check_experts(tmp_path, scenario, cfg)
+    other = scenarios.build(compose([*tiny, "hopper.sources.gravity_2.gravity=3.0"]))
+    with pytest.raises(ExpertsFolderError, match=r"gravity_2: gravity 2.0 \(the settings: 3.0\)"):
+        check_experts(tmp_path, other, cfg)

@@ -1,6 +1,7 @@
 """`oodil sweep`: runs land in the report's layout; failures are reported and resumed alone."""
 
 import json
+import shutil
 
 import pytest
 import yaml
@@ -98,3 +99,61 @@ def test_scratch_folders_of_killed_workers_are_removed(tmp_path, monkeypatch):
         d.mkdir()
     _remove_stale_scratch("run_a")
     assert not dead.exists() and alive.exists() and other.exists()
+
+
+def fake_experts(folder, scenario: str = "hopper") -> dict:
+    """An experts folder as the experts stage would write it (files empty: never loaded)."""
+    from oodil import scenarios
+    from oodil.config.compose import compose
+    from oodil.config.settings import ExpertConfig
+
+    params = compose([f"scenario={scenario}"])
+    scen = scenarios.build(params)
+    cfg = ExpertConfig.from_params(params["experts"])
+    for name in params["source_names"]:
+        (folder / name).mkdir(parents=True)
+        record = scen.demonstrator_record(name, cfg, seed=0)
+        (folder / name / "expert.json").write_text(json.dumps({**record, "evaluation": {}}))
+        for f in scen.expert_files:
+            (folder / name / f).write_bytes(b"")
+    return params
+
+
+@pytest.mark.parametrize("spoil, message", [
+    (shutil.rmtree, "is not a folder"),
+    (lambda d: shutil.rmtree(d / "gravity_1"), "has no expert for source gravity_1"),
+    (lambda d: edit_json(d / "gravity_15/expert.json", gravity=9.8),
+     "stale for hopper's source gravity_15: gravity 9.8 (the settings: 15.0)"),
+    (lambda d: edit_json(d / "gravity_9p8/expert.json", seed=0),
+     "source gravity_9p8: seed 0 (the settings: 1)"),
+    (lambda d: edit_json(d / "gravity_2/expert.json", env_steps=20000),
+     "env_steps 20000 (the settings: 1000000)"),
+    (lambda d: edit_json(d / "gravity_2/expert.json", kind="none"), "kind 'none'"),
+    (lambda d: (d / "gravity_2/vecnormalize.pkl").unlink(), "lacks vecnormalize.pkl"),
+], ids=["no folder", "no source", "dynamics", "expert_seed", "steps", "no expert", "no file"])
+def test_a_sweep_refuses_an_experts_folder_that_does_not_serve_its_scenario(
+        tmp_path, capsys, spoil, message):
+    """Before any run starts, in one line naming the source; a stale expert is never used."""
+    experts = tmp_path / "experts/hopper"
+    fake_experts(experts)
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(yaml.safe_dump({"scenario": "hopper", "methods": ["ours"], "seeds": [2],
+                                    "experts": str(experts)}))
+    runs = Grid.load(spec).runs(tmp_path / "out")  # the folder as written serves every run
+    assert [r.experts_dir for r in runs] == [str(experts.resolve())]
+    spoil(experts)
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(spec), "-o", str(out), "--executor", "local"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and not out.exists()
+
+
+def edit_json(path, **changes) -> None:
+    path.write_text(json.dumps({**json.loads(path.read_text()), **changes}))
+
+
+def test_every_mujoco_sweep_file_names_its_scenarios_committed_experts():
+    for path in sorted((REPO / "sweeps").glob("*.yaml")):
+        grid = Grid.load(path)
+        if grid.scenario.split("_")[0] in ("hopper", "walker2d", "halfcheetah"):
+            assert grid.experts == f"experts/{grid.scenario}", path.name

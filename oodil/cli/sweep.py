@@ -30,11 +30,13 @@ from pathlib import Path
 
 import yaml
 
+from oodil import scenarios
 from oodil.config.compose import CONF_DIR, check_no_env, compose, dump
-from oodil.config.settings import Executor, ParamsError
+from oodil.config.settings import Executor, ExpertConfig, ParamsError
 from oodil.data.atomic import atomic_path
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.parallel import run_jobs_settled
+from oodil.scenarios.saved_experts import check_experts
 from oodil.weighting.registry import check_methods, check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
@@ -64,7 +66,7 @@ class Grid:
     methods: list[str]
     seeds: list[int]
     overrides: list[str]  # applied to every run (budgets, ...)
-    experts: str | None = None  # a data/models/experts folder to reuse (MuJoCo)
+    experts: str | None = None  # trained experts to reuse, e.g. experts/hopper (checked)
     split_methods: bool = False  # one run per method instead of one holding them all
     allow_env: bool = False  # overrides may read environment variables (${oc.env:...})
 
@@ -105,9 +107,6 @@ class Grid:
     def runs(self, out_dir: str | os.PathLike, conf_dir: str | os.PathLike = CONF_DIR,
              workers_per_run: int = 1) -> list[SweepRun]:
         out = Path(out_dir)
-        if self.experts and not Path(self.experts).is_dir():
-            raise FileNotFoundError(f"experts: {self.experts} is not a folder (train them once "
-                                    f"with dvc repro -s experts, or drop the line)")
         runs = []
         groups = ([[m] for m in self.methods] if self.split_methods else [self.methods])
         for comp, comp_overrides in self.compositions.items():
@@ -122,6 +121,9 @@ class Grid:
                     params["n_workers"] = workers_per_run  # the cores its job reserves
                     params["executor"] = {"kind": "local", "address": None, "cpus_per_job": 1}
                     check_params(params)  # every run's settings, before any run starts
+                    if self.experts:
+                        check_experts(self.experts, scenarios.build(params),
+                                      ExpertConfig.from_params(params["experts"]))
                     runs.append(SweepRun(name, params, str(out / name),
                                          str(Path(self.experts).resolve())
                                          if self.experts else None))

@@ -23,7 +23,7 @@ __all__ = ["REGISTRY", "SCENARIOS", "Scenario", "TargetEnv", "build", "compositi
            "make_demos", "obs_dim", "source_names", "target_env", "total_steps"]
 
 
-SHARED = ("base", "experts", "figures")  # what the scenario modules share: no scenario in them
+SHARED = ("base", "experts", "figures", "saved_experts")  # no scenario in them
 
 
 def _registry() -> dict[str, Callable[[dict, float], Scenario]]:
