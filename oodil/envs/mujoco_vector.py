@@ -125,9 +125,10 @@ class MujocoVectorEnv(VectorEnv):
         return obs
 
     def advance(self, indices: np.ndarray, actions: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """One step of envs ``indices`` with no time limit and no reset: their float64
-        observations, rewards and terminations, as the gymnasium env's step gives them."""
+        observations, rewards and terminations, as the gymnasium env's step gives them, and
+        their sim_states after it."""
         actions = np.asarray(actions).reshape(len(indices), -1)
         qpos = np.empty((len(indices), self._nq))
         qvel = np.empty((len(indices), self._nv))
@@ -147,7 +148,7 @@ class MujocoVectorEnv(VectorEnv):
         terminated = ~healthy & rule.terminate_when_unhealthy
         obs = rule.obs(qpos, qvel)
         self._obs[indices] = obs
-        return obs, reward, terminated
+        return obs, reward, terminated, np.concatenate([qpos, qvel], axis=1)
 
     def reset_to(self, indices: np.ndarray, states: np.ndarray) -> np.ndarray:
         """Put envs ``indices`` at stored sim_states (a new episode each); their observations."""
@@ -177,7 +178,7 @@ class MujocoVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        _, reward, terminated = self.advance(self._all, actions)
+        _, reward, terminated, _ = self.advance(self._all, actions)
         self.steps += 1
         truncated = (self.steps >= self.max_episode_steps) & ~terminated
         done = terminated | truncated

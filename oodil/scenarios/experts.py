@@ -143,11 +143,11 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
         step = t[active]
         act = expert.act(obs[active, step, 1:])
         actions[active, step] = act
-        new_obs, reward, terminated = envs.advance(active, act)
+        obs_next, reward, terminated, state = envs.advance(active, act)
         rewards[active, step] = reward
         t[active] = step = step + 1
-        obs[active, step] = new_obs
-        states[active, step] = envs.sim_states(active)
+        obs[active, step] = obs_next
+        states[active, step] = state
         ended = active[terminated | (step >= limit)]
         for lane in ended:
             length = t[lane]
