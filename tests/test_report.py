@@ -215,3 +215,41 @@ def test_the_verdict_of_one_run_names_each_role_and_says_it_is_one_replicate(tmp
     assert "ours is 0.16 above naive_gail in this run." in out[4]
     assert "one replicate" in out[5] and "docs/results.md" in out[5]
     assert main(["verdict", "--metrics", str(tmp_path / "none")]) == 2
+
+
+def test_the_verdict_finds_the_replicates_of_its_own_settings_only(tmp_path, capsys):
+    """Sweep runs whose params.yaml equal the run's but for the seed are its replicates; a run
+    of another budget, or without one of the run's methods, is not."""
+    import yaml
+
+    params = {"seed": 0, "methods": ["ours", "naive_gail"], "n_workers": "auto",
+              "transfer": {"steps": 300000}, "imitate": {"steps": 393216, "seeds": [0]}}
+    ours = {"seed": 0, "methods": {"ours": 0.5, "naive_gail": 0.4}}
+
+    def write(folder, seed, ours_success, changes=None, methods=("ours", "naive_gail")):
+        run = {**params, "seed": seed, "methods": list(methods), "n_workers": 1,
+               "imitate": {"steps": 393216, "seeds": [seed]}, **(changes or {})}
+        evaluate = {"scenario": "driving", "composition": {"a": 5, "b": 1},
+                    "methods": {m: {"return_mean": 0.0,
+                                    "success_rate": ours_success if m == "ours" else 0.2}
+                                for m in methods}}
+        _write_run(folder / "metrics", evaluate, {})
+        (folder / "params.yaml").write_text(yaml.safe_dump(run))
+
+    for seed, success in ((301, 0.9), (302, 0.8), (303, 0.7)):
+        write(tmp_path / "sweeps" / "quick" / f"run{seed}", seed, success)
+    write(tmp_path / "sweeps" / "full" / "run201", 201, 0.0, {"transfer": {"steps": 600000}})
+    write(tmp_path / "sweeps" / "alone" / "run1", 1, 0.0, methods=("ours",))
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
+    evaluate = {"scenario": "driving", "composition": {"a": 5, "b": 1},
+                "methods": {m: {"return_mean": 0.0, "success_rate": s}
+                            for m, s in ours["methods"].items()}}
+    _write_run(tmp_path / "metrics", evaluate, {})
+    assert main(["verdict", "--metrics", str(tmp_path / "metrics"), "--params",
+                 str(tmp_path / "params.yaml"), "--sweeps", str(tmp_path / "sweeps")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    replicated = [line for line in out if "These settings replicated" in line]
+    assert replicated == [f"  These settings replicated ({tmp_path / 'sweeps' / 'quick'}, n = 3, "
+                          f"IQM [95 % CI]): ours 0.80 [0.70, 0.90], naive_gail 0.20 [0.20, "
+                          f"0.20]."]
+    assert out[-1].startswith("  P(ours > naive_gail) = 1.00 [1.00, 1.00]: better, beyond noise")

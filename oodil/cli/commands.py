@@ -214,7 +214,10 @@ def _report(args: argparse.Namespace) -> int:
 def _verdict(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    import yaml
+
     from oodil.reporting.document import one_run_verdict
+    from oodil.reporting.replicates import replicate_folders
     from oodil.reporting.tables import Comparison, runs_from_paths
     from oodil.weighting.registry import comparison
 
@@ -222,7 +225,12 @@ def _verdict(args: argparse.Namespace) -> int:
     if not evaluate.is_file():
         raise FileNotFoundError(f"no {evaluate}: run `dvc repro` first")
     (run,) = runs_from_paths([evaluate])
-    print("\n".join(one_run_verdict(run, Comparison(**comparison()))))
+    replicates = {}
+    params = Path(args.params)
+    if args.sweeps and params.is_file():
+        found = replicate_folders(yaml.safe_load(params.read_text()), Path(args.sweeps))
+        replicates = {str(where): runs_from_paths(runs) for where, runs in found.items()}
+    print("\n".join(one_run_verdict(run, Comparison(**comparison()), replicates)))
     return 0
 
 
@@ -306,6 +314,10 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verdict", help="what the last run shows, in a few lines: each "
                                        "method's score and that one run is one replicate")
     v.add_argument("--metrics", default="data/metrics", help="the run's metrics folder")
+    v.add_argument("--params", default="params.yaml", help="the run's settings: sweeps' runs "
+                   "of the same settings (but the seed) are its replicates")
+    v.add_argument("--sweeps", default="results/sweeps", help="where the committed sweeps "
+                   "are ('' for none)")
     v.set_defaults(func=_verdict)
 
     r = sub.add_parser("report", help="tables of methods x compositions (mean ± std over "

@@ -237,10 +237,13 @@ def rebuild(document: str | os.PathLike, comparison: Comparison, check: bool = F
     return False
 
 
-def one_run_verdict(run: Run, comparison: Comparison) -> list[str]:
+def one_run_verdict(run: Run, comparison: Comparison,
+                    replicates: dict[str, list[Run]] | None = None, reps: int = 50_000
+                    ) -> list[str]:
     """What a single run shows, for a newcomer: each compared method's headline score (success
     where the run has one, else return), the proposed method against the baseline, and that one
-    run is one replicate, whose difference says nothing about spread."""
+    run is one replicate, whose difference says nothing about spread; with ``replicates`` (per
+    sweep, its runs of this run's setting) what they show, by the rule."""
     score = headline_score([run])
     key, fmt = SCORES[score], ".2f" if score == "success" else ".0f"
     methods = run.evaluate["methods"]
@@ -258,4 +261,29 @@ def one_run_verdict(run: Run, comparison: Comparison) -> list[str]:
                      f"{comparison.baseline} in this run.")
     lines.append("  One run is one replicate: it says nothing about spread. The replicated "
                  "comparison (n, IQM, 95 % CI, verdict) is in docs/results.md.")
+    for where, runs in (replicates or {}).items():
+        lines += replicated_lines(where, runs, shown, comparison, score, reps)
+    return lines
+
+
+def replicated_lines(where: str, runs: list[Run], methods: list[str], comparison: Comparison,
+                     score: str, reps: int) -> list[str]:
+    """The replicates of one sweep in two lines: IQM [95 % CI] per method, and the proposed
+    method against the baseline by the rule."""
+    fmt = ".2f" if score == "success" else ".0f"
+    parts = []
+    for m in methods:
+        values = scores(runs, m, score)
+        if values is not None:
+            mid, low, high = iqm_with_ci(values, reps=reps)
+            parts.append(f"{m} {mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+    lines = [f"  These settings replicated ({where}, n = {len(runs)}, IQM [95 % CI]): "
+             + ", ".join(parts) + "."]
+    ours, naive = scores(runs, comparison.proposed, score), scores(runs, comparison.baseline,
+                                                                   score)
+    if ours is not None and naive is not None:
+        poi, low, high = improvement_with_ci(ours, naive, reps=reps)
+        lines.append(f"  P({comparison.proposed} > {comparison.baseline}) = {poi:.2f} "
+                     f"[{low:.2f}, {high:.2f}]: "
+                     f"{verdict(low, high, min(len(ours), len(naive)))}.")
     return lines
