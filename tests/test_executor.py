@@ -44,6 +44,19 @@ def test_executor_settings_are_checked():
         Executor.from_params({"n_workers": 1, "executor": {"kind": "ray", "cpu": 1}})
 
 
+def test_auto_workers_run_a_short_last_round_beside_the_others(monkeypatch):
+    """n_workers auto on 2 cores: 3 jobs start at once (no core idles in a last round of one),
+    5 jobs run 2 at a time; a number the user set is kept as it is."""
+    import oodil.config.settings as settings
+
+    monkeypatch.setattr(settings, "default_workers", lambda: 2)
+    auto = Executor.from_params({"n_workers": "auto"})
+    assert (auto.n_workers, auto.share_cores) == (2, True)
+    assert [auto.processes(n) for n in (1, 2, 3, 4, 5, 10)] == [1, 2, 3, 2, 2, 2]
+    two = Executor.from_params({"n_workers": 2})
+    assert [two.processes(n) for n in (1, 3, 5)] == [1, 2, 2]
+
+
 def test_settled_reports_a_failing_job_and_runs_the_rest(tmp_path):
     jobs = [FileJob(v, str(tmp_path / str(v))) for v in (2, -1, 3)]
     outcomes = {job.value: out for job, out in run_jobs_settled(write_square, jobs, 1)}

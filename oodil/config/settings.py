@@ -98,6 +98,7 @@ class Executor:
     n_workers: int = 1  # local: processes; ray without an address: CPUs of the local Ray
     address: str | None = None  # ray: an existing cluster ("auto", "ray://head:10001")
     cpus_per_job: float = 1.0  # ray: CPUs each task reserves (and torch threads it uses)
+    share_cores: bool = False  # n_workers "auto": a short last round runs beside the others
 
     def __post_init__(self) -> None:
         if self.kind not in EXECUTOR_KINDS:
@@ -114,10 +115,20 @@ class Executor:
         unknown = set(ex) - {"kind", "address", "cpus_per_job"}
         if unknown:
             raise ValueError(f"unknown executor setting(s): {', '.join(sorted(unknown))}")
-        return cls(kind=str(ex.get("kind", "local")),
-                   n_workers=resolve_workers(params.get("n_workers", "auto")),
+        workers = params.get("n_workers", "auto")
+        return cls(kind=str(ex.get("kind", "local")), n_workers=resolve_workers(workers),
                    address=ex.get("address") or None,
-                   cpus_per_job=float(ex.get("cpus_per_job", 1.0)))
+                   cpus_per_job=float(ex.get("cpus_per_job", 1.0)),
+                   share_cores=workers in (None, "auto"))
+
+    def processes(self, n_jobs: int) -> int:
+        """Local processes for ``n_jobs`` jobs: one per worker, except that with
+        ``share_cores`` every job starts at once when they outnumber the workers by at most
+        half the workers, so a last round of fewer jobs than cores leaves none idle (three
+        final GAILs on two cores: docs/benchmarks.md#driving-the-default-run-one-replicate)."""
+        if self.share_cores and n_jobs <= self.n_workers + self.n_workers // 2:
+            return n_jobs
+        return min(self.n_workers, n_jobs)
 
     def describe(self) -> str:
         if self.kind == "local":

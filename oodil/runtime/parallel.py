@@ -109,7 +109,7 @@ def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor
                     yield job, exc
     else:
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(ex.n_workers, len(jobs)), mp_context=ctx,
+        with ProcessPoolExecutor(max_workers=ex.processes(len(jobs)), mp_context=ctx,
                                  initializer=_init_worker, initargs=(os.getpid(),)) as pool:
             try:
                 futures = {pool.submit(fn, job): job for job in jobs}
