@@ -60,7 +60,9 @@ def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
     report = json.loads((data / "metrics/experts.json").read_text())["experts"]
     assert set(report) == set(tiny_pipeline_params()["source_names"])
     assert all(0 < e["success_rate"] <= 1 for e in report.values())  # the rules do succeed
-    for method in ("ours", "naive_gail", "ours_no_cluster"):
+    methods = tiny_pipeline_params()["methods"]  # the default's: ours, naive_gail, oracle
+    assert {"ours", "naive_gail"} <= set(methods)
+    for method in methods:
         w = pq.read_table(data / f"weights/{method}.parquet")
         assert w.schema.names == ["traj_id", "t", "cluster", "weight", "source"]
         assert str(w.schema.field("weight").type) == "float"
@@ -72,7 +74,7 @@ def test_repro_writes_every_artifact_with_the_right_schema(pipeline):
         assert curve[0].startswith("step,return_mean") and len(curve) >= 3
     assert list((data / "models/transfer/ours").glob("cluster_*/discriminator.pt"))
     metrics = json.loads((data / "metrics/evaluate.json").read_text())
-    assert set(metrics["methods"]) == {"ours", "naive_gail", "ours_no_cluster"}
+    assert set(metrics["methods"]) == set(methods)
     for r in metrics["methods"].values():
         assert r["seeds"] == 2 and 0 <= r["success_rate"] <= 1
     for stage in ("cluster", "transfer", "imitate", "evaluate"):  # timings, read by no stage
