@@ -23,8 +23,7 @@ import time
 
 import numpy as np
 
-from oodil.config.compose import compose
-from oodil.config.settings import GAILConfig
+from oodil.config.settings import GAILConfig, load_params
 from oodil.data import read_demos
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.reporting.statistics import roc_auc
@@ -64,7 +63,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=123)
     parser.add_argument("--no-adapt", action="store_true")
     args = parser.parse_args()
-    params = compose([])
+    params = load_params()  # the settings the models were trained with
     target = DrivingDynamics.from_dict(params["driving"]["target"])
     sources = new_sources(params, args.steps)
     demos = generate_pool([s for _, s in sources.values()], target, args.seed)
