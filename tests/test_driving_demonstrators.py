@@ -85,4 +85,4 @@ def test_the_mixed_pool_has_a_source_that_splits_its_own_paths():
     demos, _ = scenario.generate(seed=3)
     own = demos.source == pursuit[0].name
     assert 0.05 < demos.transferable[own].mean() < 0.5
-    assert compose([])["driving"]["sources"] != params["driving"]["sources"]
+    assert compose(["driving_pool=paper"])["driving"]["sources"] != params["driving"]["sources"]

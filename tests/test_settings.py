@@ -126,8 +126,8 @@ def test_conf_and_the_settings_objects_hold_the_same_defaults():
     differ = []
     for block, cls in blocks.items():
         for f in dataclasses.fields(cls):
-            if (block, f.name) == ("executor", "n_workers"):
-                continue  # the resolved count of the top-level n_workers (auto = the cores)
+            if (block, f.name) in (("executor", "n_workers"), ("executor", "share_cores")):
+                continue  # both from the top-level n_workers (auto = the cores, shared)
             default = cls().__getattribute__(f.name)
             default = list(default) if isinstance(default, tuple) else default
             value = conf[block].get(f.name, "<missing from conf>")
