@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import sys
 import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -32,46 +34,13 @@ import torch
 from oodil.config.compose import compose
 from oodil.config.settings import ExpertConfig
 from oodil.data.demos import Demonstrations
-from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.reporting.tables import format_table
 from oodil.scenarios.experts import Expert, rollout_demos, save_expert, train_expert
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from rollout_reference import one_episode_after_another  # the rule, shared with the tests
+
 FIELDS = ("traj_id", "offsets", "obs", "sim_state", "action", "reward")
-
-
-def one_at_a_time(expert: Expert, scenario: str, dynamics: dict, n: int, seed: int,
-                  steps: int) -> tuple[dict, np.ndarray]:
-    """The rule: episode i alone in a gymnasium env reset with seed + i, ``predict`` per
-    step (the demos stage's loop before it rolled episodes out side by side)."""
-    env = make_mujoco_env(scenario, dynamics, include_x=True)
-    obs_l, state_l, act_l, rew_l, lengths, returns = [], [], [], [], [], []
-    for i in range(n):
-        obs, info = env.reset(seed=seed + i)
-        o, s, a, r = [obs[1:]], [info["sim_state"]], [], []
-        for _ in range(steps):
-            x = np.clip((obs[1:] - expert.obs_rms.mean) / np.sqrt(expert.obs_rms.var
-                                                                   + expert.eps),
-                        -expert.clip, expert.clip)
-            action = expert.model.predict(x[None], deterministic=True)[0][0]
-            obs, reward, terminated, truncated, info = env.step(action)
-            o.append(obs[1:])
-            s.append(info["sim_state"])
-            a.append(action)
-            r.append(reward)
-            if terminated or truncated:
-                break
-        obs_l += o
-        state_l += s
-        act_l += [*a, np.full_like(a[0], np.nan)]
-        rew_l += [*r, np.nan]
-        lengths.append(len(o))
-        returns.append(float(np.nansum([*r, np.nan])))
-    env.close()
-    arrays = {"traj_id": np.arange(n, dtype=np.int64),
-              "offsets": np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
-              "obs": np.asarray(obs_l, np.float32), "sim_state": np.asarray(state_l),
-              "action": np.asarray(act_l, np.float32), "reward": np.asarray(rew_l, np.float32)}
-    return arrays, np.asarray(returns)
 
 
 class BatchedExpert(Expert):
@@ -149,8 +118,8 @@ def main() -> None:
             return arrays_of(demos), ret
         return run
 
-    arms = {"one at a time": lambda: one_at_a_time(expert, args.scenario, dynamics,
-                                                   args.episodes, seed, steps),
+    arms = {"one at a time": lambda: one_episode_after_another(expert, args.scenario, dynamics,
+                                                               args.episodes, seed, steps),
             "side by side": side_by_side(expert), "batched forward": side_by_side(batched)}
     rates: dict[str, list[float]] = {a: [] for a in arms}
     outputs: dict[str, tuple[dict, np.ndarray]] = {}

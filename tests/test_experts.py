@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from rollout_reference import one_episode_after_another
 
 from oodil.config.settings import ExpertConfig
 from oodil.data import read_demos, write_demos
-from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.scenarios.experts import Expert, rollout_demos, save_expert, train_expert
 
 TINY = ExpertConfig(steps=512, n_envs=2, n_steps=128, batch_size=64, n_critic_updates=1,
@@ -39,43 +39,14 @@ def tiny_expert(tmp_path_factory) -> Expert:
     return Expert(path)
 
 
-def one_episode_after_another(expert: Expert, n: int, seed: int, steps: int, include_x: bool):
-    """The rule the demonstrations follow: episode i in its own gymnasium env reset with seed
-    + i, each action SB3's ``predict`` on that observation alone."""
-    env = make_mujoco_env("hopper", {"gravity": 9.8}, include_x=True)
-    first = 0 if include_x else 1
-    obs_l, state_l, act_l, rew_l, lengths, returns = [], [], [], [], [], []
-    for i in range(n):
-        obs, info = env.reset(seed=seed + i)
-        o, s, a, r = [obs[first:]], [info["sim_state"]], [], []
-        for _ in range(steps):
-            x = np.clip((obs[1:] - expert.obs_rms.mean)
-                        / np.sqrt(expert.obs_rms.var + expert.eps), -expert.clip, expert.clip)
-            action = expert.model.predict(x[None], deterministic=True)[0][0]
-            obs, reward, terminated, truncated, info = env.step(action)
-            o.append(obs[first:])
-            s.append(info["sim_state"])
-            a.append(action)
-            r.append(reward)
-            if terminated or truncated:
-                break
-        obs_l += o
-        state_l += s
-        act_l += [*a, np.full_like(a[0], np.nan)]
-        rew_l += [*r, np.nan]
-        lengths.append(len(o))
-        returns.append(float(np.nansum([*r, np.nan])))
-    return (np.asarray(obs_l, np.float32), np.asarray(state_l), np.asarray(act_l, np.float32),
-            np.asarray(rew_l, np.float32), np.concatenate([[0], np.cumsum(lengths)]),
-            np.asarray(returns))
-
-
 @pytest.mark.parametrize("include_x", [False, True])
 def test_episodes_side_by_side_are_those_of_one_episode_after_another(tiny_expert, include_x):
     """Whatever the number of envs stepped together, every array is the per-episode rule's,
     bit for bit (lanes reused after early ends included)."""
-    obs, state, action, reward, offsets, returns = one_episode_after_another(
-        tiny_expert, n=5, seed=40, steps=60, include_x=include_x)
+    want, returns = one_episode_after_another(tiny_expert, "hopper", {"gravity": 9.8}, n=5,
+                                              seed=40, steps=60, include_x=include_x)
+    obs, state, action, reward, offsets = (want[k] for k in ("obs", "sim_state", "action",
+                                                             "reward", "offsets"))
     assert (np.diff(offsets) < 61).any()  # an episode ends before the step budget
     for n_envs in (1, 2, 8):
         demos, ret = rollout_demos(tiny_expert, "hopper", {"gravity": 9.8}, n=5, seed=40,
