@@ -122,19 +122,13 @@ def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[
         ours, naive = columns[0], columns[1]
         cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
                  score]
-        for values in columns:
-            if values is None:
-                cells.append("–")
-                continue
-            mid, low, high = iqm_with_ci(values, reps=reps)
-            fmt = ".0f" if score == "return" else ".2f"
-            cells.append(f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+        cells += ["–" if values is None else iqm_text(values, score, reps)
+                  for values in columns]
         if ours is None or naive is None:
             cells.append("–")
         else:
-            poi, low, high = improvement_with_ci(ours, naive, reps=reps)
-            n = min(len(ours), len(naive))
-            cells.append(f"{poi:.2f} [{low:.2f}, {high:.2f}]: {verdict(low, high, n)}")
+            interval, word = improvement_text(ours, naive, reps)
+            cells.append(f"{interval}: {word}")
         cells.append(paper_claim(*cell) or "–")
         lines.append("| " + " | ".join(cells) + " |")
     return lines
@@ -187,10 +181,22 @@ def verdict_lines(runs: list[Run], comparison: Comparison, reps: int) -> list[st
         xs, ys = scores(runs, x, score), scores(runs, y, score)
         if xs is None or ys is None:
             continue
-        poi, low, high = improvement_with_ci(xs, ys, reps=reps)
-        lines.append(f"- `{x}` against `{y}` ({score}): P({x} > {y}) = {poi:.2f} "
-                     f"[{low:.2f}, {high:.2f}]: **{verdict(low, high, min(len(xs), len(ys)))}**.")
+        interval, word = improvement_text(xs, ys, reps)
+        lines.append(f"- `{x}` against `{y}` ({score}): P({x} > {y}) = {interval}: **{word}**.")
     return lines
+
+
+def iqm_text(values: np.ndarray, score: str, reps: int) -> str:
+    """"IQM [low, high]" of one method's scores (returns whole, success to 2 places)."""
+    mid, low, high = iqm_with_ci(values, reps=reps)
+    fmt = ".0f" if score == "return" else ".2f"
+    return f"{mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]"
+
+
+def improvement_text(xs: np.ndarray, ys: np.ndarray, reps: int) -> tuple[str, str]:
+    """P(X > Y) as "p [low, high]", and the rule's word for it."""
+    poi, low, high = improvement_with_ci(xs, ys, reps=reps)
+    return f"{poi:.2f} [{low:.2f}, {high:.2f}]", verdict(low, high, min(len(xs), len(ys)))
 
 
 def verdict(low: float, high: float, n: int = MIN_REPLICATES) -> str:
@@ -270,20 +276,13 @@ def replicated_lines(where: str, runs: list[Run], methods: list[str], comparison
                      score: str, reps: int) -> list[str]:
     """The replicates of one sweep in two lines: IQM [95 % CI] per method, and the proposed
     method against the baseline by the rule."""
-    fmt = ".2f" if score == "success" else ".0f"
-    parts = []
-    for m in methods:
-        values = scores(runs, m, score)
-        if values is not None:
-            mid, low, high = iqm_with_ci(values, reps=reps)
-            parts.append(f"{m} {mid:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+    parts = [f"{m} {iqm_text(values, score, reps)}" for m in methods
+             if (values := scores(runs, m, score)) is not None]
     lines = [f"  These settings replicated ({where}, n = {len(runs)}, IQM [95 % CI]): "
              + ", ".join(parts) + "."]
     ours, naive = scores(runs, comparison.proposed, score), scores(runs, comparison.baseline,
                                                                    score)
     if ours is not None and naive is not None:
-        poi, low, high = improvement_with_ci(ours, naive, reps=reps)
-        lines.append(f"  P({comparison.proposed} > {comparison.baseline}) = {poi:.2f} "
-                     f"[{low:.2f}, {high:.2f}]: "
-                     f"{verdict(low, high, min(len(ours), len(naive)))}.")
+        interval, word = improvement_text(ours, naive, reps)
+        lines.append(f"  P({comparison.proposed} > {comparison.baseline}) = {interval}: {word}.")
     return lines
