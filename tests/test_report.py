@@ -55,6 +55,8 @@ def test_a_cell_is_its_replicates_with_iqm_interval_and_improvement(tmp_path):
                    {"ours": 0.9, "naive_gail": 0.5})
     _write_run(runs / "c" / "deeper", _evaluate([10, 10, 10, 10], {"ours": [2500, 2700]}),
                {"ours": 0.7})
+    _write_run(runs / ".partial" / "r9" / "metrics", _evaluate([10, 10, 250, 250], {"ours": [0]}),
+               {"ours": 0.1})  # an unfinished sweep run's work: not a replicate
     rows = table_rows(runs_from_paths([runs]), ROLES, reps=2000)
     by = {(r["composition"], r["method"]): r for r in rows}
     cell = by[("1:1:25:25", "ours")]

@@ -1,7 +1,11 @@
 """`oodil sweep`: runs land in the report's layout; failures are reported and resumed alone."""
 
+import contextlib
+import dataclasses
 import json
+import os
 import shutil
+from pathlib import Path
 
 import pytest
 import yaml
@@ -85,20 +89,98 @@ def test_a_bad_setting_or_bad_yaml_refuses_the_sweep_before_any_run(tmp_path, ca
     assert "not valid YAML" in capsys.readouterr().err and not out.exists()
 
 
-def test_scratch_folders_of_killed_workers_are_removed(tmp_path, monkeypatch):
-    import os
-    import tempfile
+FAKE_STAGE = """import os, pathlib, sys
+name = pathlib.Path(sys.argv[0]).stem
+cache = pathlib.Path(".oodil/jobs", name)  # what a killed stage's job cache would hold
+with open(os.environ["SWEEP_CALLS"], "a") as f:
+    f.write(name + (" with its cache" if cache.exists() else "") + "\\n")
+if name == "transfer" and os.path.exists(os.environ["SWEEP_FAIL"]):
+    cache.mkdir(parents=True, exist_ok=True)
+    sys.exit(3)
+if name == "evaluate":
+    pathlib.Path("data/metrics").mkdir(parents=True, exist_ok=True)
+    pathlib.Path("data/metrics/evaluate.json").write_text("{}")
+"""
 
-    from oodil.cli.sweep import _remove_stale_scratch
 
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    dead = tmp_path / "oodil-sweep-run_a-999999999-x1"
-    alive = tmp_path / f"oodil-sweep-run_a-{os.getpid()}-x2"
-    other = tmp_path / "oodil-sweep-run_b-999999999-x3"
-    for d in (dead, alive, other):
-        d.mkdir()
-    _remove_stale_scratch("run_a")
-    assert not dead.exists() and alive.exists() and other.exists()
+@pytest.fixture
+def fake_pipeline(tmp_path, monkeypatch):
+    """Stage scripts that log their calls; transfer fails while the flag file exists."""
+    from oodil.cli import sweep as sweep_module
+    from oodil.cli.sweep import SweepRun
+
+    stages = tmp_path / "stages"
+    stages.mkdir()
+    for stage in PIPELINE:
+        (stages / f"{stage}.py").write_text(FAKE_STAGE)
+    monkeypatch.setattr(sweep_module, "stage_dir", lambda: stages)
+    calls, flag = tmp_path / "calls.txt", tmp_path / "fail"
+    monkeypatch.setenv("SWEEP_CALLS", str(calls))
+    monkeypatch.setenv("SWEEP_FAIL", str(flag))
+    experts = tmp_path / "experts"
+    (experts / "a").mkdir(parents=True)
+    (experts / "a" / "policy.zip").write_bytes(b"one")
+    run = SweepRun("r", {"n_workers": 1, "seed": 2}, str(tmp_path / "sweep" / "r"), str(experts))
+    flag.touch()
+
+    def attempt(this_run=run) -> list[str]:
+        """Run it once; the stages it ran (and whether each found its job cache)."""
+        calls.write_text("")
+        with contextlib.suppress(sweep_module.RunFailed):
+            sweep_module.run_sweep_job(this_run)
+        return calls.read_text().splitlines()
+    return run, attempt, flag
+
+
+def test_an_interrupted_run_resumes_at_the_stage_it_was_in(fake_pipeline):
+    from oodil.cli.sweep import run_sweep_job, scratch_folder
+
+    run, attempt, flag = fake_pipeline
+    assert attempt() == ["demos", "cluster", "transfer"]
+    work = scratch_folder(run)
+    assert work.is_dir() and (work / "data/models/experts/a/policy.zip").exists()
+    assert (Path(run.out_dir) / "logs/transfer.log").exists()  # the failure's logs, as before
+    flag.unlink()
+    calls = Path(os.environ["SWEEP_CALLS"])
+    calls.write_text("")
+    result = run_sweep_job(run)
+    assert calls.read_text().splitlines() == ["transfer with its cache", "imitate", "evaluate"]
+    assert result["resumed"] == ["demos", "cluster"]
+    assert list(result["stage_seconds"]) == list(PIPELINE)
+    assert result["seconds"] >= sum(result["stage_seconds"].values())
+    assert (Path(run.out_dir) / "metrics/evaluate.json").exists()
+    assert not work.parent.exists()  # .partial/ goes with its last run
+
+
+@pytest.mark.parametrize("change", ["params", "code", "experts"])
+def test_an_unfinished_run_starts_over_when_what_it_was_computed_from_changed(
+        fake_pipeline, monkeypatch, change):
+    from oodil.cli import sweep as sweep_module
+
+    run, attempt, _ = fake_pipeline
+    assert attempt() == ["demos", "cluster", "transfer"]
+    if change == "params":
+        run = dataclasses.replace(run, params={**run.params, "seed": 3})
+    elif change == "code":
+        monkeypatch.setattr(sweep_module, "code_digest", lambda: "other sources")
+    else:
+        (Path(run.experts_dir) / "a" / "policy.zip").write_bytes(b"two")
+    assert attempt(run) == ["demos", "cluster", "transfer"]  # no cache found either
+
+
+def test_an_unfinished_run_held_by_a_live_process_is_left_alone(fake_pipeline):
+    from oodil.cli.sweep import RunFailed, run_sweep_job, scratch_folder
+
+    run, attempt, flag = fake_pipeline
+    attempt()
+    flag.unlink()
+    owner = scratch_folder(run) / "owner"
+    owner.write_text(f"{os.uname().nodename} 1\n")  # pid 1 lives as long as the machine
+    with pytest.raises(RunFailed, match="being run by process 1"):
+        run_sweep_job(run)
+    assert (scratch_folder(run) / "progress.json").exists()
+    owner.write_text(f"{os.uname().nodename} 999999999\n")  # a killed worker's claim
+    assert attempt() == ["transfer with its cache", "imitate", "evaluate"]
 
 
 def fake_experts(folder, scenario: str = "hopper") -> dict:

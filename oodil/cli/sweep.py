@@ -6,7 +6,10 @@ machines. A run is the pipeline's own stage scripts (experts, demos, cluster, tr
 imitate, evaluate) in a scratch folder, on the run's params.yaml; its metrics, learning curves
 and stage logs come back to ``<out>/<run>/`` in the layout ``oodil report`` reads. A run is
 finished when its ``run.json`` exists, written last; re-running the sweep skips finished runs,
-so a failed, killed or interrupted run is the only one done again.
+so a failed, killed or interrupted run is the only one done again, and it resumes: its work
+is kept in ``<out>/.partial/<run>/`` until it finishes, so the stages it finished are skipped
+and the stage it was in restores its finished jobs (the job cache), as long as its params.yaml,
+the oodil sources and the experts it copied are the same (else it starts over).
 
 Each run is a whole replicate: ``seed`` seeds the demonstrations, clustering and transfer as
 well as the final policy (``imitate.seeds: [seed]``), so the spread over a sweep's seeds is the
@@ -17,13 +20,13 @@ same pool and clusters, computed once per run, spread over more machines).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
 import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,13 +37,15 @@ from oodil import scenarios
 from oodil.config.compose import CONF_DIR, check_no_env, compose, dump
 from oodil.config.settings import Executor, ExpertConfig, ParamsError
 from oodil.data.atomic import atomic_path
+from oodil.data.digest import content_sha256
+from oodil.reporting.tables import PARTIAL, RUN
+from oodil.runtime.job_cache import code_digest
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.parallel import run_jobs_settled
 from oodil.scenarios.saved_experts import check_experts
 from oodil.weighting.registry import check_methods, check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
-DONE = "run.json"
 
 
 class RunFailed(RuntimeError):
@@ -135,7 +140,7 @@ def _slug(text: str) -> str:
 
 
 def is_finished(run: SweepRun) -> bool:
-    return (Path(run.out_dir) / DONE).exists()
+    return (Path(run.out_dir) / RUN).exists()
 
 
 def stage_dir() -> Path:
@@ -150,7 +155,6 @@ def stage_dir() -> Path:
 def _die_with_parent() -> None:
     """In the stage's process: end it if the run's worker dies (Linux), so a killed run leaves
     no stage running on behind it."""
-    import contextlib
     import ctypes
     import signal
 
@@ -177,57 +181,110 @@ def _run_stage(script: Path, args: list[str], cwd: Path, log: Path, threads: int
     return time.perf_counter() - start
 
 
+PROGRESS = "progress.json"  # in that folder: what the work is for, and the stages done
+
+
+def scratch_folder(run: SweepRun) -> Path:
+    """Where the run works until it finishes: beside its results, so an interrupted sweep (a
+    killed worker, the session's end) resumes it where it was."""
+    out = Path(run.out_dir)
+    return out.parent / PARTIAL / out.name
+
+
+def work_stamp(run: SweepRun) -> dict:
+    """What an unfinished run's work was computed from: its params.yaml, the oodil sources and
+    stage scripts, and the experts it copied. Work of another stamp is not resumed."""
+    return {"params": dump(run.params), "code": code_digest(),
+            "experts": content_sha256(run.experts_dir) if run.experts_dir else None}
+
+
+def claim(work: Path) -> None:
+    """Make ``work`` this process's: refused while another live process on this machine holds
+    it (the same sweep started twice); a dead holder's claim is taken over."""
+    from oodil.data.atomic import process_alive
+
+    owner = work / "owner"
+    if owner.is_file():
+        host, _, pid = owner.read_text().strip().rpartition(" ")
+        if (host == os.uname().nodename and pid.isdigit() and int(pid) != os.getpid()
+                and process_alive(int(pid))):
+            raise RunFailed(f"{work} is being run by process {pid} on this machine")
+    owner.write_text(f"{os.uname().nodename} {os.getpid()}\n")
+
+
+def resume_or_start(run: SweepRun, work: Path) -> dict:
+    """The stages of ``work`` already done (name -> seconds) when its stamp is the run's; else
+    the folder is emptied and nothing is done."""
+    stamp = work_stamp(run)
+    progress = work / PROGRESS
+    if progress.is_file():
+        try:
+            kept = json.loads(progress.read_text())
+        except ValueError:
+            kept = {}
+        if isinstance(kept, dict) and kept.get("stamp") == stamp:
+            claim(work)
+            return dict(kept.get("done", {}))
+    if work.exists():
+        claim(work)  # a live sweep's work is not removed under it
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    claim(work)
+    (work / "params.yaml").write_text(stamp["params"])
+    if run.experts_dir:
+        shutil.copytree(run.experts_dir, work / "data/models/experts")
+    save_progress(work, stamp, {})
+    return {}
+
+
+def save_progress(work: Path, stamp: dict, done: dict) -> None:
+    with atomic_path(work / PROGRESS) as tmp:
+        tmp.write_text(json.dumps({"stamp": stamp, "done": done}, indent=1) + "\n")
+
+
 def run_sweep_job(run: SweepRun) -> dict:
-    """The whole pipeline for one run in a scratch folder; its results land in ``out_dir``."""
+    """The whole pipeline for one run in its scratch folder (``scratch_folder``), skipping the
+    stages an interrupted attempt finished; its results land in ``out_dir``, and the scratch
+    folder is removed once they have."""
     stages = stage_dir()
-    _remove_stale_scratch(run.name)
-    work = Path(tempfile.mkdtemp(prefix=f"oodil-sweep-{run.name}-{os.getpid()}-"))
+    work = scratch_folder(run)
     start = time.perf_counter()
+    done = resume_or_start(run, work)
+    resumed = list(done)
+    stamp = work_stamp(run)
+    logs = work / "data" / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    threads = int(run.params["n_workers"])
+    steps = [] if run.experts_dir else [("experts.py", [source], f"experts@{source}")
+                                        for source in run.params["source_names"]]
+    steps += [(f"{stage}.py", [], stage) for stage in PIPELINE]
     try:
-        (work / "params.yaml").write_text(dump(run.params))
-        logs = work / "data" / "logs"
-        logs.mkdir(parents=True)
-        seconds: dict[str, float] = {}
-        threads = int(run.params["n_workers"])
-        if run.experts_dir:
-            shutil.copytree(run.experts_dir, work / "data/models/experts")
-        else:
-            for source in run.params["source_names"]:
-                seconds[f"experts@{source}"] = round(_run_stage(
-                    stages / "experts.py", [source], work, logs / f"experts@{source}.log",
-                    threads), 2)
-        for stage in PIPELINE:
-            seconds[stage] = round(_run_stage(stages / f"{stage}.py", [], work,
-                                              logs / f"{stage}.log", threads), 2)
+        for script, args, name in steps:
+            if name in done:
+                continue
+            done[name] = round(_run_stage(stages / script, args, work, logs / f"{name}.log",
+                                          threads), 2)
+            save_progress(work, stamp, done)
         with atomic_path(run.out_dir) as out:
             out.mkdir()
             shutil.copy(work / "params.yaml", out / "params.yaml")
             for part in ("metrics", "plots", "logs"):
                 if (work / "data" / part).exists():
                     shutil.copytree(work / "data" / part, out / part)
-        return {"name": run.name, "seconds": round(time.perf_counter() - start, 2),
-                "stage_seconds": seconds, "host": os.uname().nodename}
-    except BaseException:  # the failed run's stage logs stay where the message points
-        if (work / "data" / "logs").is_dir():
-            shutil.copytree(work / "data" / "logs", Path(run.out_dir) / "logs",
-                            dirs_exist_ok=True)
+    except BaseException:  # the failed run's stage logs also go where the message points
+        if logs.is_dir():
+            shutil.copytree(logs, Path(run.out_dir) / "logs", dirs_exist_ok=True)
         raise
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-
-
-def _remove_stale_scratch(name: str) -> None:
-    """Scratch folders of this run left by workers that were killed (they never cleaned up)."""
-    from oodil.data.atomic import process_alive
-
-    for old in Path(tempfile.gettempdir()).glob(f"oodil-sweep-{name}-*-*"):
-        pid = old.name[len(f"oodil-sweep-{name}-"):].split("-")[0]
-        if pid.isdigit() and not process_alive(int(pid)):
-            shutil.rmtree(old, ignore_errors=True)
+    shutil.rmtree(work, ignore_errors=True)
+    with contextlib.suppress(OSError):
+        work.parent.rmdir()  # .partial/ once no run is unfinished
+    seconds = time.perf_counter() - start + sum(done[s] for s in resumed)
+    return {"name": run.name, "seconds": round(seconds, 2), "stage_seconds": done,
+            **({"resumed": resumed} if resumed else {}), "host": os.uname().nodename}
 
 
 def mark_finished(run: SweepRun, result: dict) -> None:
-    with atomic_path(Path(run.out_dir) / DONE) as tmp:
+    with atomic_path(Path(run.out_dir) / RUN) as tmp:
         tmp.write_text(json.dumps(result, indent=2) + "\n")
 
 

@@ -32,6 +32,7 @@ from oodil.reporting.statistics import improvement_with_ci, iqm_with_ci
 from oodil.reporting.text import escaped
 
 EVALUATE, TRANSFER, RUN = "evaluate.json", "transfer.json", "run.json"
+PARTIAL = ".partial"  # a sweep's <out>/.partial/<run>/: an unfinished run's work (oodil sweep)
 SCORES = {"return": "return_mean", "success": "success_rate"}
 SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi_high")
 FIELDS = ["scenario", "composition", "method", "n",
@@ -83,7 +84,8 @@ def runs_from_paths(paths: list[str | Path]) -> list[Run]:
     for p in map(Path, paths):
         if not p.exists():
             raise FileNotFoundError(f"{p} does not exist")
-        files = [p] if p.is_file() else sorted(p.rglob(EVALUATE))
+        files = [p] if p.is_file() else sorted(  # not an unfinished sweep run's work
+            f for f in p.rglob(EVALUATE) if PARTIAL not in f.relative_to(p).parts)
         for f in files:
             transfer = f.with_name(TRANSFER)
             sweep_run = f.parent.parent / RUN  # a sweep's <run>/metrics/evaluate.json
