@@ -146,6 +146,7 @@ def test_an_interrupted_run_resumes_at_the_stage_it_was_in(fake_pipeline):
     result = run_sweep_job(run)
     assert calls.read_text().splitlines() == ["transfer with its cache", "imitate", "evaluate"]
     assert result["resumed"] == ["demos", "cluster"]
+    assert len(result["code"]) == 16  # which sources computed it, for runs of several sessions
     assert list(result["stage_seconds"]) == list(PIPELINE)
     assert result["seconds"] >= sum(result["stage_seconds"].values())
     assert (Path(run.out_dir) / "metrics/evaluate.json").exists()

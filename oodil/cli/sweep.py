@@ -21,6 +21,7 @@ same pool and clusters, computed once per run, spread over more machines).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import re
@@ -280,7 +281,8 @@ def run_sweep_job(run: SweepRun) -> dict:
         work.parent.rmdir()  # .partial/ once no run is unfinished
     seconds = time.perf_counter() - start + sum(done[s] for s in resumed)
     return {"name": run.name, "seconds": round(seconds, 2), "stage_seconds": done,
-            **({"resumed": resumed} if resumed else {}), "host": os.uname().nodename}
+            **({"resumed": resumed} if resumed else {}), "host": os.uname().nodename,
+            "code": hashlib.sha256(stamp["code"].encode()).hexdigest()[:16]}
 
 
 def mark_finished(run: SweepRun, result: dict) -> None:
