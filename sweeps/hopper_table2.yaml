@@ -1,4 +1,6 @@
 # oodil sweep sweeps/hopper_table2.yaml -o results/sweeps/hopper_table2   (README: Scaling out)
+# Superseded by hopper_table2_full.yaml (the scenario's own 3M final steps); kept as the record of
+# the 1M-final-step grid that ran (results/sweeps/hopper_table2).
 # The paper's Table 2 at its two most imbalanced compositions (trajectories per source: gravity
 # 15, 9.8, 2, 1): 3 whole-pipeline replicates each of ours and naive_gail, every method 1M
 # final GAIL steps, 1M steps per cluster (a tenth of the authors' ~1e7 each). fmdp and oracle

@@ -17,7 +17,8 @@ pytestmark = pytest.mark.slow  # stage scripts in subprocesses: `pytest -m "not 
 
 def test_panda_runs_end_to_end(tmp_path):
     params = compose(["scenario=panda", "demos.fraction=0.0003", "experts.eval_episodes=2",
-                      "panda.max_episode_steps=120", *TINY_REST])
+                      "panda.max_episode_steps=120", *TINY_REST,
+                      "methods=[ours,naive_gail,fmdp]", "baselines.fmdp_steps=256"])
     assert params["source_names"] == ["joint_1", "joint_4", "joint_6"]
     for source in params["source_names"]:
         run = run_stage(tmp_path, "experts", params, source)
@@ -38,7 +39,7 @@ def test_panda_runs_end_to_end(tmp_path):
         run = run_stage(tmp_path, stage, params)
         assert run.returncode == 0, f"{stage}: {run.stderr}"
     metrics = json.loads((tmp_path / "data/metrics/evaluate.json").read_text())["methods"]
-    assert set(metrics) == {"ours", "naive_gail"}
+    assert set(metrics) == {"ours", "naive_gail", "fmdp"}  # the Panda grid's methods
     assert all(0.0 <= r["success_rate"] <= 1.0 and np.isfinite(r["return_mean"])
                for r in metrics.values())
 

@@ -4,6 +4,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 from scipy.stats import trim_mean
 
 from oodil.cli import main
@@ -255,3 +256,17 @@ def test_the_verdict_finds_the_replicates_of_its_own_settings_only(tmp_path, cap
                           f"IQM [95 % CI]): ours 0.80 [0.70, 0.90], naive_gail 0.20 [0.20, "
                           f"0.20]."]
     assert out[-1].startswith("  P(ours > naive_gail) = 1.00 [1.00, 1.00]: better, beyond noise")
+
+
+def test_runs_of_one_cell_at_two_final_budgets_are_refused(tmp_path, capsys):
+    """A row is one budget: runs of the same composition at 1M and 3M final steps would
+    otherwise be averaged into one IQM."""
+    runs = tmp_path / "runs"
+    for i, steps in enumerate([1_000_000, 3_000_000]):
+        evaluate = _evaluate([10, 10, 250, 250], {"ours": [1000.0]})
+        evaluate["methods"]["ours"]["env_steps_imitate_per_seed"] = steps
+        _write_run(runs / f"r{i}", evaluate, {"ours": 0.9})
+    with pytest.raises(ValueError, match=r"different final budgets \(1,000,000, 3,000,000"):
+        table_rows(runs_from_paths([runs]), ROLES, reps=100)
+    assert main(["report", str(runs), "-o", str(tmp_path / "report")]) == 2
+    assert "report them apart" in capsys.readouterr().err

@@ -157,6 +157,10 @@ def table_rows(runs: list[Run], comparison: Comparison, reps: int = 50_000) -> l
         steps = [r["env_steps_transfer"] for r in results if "env_steps_transfer" in r]
         final = [r["env_steps_imitate_per_seed"] for r in results
                  if "env_steps_imitate_per_seed" in r]
+        if len(set(final)) > 1:
+            raise ValueError(f"the runs of {scenario} {comp} `{method}` had different final "
+                             f"budgets ({', '.join(f'{f:,}' for f in sorted(set(final)))} env "
+                             f"steps): report them apart, one budget per table")
         seconds = [run.seconds for run, _ in members if run.seconds is not None]
         sampling = [s for s in (run.transfer.get(method, {}).get("sampling")
                                 for run, _ in members) if s is not None]
