@@ -258,9 +258,9 @@ def test_the_verdict_finds_the_replicates_of_its_own_settings_only(tmp_path, cap
     assert out[-1].startswith("  P(ours > naive_gail) = 1.00 [1.00, 1.00]: better, beyond noise")
 
 
-def test_runs_of_one_cell_at_two_final_budgets_are_refused(tmp_path, capsys):
+def test_runs_of_one_composition_at_two_final_budgets_are_never_one_row(tmp_path, capsys):
     """A row is one budget: runs of the same composition at 1M and 3M final steps would
-    otherwise be averaged into one IQM."""
+    otherwise be averaged into one IQM (a report refuses them, the summary splits them)."""
     runs = tmp_path / "runs"
     for i, steps in enumerate([1_000_000, 3_000_000]):
         evaluate = _evaluate([10, 10, 250, 250], {"ours": [1000.0]})
@@ -270,3 +270,9 @@ def test_runs_of_one_cell_at_two_final_budgets_are_refused(tmp_path, capsys):
         table_rows(runs_from_paths([runs]), ROLES, reps=100)
     assert main(["report", str(runs), "-o", str(tmp_path / "report")]) == 2
     assert "report them apart" in capsys.readouterr().err
+    from oodil.reporting.document import render_document
+
+    summary = render_document(f"<!-- oodil summary {runs} -->\n<!-- end oodil report -->\n",
+                              tmp_path / "docs", ROLES)  # the summary: a line per budget
+    rows = [line.split(" | ")[:2] for line in summary.splitlines() if line.startswith("| hop")]
+    assert rows == [["| hopper 1:1:25:25 (1M final)", "1"], ["| hopper 1:1:25:25 (3M final)", "1"]]

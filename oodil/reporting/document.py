@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -115,13 +116,18 @@ def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[
             f"`{upper}`", f"P({proposed} > {baseline})", "the paper"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     runs = runs_from_paths(paths)  # a cell's runs may lie in several grids (baselines apart)
-    for cell in dict.fromkeys((run.scenario, run.composition) for run in runs):
-        mine = [run for run in runs if (run.scenario, run.composition) == cell]
+    cells_of = dict.fromkeys((run.scenario, run.composition, run.final_steps) for run in runs)
+    budgets = Counter((scenario, comp) for scenario, comp, _ in cells_of)
+    for cell in cells_of:
+        mine = [run for run in runs
+                if (run.scenario, run.composition, run.final_steps) == cell]
         score = headline_score(mine)
         columns = [scores(mine, m, score) if m else None for m in (proposed, baseline, upper)]
         ours, naive = columns[0], columns[1]
-        cells = [f"{cell[0]} {cell[1]}", str(len(mine) if ours is None else len(ours)),
-                 score]
+        label = f"{cell[0]} {cell[1]}"
+        if budgets[cell[:2]] > 1:  # one composition at two budgets: a line each, named
+            label += f" ({final_budget_text(cell[2])} final)"
+        cells = [label, str(len(mine) if ours is None else len(ours)), score]
         cells += ["–" if values is None else iqm_text(values, score, reps)
                   for values in columns]
         if ours is None or naive is None:
@@ -129,9 +135,14 @@ def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[
         else:
             interval, word = improvement_text(ours, naive, reps)
             cells.append(f"{interval}: {word}")
-        cells.append(paper_claim(*cell) or "–")
+        cells.append(paper_claim(*cell[:2]) or "–")
         lines.append("| " + " | ".join(cells) + " |")
     return lines
+
+
+def final_budget_text(steps: int | None) -> str:
+    """A final budget in millions of env steps, as the sweeps set it: 1003520 -> "1M"."""
+    return "unknown" if steps is None else f"{steps / 1e6:.2g}M"
 
 
 def headline_score(runs: list[Run]) -> str:

@@ -68,6 +68,12 @@ class Run:
     def composition(self) -> str:
         return composition_label(self.evaluate.get("composition"))
 
+    @property
+    def final_steps(self) -> int | None:
+        """Env steps of each method's final policy (one budget per run), if recorded."""
+        return max((m["env_steps_imitate_per_seed"] for m in self.evaluate["methods"].values()
+                    if "env_steps_imitate_per_seed" in m), default=None)
+
 
 def composition_label(amounts: dict | None) -> str:
     """Amounts per source as the smallest whole ratio, e.g. 10/10/250/250 -> "1:1:25:25"."""
