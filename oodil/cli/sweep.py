@@ -47,6 +47,7 @@ from oodil.scenarios.saved_experts import check_experts
 from oodil.weighting.registry import check_methods, check_params
 
 PIPELINE = ("demos", "cluster", "transfer", "imitate", "evaluate")  # after experts@<source>
+PROGRESS = "progress.json"  # in an unfinished run's work: what it is for, and the stages done
 
 
 class RunFailed(RuntimeError):
@@ -182,9 +183,6 @@ def _run_stage(script: Path, args: list[str], cwd: Path, log: Path, threads: int
     return time.perf_counter() - start
 
 
-PROGRESS = "progress.json"  # in that folder: what the work is for, and the stages done
-
-
 def scratch_folder(run: SweepRun) -> Path:
     """Where the run works until it finishes: beside its results, so an interrupted sweep (a
     killed worker, the session's end) resumes it where it was."""
@@ -213,10 +211,9 @@ def claim(work: Path) -> None:
     owner.write_text(f"{os.uname().nodename} {os.getpid()}\n")
 
 
-def resume_or_start(run: SweepRun, work: Path) -> dict:
-    """The stages of ``work`` already done (name -> seconds) when its stamp is the run's; else
+def resume_or_start(run: SweepRun, work: Path, stamp: dict) -> dict:
+    """The stages of ``work`` already done (name -> seconds) when its stamp is ``stamp``; else
     the folder is emptied and nothing is done."""
-    stamp = work_stamp(run)
     progress = work / PROGRESS
     if progress.is_file():
         try:
@@ -250,9 +247,9 @@ def run_sweep_job(run: SweepRun) -> dict:
     stages = stage_dir()
     work = scratch_folder(run)
     start = time.perf_counter()
-    done = resume_or_start(run, work)
-    resumed = list(done)
     stamp = work_stamp(run)
+    done = resume_or_start(run, work, stamp)
+    resumed = list(done)
     logs = work / "data" / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     threads = int(run.params["n_workers"])
