@@ -214,17 +214,14 @@ def claim(work: Path) -> None:
 def resume_or_start(run: SweepRun, work: Path, stamp: dict) -> dict:
     """The stages of ``work`` already done (name -> seconds) when its stamp is ``stamp``; else
     the folder is emptied and nothing is done."""
-    progress = work / PROGRESS
-    if progress.is_file():
+    if work.exists():
+        claim(work)  # a live sweep's work is neither resumed nor removed under it
         try:
-            kept = json.loads(progress.read_text())
-        except ValueError:
+            kept = json.loads((work / PROGRESS).read_text())
+        except (OSError, ValueError):
             kept = {}
         if isinstance(kept, dict) and kept.get("stamp") == stamp:
-            claim(work)
             return dict(kept.get("done", {}))
-    if work.exists():
-        claim(work)  # a live sweep's work is not removed under it
         shutil.rmtree(work)
     work.mkdir(parents=True)
     claim(work)

@@ -116,11 +116,13 @@ def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[
             f"`{upper}`", f"P({proposed} > {baseline})", "the paper"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     runs = runs_from_paths(paths)  # a cell's runs may lie in several grids (baselines apart)
-    cells_of = dict.fromkeys((run.scenario, run.composition, run.final_steps) for run in runs)
-    budgets = Counter((scenario, comp) for scenario, comp, _ in cells_of)
-    for cell in cells_of:
-        mine = [run for run in runs
-                if (run.scenario, run.composition, run.final_steps) == cell]
+    def cell_of(run: Run) -> tuple[str, str, int | None]:
+        return run.scenario, run.composition, run.final_steps
+
+    lines_of = dict.fromkeys(map(cell_of, runs))  # a line each, in the runs' order
+    budgets = Counter((scenario, comp) for scenario, comp, _ in lines_of)
+    for cell in lines_of:
+        mine = [run for run in runs if cell_of(run) == cell]
         score = headline_score(mine)
         columns = [scores(mine, m, score) if m else None for m in (proposed, baseline, upper)]
         ours, naive = columns[0], columns[1]
