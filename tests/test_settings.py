@@ -64,6 +64,38 @@ def test_bad_values_are_refused_by_name(override, message):
         Settings.from_params(compose([override]))
 
 
+def _first_source(p: dict) -> str:
+    return next(iter(p[p["scenario"]]["sources"]))
+
+
+@pytest.mark.parametrize("conf, key, value, message", [
+    ("hopper", "trajectories", 0, r"hopper\.trajectories\.gravity_15 is 0: a source needs at "
+                                  r"least 1 \(remove it"),
+    ("hopper", "trajectories", 2.5, r"hopper\.trajectories\.gravity_15 must be a whole number"),
+    ("walker2d", "trajectories", "ten", r"walker2d\.trajectories\.\w+ must be a number"),
+    ("driving", "steps", 0, r"driving\.sources\.\w+\.steps is 0: a source needs at least 1"),
+    ("panda", "steps", -5, r"panda\.sources\.joint_1\.steps is -5: a source needs"),
+])
+def test_a_demonstration_amount_below_one_is_refused_not_rounded_up(conf, key, value, message):
+    """0 trajectories of a source would otherwise be scaled and rounded up to 1, a pool the
+    user did not ask for."""
+    p = compose([f"scenario={conf}", "demos.fraction=1"])
+    block, source = p[p["scenario"]], _first_source(p)
+    if key == "trajectories":
+        block["trajectories"][source] = value
+    else:
+        block["sources"][source]["steps"] = value
+    with pytest.raises(ValueError, match=message):
+        scenarios.build(p)
+
+
+def test_a_small_amount_scaled_by_the_fraction_still_keeps_one_demonstration():
+    p = compose(["scenario=hopper"])
+    p["hopper"]["trajectories"] = {**p["hopper"]["trajectories"], "gravity_15": 1}
+    counts = {s.name: s.demos for s in scenarios.build(p, fraction=0.04).sources}
+    assert counts == {"gravity_15": 1, "gravity_9p8": 1, "gravity_2": 10, "gravity_1": 10}
+
+
 def test_the_settings_check_refuses_a_method_the_registry_does_not_know():
     from oodil.weighting.registry import check_params
 

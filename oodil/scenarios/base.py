@@ -119,3 +119,18 @@ def check_keys(block: Any, allowed: set[str], where: str) -> None:
 def check_fraction(fraction: float) -> None:
     if not 0 < fraction <= 1:
         raise ValueError(f"demos.fraction must be in (0, 1], got {fraction}")
+
+
+def demo_amount(value: Any, fraction: float, where: str, whole: bool = False) -> int:
+    """A source's demonstration amount (``whole``: a count of trajectories) scaled by
+    ``demos.fraction`` and rounded, at least 1. A value that is not a number, is below 1 or
+    (``whole``) is not a whole number is refused by name: a source is left out of the pool by
+    removing it from ``sources``, never by an amount that would be rounded up to 1."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+        raise ValueError(f"{where} must be a number, got {value!r}")
+    if value < 1:
+        raise ValueError(f"{where} is {value!r}: a source needs at least 1 (remove it from "
+                         f"the scenario's sources to leave it out of the pool)")
+    if whole and value != int(value):
+        raise ValueError(f"{where} must be a whole number of trajectories, got {value!r}")
+    return max(1, round(float(value) * fraction))

@@ -29,6 +29,7 @@ from oodil.scenarios.base import (
     StepsPerSource,
     check_fraction,
     check_keys,
+    demo_amount,
     find_source,
 )
 
@@ -253,7 +254,8 @@ class DrivingScenario(StepsPerSource):
                                  f"{', '.join(unknown)}; allowed: {', '.join(sorted(SOURCE_KEYS))}")
             dyn = DrivingDynamics.from_dict(s)
             sources.append(DrivingSource(name=name or source_name(dyn), dynamics=dyn,
-                                         steps=max(1, round(float(s["steps"]) * fraction)),
+                                         steps=demo_amount(s["steps"], fraction,
+                                                             f"driving.sources.{name}.steps"),
                                          demonstrator=Demonstrator.from_dict(s)))
         return cls(target=DrivingDynamics.from_dict(p["target"]), sources=tuple(sources),
                    max_episode_steps=int(p.get("max_episode_steps", 700)))

@@ -25,7 +25,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
 from oodil.runtime.model_files import load_sb3, save_sb3
-from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, demo_amount, find_source
 
 if TYPE_CHECKING:
     from oodil.config.settings import ExpertConfig
@@ -188,7 +188,8 @@ class GymScenario:
                                  f"imitated by the target")
             sources.append(GymSource(
                 name, spec,
-                max(1, round(int(counts[name]) * fraction)), s["transferable"],
+                demo_amount(counts[name], fraction, f"gym.trajectories.{name}", whole=True),
+                s["transferable"],
                 str(expert.get("algo", "sac")), int(expert.get("steps", 20_000)),
                 tuple(sorted((expert.get("kwargs") or {}).items()))))
         return cls(target, tuple(sources), int(p["max_episode_steps"]), int(space.shape[0]),

@@ -20,7 +20,7 @@ import numpy as np
 
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
-from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, find_source
+from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, demo_amount, find_source
 
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
@@ -100,7 +100,8 @@ class MujocoScenario:
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
-                                     max(1, round(int(counts[name]) * fraction)),
+                                     demo_amount(counts[name], fraction,
+                                                 f"{scenario}.trajectories.{name}", whole=True),
                                      bool(s["transferable"]) if s.get("transferable") is not None
                                      else i in nearest,
                                      None if s.get("expert_seed") is None

@@ -44,6 +44,7 @@ from oodil.scenarios.base import (
     StepsPerSource,
     check_fraction,
     check_keys,
+    demo_amount,
     find_source,
 )
 
@@ -244,7 +245,7 @@ class PandaScenario(StepsPerSource):
         check_keys(p, {"target", "sources", "max_episode_steps"}, "panda")
         sources = tuple(
             PandaSource(name, tuple(sorted(int(j) for j in s["disabled"])), str(s["rule"]),
-                        max(1, round(float(s["steps"]) * fraction)),
+                        demo_amount(s["steps"], fraction, f"panda.sources.{name}.steps"),
                         tuple(sorted((int(j), float(a)) for j, a in
                                      (s.get("held") or {}).items())))
             for name, s in p["sources"].items())
