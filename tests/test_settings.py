@@ -72,7 +72,8 @@ def _first_source(p: dict) -> str:
     ("hopper", "trajectories", 0, r"hopper\.trajectories\.gravity_15 is 0: a source needs at "
                                   r"least 1 \(remove it"),
     ("hopper", "trajectories", 2.5, r"hopper\.trajectories\.gravity_15 must be a whole number"),
-    ("walker2d", "trajectories", "ten", r"walker2d\.trajectories\.\w+ must be a number"),
+    ("walker2d", "trajectories", "ten", r"walker2d\.trajectories\.\w+ must be a finite number"),
+    ("hopper", "trajectories", float("inf"), r"hopper\.trajectories\.gravity_15 must be a finite"),
     ("driving", "steps", 0, r"driving\.sources\.\w+\.steps is 0: a source needs at least 1"),
     ("panda", "steps", -5, r"panda\.sources\.joint_1\.steps is -5: a source needs"),
 ])

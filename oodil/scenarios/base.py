@@ -8,6 +8,7 @@ A scenario is one module under ``oodil/scenarios`` and one entry of ``REGISTRY``
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from math import isfinite
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
@@ -123,11 +124,11 @@ def check_fraction(fraction: float) -> None:
 
 def demo_amount(value: Any, fraction: float, where: str, whole: bool = False) -> int:
     """A source's demonstration amount (``whole``: a count of trajectories) scaled by
-    ``demos.fraction`` and rounded, at least 1. A value that is not a number, is below 1 or
+    ``demos.fraction`` and rounded, at least 1. A value that is not a finite number, is below 1 or
     (``whole``) is not a whole number is refused by name: a source is left out of the pool by
     removing it from ``sources``, never by an amount that would be rounded up to 1."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ValueError(f"{where} must be a number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not isfinite(value):
+        raise ValueError(f"{where} must be a finite number, got {value!r}")
     if value < 1:
         raise ValueError(f"{where} is {value!r}: a source needs at least 1 (remove it from "
                          f"the scenario's sources to leave it out of the pool)")
