@@ -92,6 +92,7 @@ stages:
         - oodil/runtime/paths.py
         - oodil/runtime/progress.py
         - oodil/runtime/stage.py
+        - oodil/runtime/threads.py
         - oodil/scenarios
         - data/checked.txt
       params:
@@ -134,6 +135,7 @@ stages:
       - oodil/runtime/paths.py
       - oodil/runtime/progress.py
       - oodil/runtime/stage.py
+      - oodil/runtime/threads.py
       - oodil/scenarios
       - data/models/experts
       - data/checked.txt
@@ -336,6 +338,7 @@ stages:
       - oodil/runtime/progress.py
       - oodil/runtime/provenance.py
       - oodil/runtime/stage.py
+      - oodil/runtime/threads.py
       - oodil/scenarios
       - data/demos/demos.parquet
       - data/weights

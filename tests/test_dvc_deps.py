@@ -4,8 +4,14 @@
 from __future__ import annotations
 
 import ast
+import importlib.util
+import json
+import py_compile
+import subprocess
+import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -123,3 +129,17 @@ def test_no_stage_depends_on_the_report_formatters():
         for formatter in REPORT_FORMATTERS:
             assert formatter not in reached, f"stage {name} imports {formatter}"
             assert not covered(REPO / formatter, deps), f"stage {name} depends on {formatter}"
+
+
+@pytest.mark.slow
+def test_dvc_lock_records_the_code_of_this_checkout():
+    """dvc.lock's code hashes are this checkout's (run `dvc repro` after changing code), and
+    Python's caches are not part of them (.dvcignore)."""
+    source = REPO / "oodil" / "adversarial" / "gail.py"  # in a directory dep of four stages
+    py_compile.compile(str(source), cfile=importlib.util.cache_from_source(str(source)))
+    out = subprocess.run([sys.executable, "-m", "dvc", "status", "--json"], cwd=REPO,
+                         capture_output=True, text=True, check=True).stdout
+    stale = {stage: path for stage, changes in json.loads(out or "{}").items()
+             for change in changes for path in change.get("changed deps", {})
+             if path.startswith(("oodil/", "stages/"))}
+    assert not stale, f"dvc.lock is stale for code (run `dvc repro`): {stale}"

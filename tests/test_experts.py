@@ -90,3 +90,26 @@ def test_the_experts_stage_output_serves_as_a_saved_experts_folder(tmp_path):
     other = scenarios.build(compose([*tiny, "hopper.sources.gravity_2.gravity=3.0"]))
     with pytest.raises(ExpertsFolderError, match=r"gravity_2: gravity 2.0 \(the settings: 3.0\)"):
         check_experts(tmp_path, other, cfg)
+
+
+def test_an_expert_is_the_same_whatever_the_callers_thread_count():
+    """Experts train in one torch thread, so the machine's core count cannot change them (two
+    threads train another expert from the same seed)."""
+    import hashlib
+
+    import torch
+
+    def digest() -> str:
+        model, _ = train_expert("halfcheetah", {"leg_force": [1.0, 0.9]}, TINY, seed=0)
+        return hashlib.sha256(b"".join(p.detach().numpy().tobytes()
+                                       for p in model.policy.parameters())).hexdigest()
+
+    previous = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        with_two = digest()
+        assert torch.get_num_threads() == 2  # the caller's count comes back
+        torch.set_num_threads(1)
+        assert digest() == with_two
+    finally:
+        torch.set_num_threads(previous)

@@ -21,7 +21,7 @@ halfcheetah:
 demos: {fraction: 1.0}
 experts: {steps: 1000000}  # own dynamics, 10 episodes, 2026-12-15: (1, 0.9) 5,434 ± 59;
                            # (0.9, 1) 4,934 ± 112; (1, 0.05) 4,664 ± 95; (0.05, 1) 4,841 ± 61;
-                           # the code of 2026-12-18 trains others (experts/README.md)
+                           # thread count not on record; one thread trains others (experts/README.md)
 cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,

@@ -31,6 +31,7 @@ from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.runtime.progress import silence_sb3
+from oodil.runtime.threads import one_torch_thread
 
 
 class _Progress(BaseCallback):
@@ -47,17 +48,21 @@ class _Progress(BaseCallback):
 
 def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                  progress: Callable[[int], None] | None = None) -> tuple[TRPO, VecNormalize]:
-    venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics), n_envs=cfg.n_envs,
-                        seed=seed)
-    venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
-    model = TRPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
-                 learning_rate=cfg.learning_rate, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda,
-                 cg_max_steps=cfg.cg_max_steps, cg_damping=cfg.cg_damping,
-                 n_critic_updates=cfg.n_critic_updates, target_kl=cfg.target_kl, seed=seed,
-                 device="cpu", verbose=0, policy_kwargs={"net_arch": list(cfg.policy_hidden)})
-    silence_sb3(model)
-    model.learn(total_timesteps=cfg.steps,
-                callback=_Progress(progress) if progress is not None else None)
+    """TRPO on the source's true reward, in one torch thread: the same seed gives the same
+    expert whatever the machine's core count (two threads train another one)."""
+    with one_torch_thread():
+        venv = make_vec_env(lambda: make_mujoco_env(scenario, dynamics), n_envs=cfg.n_envs,
+                            seed=seed)
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
+        model = TRPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                     learning_rate=cfg.learning_rate, gamma=cfg.gamma,
+                     gae_lambda=cfg.gae_lambda, cg_max_steps=cfg.cg_max_steps,
+                     cg_damping=cfg.cg_damping, n_critic_updates=cfg.n_critic_updates,
+                     target_kl=cfg.target_kl, seed=seed, device="cpu", verbose=0,
+                     policy_kwargs={"net_arch": list(cfg.policy_hidden)})
+        silence_sb3(model)
+        model.learn(total_timesteps=cfg.steps,
+                    callback=_Progress(progress) if progress is not None else None)
     return model, venv
 
 
