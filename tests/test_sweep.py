@@ -212,8 +212,15 @@ def fake_experts(folder, scenario: str = "hopper") -> dict:
     (lambda d: edit_json(d / "gravity_2/expert.json", env_steps=20000),
      "env_steps 20000 (the settings: 1000000)"),
     (lambda d: edit_json(d / "gravity_2/expert.json", kind="none"), "kind 'none'"),
+    (lambda d: edit_json(d / "gravity_1/expert.json",
+                         trpo={**json.loads((d / "gravity_1/expert.json").read_text())["trpo"],
+                               "target_kl": 0.04}),
+     "source gravity_1: trpo.target_kl 0.04 (the settings: 0.01)"),
+    (lambda d: edit_json(d / "gravity_1/expert.json", trpo=None),
+     "trpo.n_envs '(none)' (the settings: 2)"),
     (lambda d: (d / "gravity_2/vecnormalize.pkl").unlink(), "lacks vecnormalize.pkl"),
-], ids=["no folder", "no source", "dynamics", "expert_seed", "steps", "no expert", "no file"])
+], ids=["no folder", "no source", "dynamics", "expert_seed", "steps", "no expert", "recipe",
+        "no recipe", "no file"])
 def test_a_sweep_refuses_an_experts_folder_that_does_not_serve_its_scenario(
         tmp_path, capsys, spoil, message):
     """Before any run starts, in one line naming the source; a stale expert is never used."""
@@ -240,3 +247,23 @@ def test_every_mujoco_sweep_file_names_its_scenarios_committed_experts():
         grid = Grid.load(path)
         if grid.scenario.split("_")[0] in ("hopper", "walker2d", "halfcheetah"):
             assert grid.experts == f"experts/{grid.scenario}", path.name
+
+
+def test_every_committed_expert_is_what_its_scenario_would_train_now():
+    """A committed expert.json names the dynamics, seed, steps and TRPO recipe of its
+    scenario's settings, so a sweep never refuses (or, worse, accepts) it by mistake."""
+    from oodil import scenarios
+    from oodil.config.compose import compose
+    from oodil.config.settings import ExpertConfig
+    from oodil.scenarios.saved_experts import stale_fields
+
+    checked = 0
+    for folder in sorted(p for p in (REPO / "experts").iterdir() if p.is_dir()):
+        params = compose([f"scenario={folder.name}"])
+        scen = scenarios.build(params)
+        cfg = ExpertConfig.from_params(params["experts"])
+        for path in sorted(folder.glob("*/expert.json")):
+            stored = json.loads(path.read_text())
+            assert stale_fields(stored, scen, path.parent.name, cfg) == [], path
+            checked += 1
+    assert checked >= 4

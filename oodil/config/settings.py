@@ -307,6 +307,11 @@ class ExpertConfig:
     def from_params(cls, p: dict) -> ExpertConfig:
         return dataclass_from_section(cls, "experts", p)
 
+    def recipe(self) -> dict:
+        """The settings that shape a trained expert besides its steps (not its evaluation)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name not in ("steps", "eval_episodes")}
+
 
 @dataclass(frozen=True)
 class DemosSettings:

@@ -170,13 +170,14 @@ class MujocoScenario:
 
     def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
         """expert.json's description of source ``name``'s TRPO expert, without its
-        evaluation; trained under the source's ``expert_seed`` where it has one, else under
-        ``seed`` (None: no seed stated)."""
+        evaluation: its dynamics, seed (the source's ``expert_seed`` where it has one, else
+        ``seed``; None: no seed stated), steps and TRPO recipe."""
         source = self.source(name)
         if source.expert_seed is not None:
             seed = source.expert_seed
         return {"source": name, "kind": "trpo", **source.dynamics,
-                **({} if seed is None else {"seed": seed}), "env_steps": cfg.steps}
+                **({} if seed is None else {"seed": seed}), "env_steps": cfg.steps,
+                "trpo": cfg.recipe()}
 
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """TRPO on the source's own true reward, saved with its normaliser and evaluated on

@@ -3,8 +3,8 @@ one subfolder per source, as the experts stage writes ``data/models/experts/<sou
 
 It serves a scenario only if every source has its subfolder, holding the files the scenario's
 demonstrator loads and an ``expert.json`` whose description (``demonstrator_record``: kind,
-dynamics, training steps, and the seed where the source fixes one) equals what the experts
-stage would write under the settings now; anything else is refused, naming the source, so a
+dynamics, training steps and recipe, and the seed where the source fixes one) equals what the
+experts stage would write under the settings now; anything else is refused, naming the source, so a
 stale expert is never used in silence. The seed a source does not fix is not compared: one set
 of experts serves every replicate seed.
 """
@@ -31,6 +31,26 @@ def _plain(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
+def _flat(record: dict) -> dict:
+    """A record with its nested blocks' keys dotted (``trpo.target_kl``)."""
+    flat = {}
+    for key, value in record.items():
+        if isinstance(value, dict):
+            flat.update({f"{key}.{inner}": item for inner, item in value.items()})
+        else:
+            flat[key] = value
+    return flat
+
+
+def stale_fields(stored: dict, scenario: Scenario, name: str, cfg: ExpertConfig) -> list[str]:
+    """Where an ``expert.json`` differs from what the experts stage would write for source
+    ``name`` under the settings now, one ``key value (the settings: value)`` each."""
+    wanted = _flat(_plain(scenario.demonstrator_record(name, cfg, seed=None)))
+    stored = _flat(stored)
+    return [f"{key} {stored.get(key, '(none)')!r} (the settings: {value!r})"
+            for key, value in wanted.items() if stored.get(key) != value]
+
+
 def check_experts(folder: str | os.PathLike, scenario: Scenario, cfg: ExpertConfig) -> None:
     """Refuse ``folder`` unless it holds, for every source of ``scenario``, a demonstrator
     made under the settings now (see the module's docstring)."""
@@ -50,9 +70,7 @@ def check_experts(folder: str | os.PathLike, scenario: Scenario, cfg: ExpertConf
             raise ExpertsFolderError(f"experts: {path} is not readable JSON ({exc})") from exc
         if not isinstance(stored, dict):
             raise ExpertsFolderError(f"experts: {path} does not hold a JSON object")
-        wanted = _plain(scenario.demonstrator_record(source.name, cfg, seed=None))
-        differing = [f"{key} {stored.get(key, '(none)')!r} (the settings: {value!r})"
-                     for key, value in wanted.items() if stored.get(key) != value]
+        differing = stale_fields(stored, scenario, source.name, cfg)
         if differing:
             raise ExpertsFolderError(f"experts: {path} is stale for {scenario.name}'s source "
                                      f"{source.name}: {'; '.join(differing)}")
