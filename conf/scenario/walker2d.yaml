@@ -21,8 +21,9 @@ walker2d:
   max_episode_steps: 1000
 
 demos: {fraction: 1.0}
-experts: {steps: 1000000}  # measured on own dynamics, 10 episodes: 24.8 4,102 ± 110 (seed 1);
-                           # 9.9 2,379 ± 720; 3.9 4,778 ± 1,044; 1.1 4,123 ± 174
+experts: {steps: 1000000}  # own dynamics, 10 episodes, before 2026-12-18 (thread count not on
+                           # record): 24.8 4,102 ± 110 (seed 1); 9.9 2,379 ± 720; 3.9 4,778 ±
+                           # 1,044; 1.1 4,123 ± 174; one thread trains others (experts/README.md)
 cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
