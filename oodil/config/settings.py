@@ -285,6 +285,16 @@ class GAILConfig:
         return cls.from_params(params["gail"], params["transfer"].get("gail"), "transfer.gail")
 
 
+def dotted(value: Any, prefix: str = "") -> dict[str, Any]:
+    """Nested dicts as one dict of dotted keys (``gail.n_envs``), under ``prefix`` if given."""
+    if isinstance(value, dict):
+        out: dict[str, Any] = {}
+        for k, v in value.items():
+            out.update(dotted(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    return {prefix: value}
+
+
 @dataclass(frozen=True)
 class ExpertConfig:
     """TRPO settings, rl-zoo's for Hopper (``experts`` in params.yaml)."""

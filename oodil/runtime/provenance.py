@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from oodil.config.settings import ParamsError
+from oodil.config.settings import ParamsError, dotted
 from oodil.runtime import paths
 
 FILE = "settings.json"
@@ -19,22 +19,13 @@ STAGE_BLOCKS = {"transfer": ("seed", "scenario", "methods", "cluster", "transfer
 STAGE_OUTPUT = {"transfer": paths.WEIGHTS, "imitate": paths.POLICY_MODELS}  # holds settings.json
 
 
-def _flat(value: Any, prefix: str) -> dict[str, Any]:
-    if isinstance(value, dict):
-        out: dict[str, Any] = {}
-        for k, v in value.items():
-            out.update(_flat(v, f"{prefix}.{k}"))
-        return out
-    return {prefix: value}
-
-
 def stage_settings(stage: str, params: dict) -> dict[str, Any]:
     """The dotted settings ``stage`` reads from ``params``."""
     blocks = (*STAGE_BLOCKS[stage], params["scenario"])
     out: dict[str, Any] = {}
     for block in blocks:
         if block in params:
-            out.update(_flat(params[block], block))
+            out.update(dotted(params[block], block))
     return out
 
 

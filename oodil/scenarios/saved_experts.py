@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from oodil.config.settings import ExpertConfig, ParamsError
+from oodil.config.settings import ExpertConfig, ParamsError, dotted
 from oodil.scenarios.base import Scenario
 
 EXPERT_JSON = "expert.json"
@@ -31,22 +31,11 @@ def _plain(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
-def _flat(record: dict) -> dict:
-    """A record with its nested blocks' keys dotted (``trpo.target_kl``)."""
-    flat = {}
-    for key, value in record.items():
-        if isinstance(value, dict):
-            flat.update({f"{key}.{inner}": item for inner, item in value.items()})
-        else:
-            flat[key] = value
-    return flat
-
-
 def stale_fields(stored: dict, scenario: Scenario, name: str, cfg: ExpertConfig) -> list[str]:
     """Where an ``expert.json`` differs from what the experts stage would write for source
     ``name`` under the settings now, one ``key value (the settings: value)`` each."""
-    wanted = _flat(_plain(scenario.demonstrator_record(name, cfg, seed=None)))
-    stored = _flat(stored)
+    wanted = dotted(_plain(scenario.demonstrator_record(name, cfg, seed=None)))
+    stored = dotted(stored)
     return [f"{key} {stored.get(key, '(none)')!r} (the settings: {value!r})"
             for key, value in wanted.items() if stored.get(key) != value]
 
