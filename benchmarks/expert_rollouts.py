@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from oodil import scenarios
 from oodil.config.compose import compose
 from oodil.config.settings import ExpertConfig
 from oodil.data.demos import Demonstrations
@@ -96,7 +97,7 @@ def main() -> None:
     print(f"torch threads: {torch.get_num_threads()}")
     params = compose([f"scenario={args.scenario}"])
     block = params[args.scenario]
-    dynamics = {k: v for k, v in block["sources"][args.source].items() if k != "expert_seed"}
+    dynamics = scenarios.build(params).source(args.source).dynamics
     steps = int(block["demo_steps"])
     seed = 0  # the demos stage's first source under seed 0: seed * 100_000 + 0
     path = args.expert

@@ -76,9 +76,7 @@ def test_the_experts_stage_output_serves_as_a_saved_experts_folder(tmp_path):
     from oodil.data import write_json
     from oodil.scenarios.saved_experts import ExpertsFolderError, check_experts
 
-    tiny = ["scenario=hopper", "experts.steps=256", "experts.n_steps=128",
-            "experts.batch_size=64", "experts.n_critic_updates=1", "experts.eval_episodes=1",
-            "experts.policy_hidden=[8,8]", "hopper.max_episode_steps=20"]
+    tiny = TINY_HOPPER
     params = compose(tiny)
     scenario = scenarios.build(params)
     cfg = ExpertConfig.from_params(params["experts"])
@@ -90,6 +88,48 @@ def test_the_experts_stage_output_serves_as_a_saved_experts_folder(tmp_path):
     other = scenarios.build(compose([*tiny, "hopper.sources.gravity_2.gravity=3.0"]))
     with pytest.raises(ExpertsFolderError, match=r"gravity_2: gravity 2.0 \(the settings: 3.0\)"):
         check_experts(tmp_path, other, cfg)
+
+
+TINY_HOPPER = ["scenario=hopper", "experts.steps=256", "experts.n_steps=128",
+               "experts.batch_size=64", "experts.n_critic_updates=1", "experts.eval_episodes=1",
+               "experts.policy_hidden=[8,8]", "hopper.max_episode_steps=20"]
+
+
+def test_a_sources_expert_block_trains_its_expert_under_its_own_seed_and_settings(tmp_path):
+    """``expert: {seed, <experts setting>}`` replaces the run's for that source alone, in what
+    is trained and in expert.json; the other sources keep the run's."""
+    from oodil import scenarios
+    from oodil.config.compose import compose
+
+    params = compose([*TINY_HOPPER, "+hopper.sources.gravity_2.expert={seed: 3, "
+                                    "policy_hidden: [4, 4], target_kl: 0.05}"])
+    scenario = scenarios.build(params)
+    cfg = ExpertConfig.from_params(params["experts"])
+    info = scenario.train_demonstrator("gravity_2", cfg, 0, tmp_path)
+    assert info["seed"] == 3
+    assert info["trpo"] == {**cfg.recipe(), "policy_hidden": (4, 4), "target_kl": 0.05}
+    assert Expert(tmp_path).model.policy.net_arch == [4, 4]
+    assert scenario.demonstrator_record("gravity_1", cfg, 0)["trpo"] == cfg.recipe()
+    assert scenario.demonstrator_record("gravity_1", cfg, 0)["seed"] == 0
+
+
+@pytest.mark.parametrize("override, message", [
+    ("+hopper.sources.gravity_2.expert_seed=1",
+     "unknown hopper.sources.gravity_2 settings: hopper.sources.gravity_2.expert_seed"),
+    ("+hopper.sources.gravity_2.expert={eval_episodes: 3}",
+     "unknown hopper.sources.gravity_2.expert settings: "
+     "hopper.sources.gravity_2.expert.eval_episodes"),
+    ("+hopper.sources.gravity_2.expert={target_kl: big}",
+     "hopper.sources.gravity_2.expert.target_kl must be float"),
+    ("+hopper.sources.gravity_2.expert={seed: -1}",
+     "hopper.sources.gravity_2.expert.seed must be a whole number"),
+])
+def test_a_sources_expert_block_is_checked_by_its_dotted_name(override, message):
+    from oodil import scenarios
+    from oodil.config.compose import compose
+
+    with pytest.raises(ValueError, match=message):
+        scenarios.build(compose([*TINY_HOPPER, override]))
 
 
 def test_an_expert_is_the_same_whatever_the_callers_thread_count():

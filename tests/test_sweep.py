@@ -219,7 +219,7 @@ def fake_experts(folder, scenario: str = "hopper") -> dict:
     (lambda d: edit_json(d / "gravity_1/expert.json", trpo=None),
      "trpo.n_envs '(none)' (the settings: 2)"),
     (lambda d: (d / "gravity_2/vecnormalize.pkl").unlink(), "lacks vecnormalize.pkl"),
-], ids=["no folder", "no source", "dynamics", "expert_seed", "steps", "no expert", "recipe",
+], ids=["no folder", "no source", "dynamics", "own seed", "steps", "no expert", "recipe",
         "no recipe", "no file"])
 def test_a_sweep_refuses_an_experts_folder_that_does_not_serve_its_scenario(
         tmp_path, capsys, spoil, message):

@@ -8,7 +8,9 @@ halfcheetah:
   target: {leg_force: [1.0, 1.0]}
   sources:               # by name ('p' for the decimal point); experts@<name> depends on its
                          # entry only
-    leg_force_1_0p9: {leg_force: [1.0, 0.9]}
+    leg_force_1_0p9: {leg_force: [1.0, 0.9], expert: {target_kl: 0.04}}  # rl-zoo's
+                         # HalfCheetah TRPO recipe: under Hopper's (target_kl 0.01) seeds 0-2
+                         # stalled at 1,740, 1,788, 532 on its own dynamics; 0.04 reached 4,222
     leg_force_0p9_1: {leg_force: [0.9, 1.0]}
     leg_force_1_0p05: {leg_force: [1.0, 0.05]}
     leg_force_0p05_1: {leg_force: [0.05, 1.0]}
@@ -19,9 +21,7 @@ halfcheetah:
   max_episode_steps: 1000
 
 demos: {fraction: 1.0}
-experts: {steps: 1000000}  # own dynamics, 10 episodes, 2026-12-15: (1, 0.9) 5,434 ± 59;
-                           # (0.9, 1) 4,934 ± 112; (1, 0.05) 4,664 ± 95; (0.05, 1) 4,841 ± 61;
-                           # thread count not on record; one thread trains others (experts/README.md)
+experts: {steps: 1000000}  # own dynamics, 10 episodes: experts/README.md
 cluster: {n_clusters: 5, sub_length: 20}
 gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: true,
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,

@@ -14,7 +14,8 @@ halfcheetah:
   variant: feasible
   target: {leg_force: [1.0, 1.0]}
   sources:               # transferable stated from the replay, not from the distance rule
-    leg_force_1_0p9: {leg_force: [1.0, 0.9], transferable: true}
+    leg_force_1_0p9: {leg_force: [1.0, 0.9], transferable: true,
+                      expert: {target_kl: 0.04}}  # as halfcheetah.yaml's
     leg_force_0p9_1: {leg_force: [0.9, 1.0], transferable: true}
     leg_force_1_3: {leg_force: [1.0, 3.0], transferable: false}
     leg_force_3_1: {leg_force: [3.0, 1.0], transferable: false}

@@ -8,9 +8,10 @@ hopper:
   target: {gravity: 12.0}
   sources:               # each source's dynamics, by name ('p' for the decimal point: DVC
                          # reads '.' in a params key as a level); experts@<name> depends on
-                         # its entry only
+                         # its entry only; `expert: {seed: .., <experts setting>: ..}` gives
+                         # a source's expert its own seed or TRPO settings
     gravity_15: {gravity: 15.0}
-    gravity_9p8: {gravity: 9.8, expert_seed: 1}  # seed 0's TRPO expert stalled at 1,672 on
+    gravity_9p8: {gravity: 9.8, expert: {seed: 1}}  # seed 0's TRPO expert stalled at 1,672 on
                          # its own dynamics (measured); seed 1 is used
     gravity_2: {gravity: 2.0}
     gravity_1: {gravity: 1.0}

@@ -8,7 +8,7 @@ walker2d:
   target: {foot_friction: 19.9}
   sources:               # by name ('p' for the decimal point); experts@<name> depends on its
                          # entry only
-    foot_friction_24p8: {foot_friction: 24.8, expert_seed: 1}  # seed 0's TRPO expert reached
+    foot_friction_24p8: {foot_friction: 24.8, expert: {seed: 1}}  # seed 0's TRPO expert reached
                          # only 825 ± 455 on its own dynamics at 1M steps (measured); seed 1
                          # reached 4,102 ± 110
     foot_friction_9p9: {foot_friction: 9.9}

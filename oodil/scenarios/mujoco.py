@@ -11,13 +11,14 @@ put no paper figure beside it.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from oodil.config.settings import ExpertConfig, dataclass_from_section
 from oodil.data.demos import Demonstrations
 from oodil.envs.mujoco_dynamics import ENV_IDS, MujocoDynamics
 from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, demo_amount, find_source
@@ -25,9 +26,11 @@ from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, demo_amo
 if TYPE_CHECKING:
     from gymnasium.vector import VectorEnv
 
-    from oodil.config.settings import ExpertConfig
-
 N_TRANSFERABLE = 2  # the paper: the two sources nearest the target's dynamics
+DYNAMICS_KEY = {"hopper": "gravity", "walker2d": "foot_friction", "halfcheetah": "leg_force"}
+# What a source's ``expert`` block may set: its seed and any ``experts`` setting but the
+# evaluation, which every source shares.
+EXPERT_KEYS = {"seed"} | set(ExpertConfig.__dataclass_fields__) - {"eval_episodes"}
 # Observation sizes of the v5 envs without the x-position (one more with it).
 OBS_DIM = {"hopper": 11, "walker2d": 17, "halfcheetah": 17}
 
@@ -38,20 +41,41 @@ class MujocoSource:
     dynamics: dict  # e.g. {"gravity": 9.8}
     demos: int  # trajectories to collect
     transferable: bool
-    expert_seed: int | None = None  # trains this source's expert with this seed, not params'
+    expert: tuple[tuple[str, Any], ...] = ()  # its own expert seed and settings (``expert``)
+
+    def expert_settings(self, cfg: ExpertConfig, seed: int | None
+                        ) -> tuple[ExpertConfig, int | None]:
+        """The ``experts`` settings and seed this source's expert trains under: the run's,
+        with what its ``expert`` block sets in their place."""
+        own = dict(self.expert)
+        return replace(cfg, **{k: v for k, v in own.items() if k != "seed"}), own.get("seed", seed)
 
 
 def dynamics_vector(scenario: str, d: dict) -> np.ndarray:
-    dyn = MujocoDynamics.from_dict(scenario, d)
-    value = {"hopper": dyn.gravity, "walker2d": dyn.foot_friction,
-             "halfcheetah": dyn.leg_force}[scenario]
+    value = getattr(MujocoDynamics.from_dict(scenario, d), DYNAMICS_KEY[scenario])
     if value is None:
         raise ValueError(f"{scenario} dynamics need their parameter, got {d}")
     return np.atleast_1d(np.asarray(value, dtype=np.float64))
 
 
 def _dynamics_only(d: dict) -> dict:
-    return {k: v for k, v in d.items() if k in ("gravity", "foot_friction", "leg_force")}
+    return {k: v for k, v in d.items() if k in DYNAMICS_KEY.values()}
+
+
+def _own_expert(block: Any, where: str) -> tuple[tuple[str, Any], ...]:
+    """A source's ``expert`` block, checked and typed: ``seed`` and ``experts`` settings."""
+    if block is None:
+        return ()
+    check_keys(block, EXPERT_KEYS, where)
+    settings = {k: v for k, v in block.items() if k != "seed"}
+    typed = dataclass_from_section(ExpertConfig, where, settings)
+    own = {k: getattr(typed, k) for k in settings}
+    if "seed" in block:
+        seed = block["seed"]
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"{where}.seed must be a whole number >= 0, got {seed!r}")
+        own["seed"] = seed
+    return tuple(sorted(own.items()))
 
 
 @dataclass(frozen=True)
@@ -97,6 +121,9 @@ class MujocoScenario:
         if set(counts) != set(p["sources"]):
             raise ValueError(f"{scenario}.trajectories must name every source once: got "
                              f"{sorted(counts)}, sources {sorted(p['sources'])}")
+        for name, s in items:
+            check_keys(s, {DYNAMICS_KEY[scenario], "transferable", "expert"},
+                       f"{scenario}.sources.{name}")
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
@@ -104,8 +131,8 @@ class MujocoScenario:
                                                  f"{scenario}.trajectories.{name}", whole=True),
                                      bool(s["transferable"]) if s.get("transferable") is not None
                                      else i in nearest,
-                                     None if s.get("expert_seed") is None
-                                     else int(s["expert_seed"]))
+                                     _own_expert(s.get("expert"),
+                                                 f"{scenario}.sources.{name}.expert"))
                         for i, (name, s) in enumerate(items))
         return cls(scenario, target, sources, int(p["demo_steps"]), bool(p["include_x"]),
                    int(p["max_episode_steps"]), p.get("variant"))
@@ -170,18 +197,17 @@ class MujocoScenario:
 
     def demonstrator_record(self, name: str, cfg: ExpertConfig, seed: int | None) -> dict:
         """expert.json's description of source ``name``'s TRPO expert, without its
-        evaluation: its dynamics, seed (the source's ``expert_seed`` where it has one, else
-        ``seed``; None: no seed stated), steps and TRPO recipe."""
+        evaluation: its dynamics, seed, steps and TRPO recipe (the source's ``expert`` block
+        over ``cfg`` and ``seed``; a seed of None: none stated)."""
         source = self.source(name)
-        if source.expert_seed is not None:
-            seed = source.expert_seed
+        cfg, seed = source.expert_settings(cfg, seed)
         return {"source": name, "kind": "trpo", **source.dynamics,
                 **({} if seed is None else {"seed": seed}), "env_steps": cfg.steps,
                 "trpo": cfg.recipe()}
 
     def train_demonstrator(self, name: str, cfg: ExpertConfig, seed: int, out: Path) -> dict:
         """TRPO on the source's own true reward, saved with its normaliser and evaluated on
-        its own dynamics (under the source's ``expert_seed`` where it has one)."""
+        its own dynamics (under the source's ``expert`` block where it has one)."""
         from oodil.runtime.progress import step_printer
         from oodil.scenarios.experts import (
             Expert,
@@ -193,7 +219,7 @@ class MujocoScenario:
 
         source = self.source(name)
         record = self.demonstrator_record(name, cfg, seed)
-        seed = record["seed"]
+        cfg, seed = source.expert_settings(cfg, seed)
         report = step_printer(f"experts {name}", cfg.steps, every=0.1)
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
                                    progress=lambda n: report(n, {}))
