@@ -132,6 +132,41 @@ def test_a_sources_expert_block_is_checked_by_its_dotted_name(override, message)
         scenarios.build(compose([*TINY_HOPPER, override]))
 
 
+@pytest.mark.parametrize("pitch, ends", [(0.5, False), (1.7, True), (-1.7, True)])
+def test_an_expert_trains_in_episodes_that_end_once_it_tips_past_max_pitch(pitch, ends):
+    """``experts.max_pitch`` ends a training episode once |torso pitch| exceeds it; without it
+    (and in evaluation and demos, which use the plain env) episodes never end so."""
+    from dataclasses import replace
+
+    from oodil.envs.mujoco_dynamics import make_mujoco_env
+    from oodil.scenarios.experts import training_env
+
+    def first_step_ends(env) -> bool:
+        state = make_mujoco_env("halfcheetah", {"leg_force": [1.0, 3.0]}).reset(seed=0)[1]
+        qpos_qvel = state["sim_state"].copy()
+        qpos_qvel[2] = pitch  # rooty
+        env.reset(seed=0, options={"state": qpos_qvel})
+        return env.step(np.zeros(6))[2]
+
+    dynamics = {"leg_force": [1.0, 3.0]}
+    assert first_step_ends(training_env("halfcheetah", dynamics, replace(TINY, max_pitch=1.57))) \
+        is ends
+    assert first_step_ends(training_env("halfcheetah", dynamics, TINY)) is False
+
+
+def test_train_expert_trains_in_the_training_env():
+    """With ``max_pitch`` near 0 every HalfCheetah training episode ends within a few steps;
+    without it none ends within TINY's 512 steps (HalfCheetah never terminates)."""
+    from dataclasses import replace
+
+    dynamics = {"leg_force": [1.0, 0.9]}
+    tipped, _ = train_expert("halfcheetah", dynamics, replace(TINY, max_pitch=1e-6), seed=0)
+    lengths = [info["l"] for info in tipped.ep_info_buffer]
+    assert len(lengths) > 50 and max(lengths) < 10
+    plain, _ = train_expert("halfcheetah", dynamics, TINY, seed=0)
+    assert len(plain.ep_info_buffer) == 0
+
+
 def test_an_expert_is_the_same_whatever_the_callers_thread_count():
     """Experts train in one torch thread, so the machine's core count cannot change them (two
     threads train another expert from the same seed)."""

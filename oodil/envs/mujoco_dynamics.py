@@ -100,6 +100,20 @@ class ResettableMujoco(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
+class EndWhenTipped(gym.Wrapper):
+    """Ends an episode (``terminated``) once the torso pitch (qpos[2], rad) leaves
+    [-``max_pitch``, ``max_pitch``]: an expert trained in it learns to stay upright."""
+
+    def __init__(self, env: gym.Env, max_pitch: float) -> None:
+        super().__init__(env)
+        self.max_pitch = max_pitch
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        tipped = abs(float(self.unwrapped.data.qpos[2])) > self.max_pitch
+        return obs, reward, terminated or tipped, truncated, info
+
+
 def make_mujoco_env(scenario: str, dynamics: dict, include_x: bool = False,
                     **kwargs: Any) -> ResettableMujoco:
     """Factory: e.g. ``make_mujoco_env("hopper", {"gravity": 12.0})``."""
