@@ -62,14 +62,15 @@ def test_a_cell_is_its_replicates_with_iqm_interval_and_improvement(tmp_path):
     by = {(r["composition"], r["method"]): r for r in rows}
     cell = by[("1:1:25:25", "ours")]
     assert cell["n"] == 5 and cell["final_seeds"] == 10
-    assert cell["return_mean"] == 2500.0 and cell["return_std"] == round(np.std(ours, ddof=1), 1)
+    assert cell["return_mean"] == 2500.0 and cell["return_std"] == pytest.approx(np.std(ours,
+                                                                                      ddof=1))
     # IQM of 100, 2800, 3000, 3200, 3400: scipy trims int(0.25 * 5) = 1 run from each end
-    assert cell["return_iqm"] == round(trim_mean(ours, 0.25), 1) == 3000.0
+    assert cell["return_iqm"] == pytest.approx(trim_mean(ours, 0.25)) == 3000.0
     assert cell["return_ci_low"] <= 3000.0 <= cell["return_ci_high"]
     assert cell["return_poi"] is None  # ours is the reference
     naive_cell = by[("1:1:25:25", "naive_gail")]
     # ours > naive_gail in 18 of 25 pairs (3000 and 2800 beat 4 each, 100 none)
-    assert naive_cell["return_poi"] == 0.72
+    assert naive_cell["return_poi"] == pytest.approx(0.72)
     assert naive_cell["return_poi_low"] <= 0.72 <= naive_cell["return_poi_high"]
     assert cell["roc_auc"] == 0.9 and cell["paper_mean"] == 3113
     single = by[("1:1:1:1", "ours")]
@@ -276,3 +277,18 @@ def test_runs_of_one_composition_at_two_final_budgets_are_never_one_row(tmp_path
                               tmp_path / "docs", ROLES)  # the summary: a line per budget
     rows = [line.split(" | ")[:2] for line in summary.splitlines() if line.startswith("| hop")]
     assert rows == [["| hopper 1:1:25:25 (1M final)", "1"], ["| hopper 1:1:25:25 (3M final)", "1"]]
+
+
+def test_a_score_is_rounded_once_so_the_section_and_the_summary_print_the_same_figure():
+    """IQM 1277.48 prints as 1277 in a section's table and in the summary (rounding it to
+    1277.5 first gave 1278); report.csv keeps one decimal."""
+    import numpy as np
+
+    from oodil.reporting.document import iqm_text
+    from oodil.reporting.tables import csv_row, score_cells, score_texts
+
+    scores = np.array([[728.44], [1868.38], [1235.63]])
+    row = score_cells("return", scores, None, reps=200)
+    assert score_texts(row, "return")[0].split(" [")[0] == "1277"
+    assert iqm_text(scores, "return", reps=200).split(" [")[0] == "1277"
+    assert csv_row(row)["return_iqm"] == 1277.5

@@ -198,21 +198,20 @@ def run_scores(results: list[dict], key: str) -> np.ndarray | None:
 
 def score_cells(name: str, scores: np.ndarray | None, reference: np.ndarray | None,
                 reps: int) -> dict:
-    """mean, std (ddof 1; None for one run), IQM and its interval, P(reference > this)."""
-    digits = 1 if name == "return" else 3
+    """mean, std (ddof 1; None for one run), IQM and its interval, P(reference > this), unrounded:
+    each table rounds once, as it prints them (``csv_row``, ``score_texts``)."""
     out: dict = dict.fromkeys(f"{name}_{part}" for part in SCORE_PARTS)
     if scores is None:
         return out
     iqm, low, high = iqm_with_ci(scores, reps=reps)
-    out.update({f"{name}_mean": round(float(scores.mean()), digits),
-                f"{name}_std": (round(float(scores.std(ddof=1)), digits) if len(scores) > 1
-                                else None),
-                f"{name}_iqm": round(iqm, digits), f"{name}_ci_low": round(low, digits),
-                f"{name}_ci_high": round(high, digits)})
+    out.update({f"{name}_mean": float(scores.mean()),
+                f"{name}_std": float(scores.std(ddof=1)) if len(scores) > 1 else None,
+                f"{name}_iqm": float(iqm), f"{name}_ci_low": float(low),
+                f"{name}_ci_high": float(high)})
     if reference is not None:
         poi, low, high = improvement_with_ci(reference, scores, reps=reps)
-        out.update({f"{name}_poi": round(poi, 3), f"{name}_poi_low": round(low, 3),
-                    f"{name}_poi_high": round(high, 3)})
+        out.update({f"{name}_poi": float(poi), f"{name}_poi_low": float(low),
+                    f"{name}_poi_high": float(high)})
     return out
 
 
@@ -293,11 +292,22 @@ def weights_text(r: dict) -> str:
     return f"{r['roc_auc']:.3f}" + ("" if not steps else f" @ {steps / 1e6:.2f}M")
 
 
+def csv_row(row: dict) -> dict:
+    """A row as report.csv holds it: returns to 1 decimal, success and P(·) to 3."""
+    def rounded(key: str, value: object) -> object:
+        name, _, part = key.partition("_")
+        if name not in SCORES or part not in SCORE_PARTS or value is None:
+            return value
+        return round(float(value), 3 if name == "success" or part.startswith("poi") else 1)
+
+    return {key: rounded(key, value) for key, value in row.items()}
+
+
 def write_csv(rows: list[dict], path: Path) -> None:
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, FIELDS)
         writer.writeheader()
-        writer.writerows(rows)
+        writer.writerows(map(csv_row, rows))
 
 
 def write_report(rows: list[dict], out_dir: Path, proposed: str) -> list[Path]:
