@@ -26,6 +26,7 @@ experts:
   policy_hidden:
   - 64
   - 64
+  max_pitch: null
   eval_episodes: 10
 cluster:
   method: contrastive
