@@ -20,7 +20,8 @@ halfcheetah:
     leg_force_1_3: {leg_force: [1.0, 3.0], transferable: false, expert: {max_pitch: 1.5708}}
     leg_force_3_1: {leg_force: [3.0, 1.0], transferable: false, expert: {max_pitch: 1.5708}}
                          # their experts train in episodes that end once the torso tips past
-                         # vertical (π/2): without it each somersaulted (experts/README.md)
+                         # it: without it each somersaulted; π/2 still flipped (not frozen yet:
+                         # experts/README.md)
   trajectories: {leg_force_1_0p9: 100, leg_force_0p9_1: 100, leg_force_1_3: 250,
                  leg_force_3_1: 250}  # the paper's 2:2:5:5
   demo_steps: 1000
