@@ -77,6 +77,31 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     assert "ours" in table and "driving" in table
 
 
+@pytest.mark.slow
+def test_a_method_run_alone_scores_what_it_scores_beside_the_others(tmp_path, capsys):
+    """``split_methods``: each method's run redraws the same pool and clusters from the seed,
+    so its weights and scores are those of the run holding every method (the long grids are
+    split so that each run fits a session)."""
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(yaml.safe_dump({"scenario": "driving", "methods": ["ours", "naive_gail"],
+                                    "seeds": [1], "overrides": TINY}))
+    joint, split = tmp_path / "joint", tmp_path / "split"
+    assert main(["sweep", str(spec), "-o", str(joint), "--executor", "local",
+                 "--workers", "1"]) == 0
+    spec.write_text(spec.read_text() + "split_methods: true\n")
+    assert main(["sweep", str(spec), "-o", str(split), "--executor", "local",
+                 "--workers", "2"]) == 0
+    together = json.loads((joint / "driving_default_seed1/metrics/evaluate.json").read_text())
+    for method in ("ours", "naive_gail"):
+        alone = json.loads((split / f"driving_default_{method}_seed1/metrics/evaluate.json"
+                            ).read_text())
+        assert list(alone["methods"]) == [method]
+        assert alone["methods"][method] == together["methods"][method]
+    weights = "metrics/transfer.json"
+    ours = json.loads((split / "driving_default_ours_seed1" / weights).read_text())["ours"]
+    assert ours == json.loads((joint / "driving_default_seed1" / weights).read_text())["ours"]
+
+
 def test_a_bad_setting_or_bad_yaml_refuses_the_sweep_before_any_run(tmp_path, capsys):
     spec = tmp_path / "grid.yaml"
     spec.write_text(yaml.safe_dump({"scenario": "driving", "methods": ["ours"],
