@@ -8,10 +8,9 @@ walker2d:
   target: {foot_friction: 19.9}
   sources:               # by name ('p' for the decimal point); experts@<name> depends on its
                          # entry only
-    foot_friction_24p8: {foot_friction: 24.8, expert: {seed: 1}}  # seed 0's TRPO expert reached
-                         # only 825 ± 455 on its own dynamics at 1M steps (measured); seed 1
-                         # reached 4,102 ± 110
-    foot_friction_9p9: {foot_friction: 9.9}
+    foot_friction_24p8: {foot_friction: 24.8, expert: {seed: 1, steps: 2000000}}
+    foot_friction_9p9: {foot_friction: 9.9, expert: {seed: 1, steps: 2000000}}  # both fell
+                         # at 1M under every seed tried; at 2M they fall less (experts/README.md)
     foot_friction_3p9: {foot_friction: 3.9}
     foot_friction_1p1: {foot_friction: 1.1}
   trajectories: {foot_friction_24p8: 25, foot_friction_9p9: 50, foot_friction_3p9: 50,
