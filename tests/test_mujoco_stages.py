@@ -25,8 +25,14 @@ TINY_REST = ["cluster.n_clusters=2", "cluster.hidden=16", "cluster.pretrain_iter
 
 
 def tiny(name: str, *extra: str) -> dict:
-    return compose([f"scenario={name}", *TINY_EXPERT, f"{name}.demo_steps=40",
-                    f"{name}.max_episode_steps=40", *extra])
+    """The scenario on tiny budgets; a source's own ``expert.steps`` (Walker2d's 2M) shrinks too,
+    since it replaces ``experts.steps`` for that source."""
+    params = compose([f"scenario={name}", *TINY_EXPERT, f"{name}.demo_steps=40",
+                      f"{name}.max_episode_steps=40", *extra])
+    for source in params[name]["sources"].values():
+        if "steps" in (source.get("expert") or {}):
+            source["expert"]["steps"] = 512
+    return params
 
 
 def make_pool(work, params: dict) -> None:
