@@ -78,7 +78,7 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
 
 
 @pytest.mark.slow
-def test_a_method_run_alone_scores_what_it_scores_beside_the_others(tmp_path, capsys):
+def test_a_method_run_alone_scores_what_it_scores_beside_the_others(tmp_path):
     """``split_methods``: each method's run redraws the same pool and clusters from the seed,
     so its weights and scores are those of the run holding every method (the long grids are
     split so that each run fits a session)."""
