@@ -39,8 +39,6 @@ experts:                 # one demonstrator per source (stage experts@<source>)
   n_critic_updates: 20
   target_kl: 0.01
   policy_hidden: [64, 64]
-  max_pitch: null        # rad: training episodes end once the torso tips past it (null: never;
-                         # rl-zoo has none; evaluation and demos always run their full length)
   eval_episodes: 10      # episodes on the source's own dynamics, reported in experts.json
 
 cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)

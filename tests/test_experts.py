@@ -123,6 +123,11 @@ def test_a_sources_expert_block_trains_its_expert_under_its_own_seed_and_setting
      "hopper.sources.gravity_2.expert.target_kl must be float"),
     ("+hopper.sources.gravity_2.expert={seed: -1}",
      "hopper.sources.gravity_2.expert.seed must be a whole number"),
+    ("+hopper.sources.gravity_2.expert={max_pitch: 1.0}",  # the robot's, not its expert's
+     "unknown hopper.sources.gravity_2.expert settings: "
+     "hopper.sources.gravity_2.expert.max_pitch"),
+    ("+hopper.sources.gravity_2.max_pitch=-1",
+     "hopper.sources.gravity_2: max_pitch must be an angle > 0"),
 ])
 def test_a_sources_expert_block_is_checked_by_its_dotted_name(override, message):
     from oodil import scenarios
@@ -132,39 +137,56 @@ def test_a_sources_expert_block_is_checked_by_its_dotted_name(override, message)
         scenarios.build(compose([*TINY_HOPPER, override]))
 
 
+def test_a_sources_max_pitch_is_part_of_its_dynamics_but_not_of_its_distance():
+    """``max_pitch`` travels with the source's dynamics (its envs, its description) and leaves
+    the distance rule's labels as they were."""
+    from oodil import scenarios
+    from oodil.config.compose import compose
+
+    plain = scenarios.build(compose(TINY_HOPPER))
+    tipping = scenarios.build(compose([*TINY_HOPPER, "+hopper.sources.gravity_15.max_pitch=1.0"]))
+    assert tipping.source("gravity_15").dynamics == {"gravity": 15.0, "max_pitch": 1.0}
+    assert tipping.describe()["sources"]["gravity_15"]["max_pitch"] == 1.0
+    assert [s.transferable for s in tipping.sources] == [s.transferable for s in plain.sources]
+
+
 @pytest.mark.parametrize("pitch, ends", [(0.5, False), (1.7, True), (-1.7, True)])
-def test_an_expert_trains_in_episodes_that_end_once_it_tips_past_max_pitch(pitch, ends):
-    """``experts.max_pitch`` ends a training episode once |torso pitch| exceeds it; without it
-    (and in evaluation and demos, which use the plain env) episodes never end so."""
-    from dataclasses import replace
-
+def test_a_robot_with_max_pitch_has_fallen_once_it_tips_past_it(pitch, ends):
+    """A source's ``max_pitch`` ends its episodes once |torso pitch| exceeds it, in the
+    gymnasium env (training) and the vector env (evaluation, demos) alike; without it they
+    never end so."""
     from oodil.envs.mujoco_dynamics import make_mujoco_env
-    from oodil.scenarios.experts import training_env
+    from oodil.envs.mujoco_vector import MujocoVectorEnv
 
-    def first_step_ends(env) -> bool:
-        state = make_mujoco_env("halfcheetah", {"leg_force": [1.0, 3.0]}).reset(seed=0)[1]
-        qpos_qvel = state["sim_state"].copy()
-        qpos_qvel[2] = pitch  # rooty
-        env.reset(seed=0, options={"state": qpos_qvel})
-        return env.step(np.zeros(6))[2]
+    def first_step_ends(dynamics: dict) -> tuple[bool, bool]:
+        state = make_mujoco_env("halfcheetah", dynamics).reset(seed=0)[1]["sim_state"].copy()
+        state[2] = pitch  # rooty
+        env = make_mujoco_env("halfcheetah", dynamics)
+        env.reset(seed=0, options={"state": state})
+        vec = MujocoVectorEnv(1, "halfcheetah", dynamics)
+        vec.reset_envs(np.array([0]), np.array([0]))
+        vec.reset_to(np.array([0]), state[None])
+        return bool(env.step(np.zeros(6))[2]), bool(vec.advance(np.array([0]),
+                                                                 np.zeros((1, 6)))[2][0])
 
-    dynamics = {"leg_force": [1.0, 3.0]}
-    assert first_step_ends(training_env("halfcheetah", dynamics, replace(TINY, max_pitch=1.57))) \
-        is ends
-    assert first_step_ends(training_env("halfcheetah", dynamics, TINY)) is False
+    assert first_step_ends({"leg_force": [1.0, 3.0], "max_pitch": 1.57}) == (ends, ends)
+    assert first_step_ends({"leg_force": [1.0, 3.0]}) == (False, False)
 
 
-def test_train_expert_trains_in_the_training_env():
-    """With ``max_pitch`` near 0 every HalfCheetah training episode ends within a few steps;
-    without it none ends within TINY's 512 steps (HalfCheetah never terminates)."""
-    from dataclasses import replace
-
-    dynamics = {"leg_force": [1.0, 0.9]}
-    tipped, _ = train_expert("halfcheetah", dynamics, replace(TINY, max_pitch=1e-6), seed=0)
+def test_an_expert_trains_and_demonstrates_in_episodes_that_end_at_its_max_pitch(tmp_path):
+    """With ``max_pitch`` near 0 every HalfCheetah training episode and demonstration ends
+    within a few steps; without it none ends within TINY's 512 steps (HalfCheetah never
+    terminates)."""
+    tipping = {"leg_force": [1.0, 0.9], "max_pitch": 1e-6}
+    tipped, norm = train_expert("halfcheetah", tipping, TINY, seed=0)
     lengths = [info["l"] for info in tipped.ep_info_buffer]
     assert len(lengths) > 50 and max(lengths) < 10
-    plain, _ = train_expert("halfcheetah", dynamics, TINY, seed=0)
+    plain, _ = train_expert("halfcheetah", {"leg_force": [1.0, 0.9]}, TINY, seed=0)
     assert len(plain.ep_info_buffer) == 0
+    save_expert(tmp_path, tipped, norm)
+    demos, _ = rollout_demos(Expert(tmp_path), "halfcheetah", tipping, n=3, seed=0, source="s",
+                             steps=50)
+    assert (demos.lengths - 1).max() < 10
 
 
 def test_an_expert_is_the_same_whatever_the_callers_thread_count():

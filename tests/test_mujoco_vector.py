@@ -33,16 +33,19 @@ def test_time_limit_autoresets_in_the_same_step_with_the_final_obs():
 
 @pytest.mark.parametrize("scenario, dynamics", [("hopper", {"gravity": 12.0}),
                                                 ("walker2d", {"foot_friction": 19.9}),
-                                                ("halfcheetah", {"leg_force": [1.0, 0.05]})])
+                                                ("halfcheetah", {"leg_force": [1.0, 0.05]}),
+                                                ("halfcheetah", {"leg_force": [1.0, 3.0],
+                                                                 "max_pitch": 0.3})])
 @pytest.mark.parametrize("include_x", [False, True])
 def test_every_stream_equals_the_gymnasium_envs_step(scenario, dynamics, include_x):
     """The vectorised step gives the v5 env's obs, reward and termination, bit for bit."""
     n = 3
     vec = MujocoVectorEnv(n, scenario, dynamics, include_x, max_episode_steps=10_000)
-    refs = [make_mujoco_env(scenario, dynamics, include_x).unwrapped for _ in range(n)]
+    refs = [make_mujoco_env(scenario, dynamics, include_x) for _ in range(n)]
     obs, _ = vec.reset(seed=4)
     for i, ref in enumerate(refs):
         np.testing.assert_array_equal(obs[i], ref.reset(seed=4 + i)[0].astype(np.float32))
+    tips = "max_pitch" in dynamics
     rng = np.random.default_rng(0)
     ended = 0
     for _ in range(300):
@@ -57,4 +60,5 @@ def test_every_stream_equals_the_gymnasium_envs_step(scenario, dynamics, include
                 ref_obs = ref.reset()[0]
                 ended += 1
             np.testing.assert_array_equal(obs[i], ref_obs.astype(np.float32))
-    assert ended > 0 or scenario == "halfcheetah"  # random actions topple the legged robots
+    # random actions topple the legged robots, and tip a cheetah past 0.3 rad
+    assert ended > 0 or (scenario == "halfcheetah" and not tips)

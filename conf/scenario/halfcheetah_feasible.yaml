@@ -17,11 +17,11 @@ halfcheetah:
     leg_force_1_0p9: {leg_force: [1.0, 0.9], transferable: true,
                       expert: {target_kl: 0.04}}  # as halfcheetah.yaml's
     leg_force_0p9_1: {leg_force: [0.9, 1.0], transferable: true}
-    leg_force_1_3: {leg_force: [1.0, 3.0], transferable: false, expert: {max_pitch: 1.5708}}
-    leg_force_3_1: {leg_force: [3.0, 1.0], transferable: false, expert: {max_pitch: 1.5708}}
-                         # their experts train in episodes that end once the torso tips past
-                         # it: without it each somersaulted; π/2 still flipped (not frozen yet:
-                         # experts/README.md)
+    leg_force_1_3: {leg_force: [1.0, 3.0], max_pitch: 1.5708, transferable: false}
+    leg_force_3_1: {leg_force: [3.0, 1.0], max_pitch: 1.5708, transferable: false}
+                         # a strong-legged cheetah whose torso tips past vertical has fallen:
+                         # its episodes end there, in training, evaluation and demos (without
+                         # it their experts somersaulted: experts/README.md)
   trajectories: {leg_force_1_0p9: 100, leg_force_0p9_1: 100, leg_force_1_3: 250,
                  leg_force_3_1: 250}  # the paper's 2:2:5:5
   demo_steps: 1000

@@ -311,7 +311,6 @@ class ExpertConfig:
     n_critic_updates: int = 20
     target_kl: float = 0.01
     policy_hidden: tuple[int, ...] = (64, 64)
-    max_pitch: float | None = None  # training episodes end once |torso pitch| > this (rad)
     eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
 
     @classmethod

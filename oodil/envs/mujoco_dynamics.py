@@ -3,7 +3,9 @@
 Dynamics are changed on the compiled model, so every step of the simulator sees them: Hopper's
 gravity (``model.opt.gravity``), Walker2d's foot friction (sliding friction of both foot geoms,
 the paper's values used as they are; the stock model has 1.9), HalfCheetah's leg force factors
-(γf, γb) scaling the gears of the front and back leg actuators. ``reset(options={"state":
+(γf, γb) scaling the gears of the front and back leg actuators. A robot may also fall once its
+torso tips past ``max_pitch``: its episodes end there, in training, evaluation and
+demonstrations alike, as a Hopper's end when it falls. ``reset(options={"state":
 sim_state})`` puts the simulator in a stored state (qpos ‖ qvel), for reset-to-state baselines.
 """
 
@@ -30,17 +32,28 @@ class MujocoDynamics:
     gravity: float | None = None  # hopper: magnitude, pointing down
     foot_friction: float | None = None  # walker2d
     leg_force: tuple[float, float] | None = None  # halfcheetah: (front, back) gear factors
+    max_pitch: float | None = None  # rad: fallen once |torso pitch| exceeds it (None: never)
 
     def __post_init__(self) -> None:
         if self.scenario not in ENV_IDS:
             raise ValueError(f"unknown MuJoCo scenario '{self.scenario}'; "
                              f"choose one of {', '.join(ENV_IDS)}")
+        if self.max_pitch is not None and not self.max_pitch > 0:
+            raise ValueError(f"max_pitch must be an angle > 0 (rad), got {self.max_pitch}")
 
     @classmethod
     def from_dict(cls, scenario: str, d: dict) -> MujocoDynamics:
-        leg = d.get("leg_force")
+        leg, pitch = d.get("leg_force"), d.get("max_pitch")
         return cls(scenario, gravity=d.get("gravity"), foot_friction=d.get("foot_friction"),
-                   leg_force=None if leg is None else (float(leg[0]), float(leg[1])))
+                   leg_force=None if leg is None else (float(leg[0]), float(leg[1])),
+                   max_pitch=None if pitch is None else float(pitch))
+
+    def tipped(self, pitch: np.ndarray) -> np.ndarray:
+        """Whether a torso pitch (qpos[2], rad) is past ``max_pitch``: the robot has fallen."""
+        pitch = np.asarray(pitch)
+        if self.max_pitch is None:
+            return np.zeros(pitch.shape, dtype=bool)
+        return np.abs(pitch) > self.max_pitch
 
 
 def _ids(model: mujoco.MjModel, kind: mujoco.mjtObj, names: tuple[str, ...]) -> list[int]:
@@ -66,7 +79,8 @@ def apply_dynamics(model: mujoco.MjModel, dyn: MujocoDynamics) -> None:
 
 
 class ResettableMujoco(gym.Wrapper):
-    """A v5 MuJoCo env with the given dynamics; ``sim_state`` in every info."""
+    """A v5 MuJoCo env with the given dynamics; ``sim_state`` in every info; an episode also
+    ends (``terminated``) once the robot tips past its ``max_pitch``."""
 
     def __init__(self, dyn: MujocoDynamics, include_x: bool = False, **kwargs: Any) -> None:
         env = gym.make(ENV_IDS[dyn.scenario],
@@ -97,20 +111,7 @@ class ResettableMujoco(gym.Wrapper):
     def step(self, action: np.ndarray):
         obs, reward, terminated, truncated, info = self.env.step(action)
         info["sim_state"] = self.sim_state
-        return obs, reward, terminated, truncated, info
-
-
-class EndWhenTipped(gym.Wrapper):
-    """Ends an episode (``terminated``) once the torso pitch (qpos[2], rad) leaves
-    [-``max_pitch``, ``max_pitch``]: an expert trained in it learns to stay upright."""
-
-    def __init__(self, env: gym.Env, max_pitch: float) -> None:
-        super().__init__(env)
-        self.max_pitch = max_pitch
-
-    def step(self, action: np.ndarray):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        tipped = abs(float(self.unwrapped.data.qpos[2])) > self.max_pitch
+        tipped = bool(self.dynamics.tipped(self.unwrapped.data.qpos[2]))
         return obs, reward, terminated or tipped, truncated, info
 
 

@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from oodil.envs.mujoco_dynamics import make_mujoco_env
+from oodil.envs.mujoco_dynamics import MujocoDynamics, make_mujoco_env
 from oodil.envs.seeding import per_env_seeds
 
 
@@ -30,7 +30,8 @@ class LocomotionRule:
 
     Hopper and Walker2d clip qvel to ±10 in obs and end an episode when unhealthy; HalfCheetah
     neither. Healthy: z and pitch (qpos[1], qpos[2]) inside their open ranges and, for Hopper,
-    every value of (qpos ‖ qvel)[2:] inside its range.
+    every value of (qpos ‖ qvel)[2:] inside its range. A robot with a ``max_pitch`` (its
+    dynamics') also ends an episode once it tips past it.
     """
 
     forward_weight: float
@@ -42,9 +43,11 @@ class LocomotionRule:
     terminate_when_unhealthy: bool = False
     clip_qvel: bool = False
     include_x: bool = False
+    dynamics: MujocoDynamics | None = None  # where its max_pitch comes from
 
     @classmethod
-    def of(cls, env: Any, include_x: bool) -> LocomotionRule:
+    def of(cls, env: Any, include_x: bool, dynamics: MujocoDynamics | None = None
+           ) -> LocomotionRule:
         """Read the rule's constants from an unwrapped v5 ``MujocoEnv``."""
         legged = hasattr(env, "_healthy_z_range")
         return cls(forward_weight=env._forward_reward_weight, ctrl_weight=env._ctrl_cost_weight,
@@ -53,7 +56,7 @@ class LocomotionRule:
                    angle_range=getattr(env, "_healthy_angle_range", None),
                    state_range=getattr(env, "_healthy_state_range", None),
                    terminate_when_unhealthy=legged and env._terminate_when_unhealthy,
-                   clip_qvel=legged, include_x=include_x)
+                   clip_qvel=legged, include_x=include_x, dynamics=dynamics)
 
     def obs(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
         velocity = np.clip(qvel, -10, 10) if self.clip_qvel else qvel
@@ -69,6 +72,10 @@ class LocomotionRule:
             state = np.concatenate([qpos, qvel], axis=1)[:, 2:]
             ok &= ((self.state_range[0] < state) & (state < self.state_range[1])).all(axis=1)
         return ok
+
+    def terminated(self, qpos: np.ndarray, healthy: np.ndarray) -> np.ndarray:
+        ended = ~healthy & self.terminate_when_unhealthy
+        return ended if self.dynamics is None else ended | self.dynamics.tipped(qpos[:, 2])
 
     def reward(self, x_velocity: np.ndarray, healthy: np.ndarray, actions: np.ndarray
                ) -> np.ndarray:
@@ -97,7 +104,7 @@ class MujocoVectorEnv(VectorEnv):
         self._obs = np.zeros((self.num_envs, *self.single_observation_space.shape), np.float64)
         self.steps = np.zeros(self.num_envs, dtype=np.int64)
         first = self._envs[0]
-        self._rule = LocomotionRule.of(first, include_x)
+        self._rule = LocomotionRule.of(first, include_x, self._wrapped[0].dynamics)
         self._frame_skip = first.frame_skip
         self._dt = first.dt
         self._nq, self._nv = first.model.nq, first.model.nv
@@ -145,7 +152,7 @@ class MujocoVectorEnv(VectorEnv):
         x_velocity = (qpos[:, 0] - x_before) / self._dt
         healthy = rule.healthy(qpos, qvel)
         reward = rule.reward(x_velocity, healthy, actions)
-        terminated = ~healthy & rule.terminate_when_unhealthy
+        terminated = rule.terminated(qpos, healthy)
         obs = rule.obs(qpos, qvel)
         self._obs[indices] = obs
         return obs, reward, terminated, np.concatenate([qpos, qvel], axis=1)

@@ -16,7 +16,6 @@ from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -28,7 +27,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from oodil.config.settings import ExpertConfig
 from oodil.data.demos import Demonstrations
-from oodil.envs.mujoco_dynamics import EndWhenTipped, make_mujoco_env
+from oodil.envs.mujoco_dynamics import make_mujoco_env
 from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.runtime.progress import silence_sb3
@@ -47,19 +46,12 @@ class _Progress(BaseCallback):
         return True
 
 
-def training_env(scenario: str, dynamics: dict, cfg: ExpertConfig) -> gym.Env:
-    """The source's env an expert trains in: its own dynamics, its episodes ended once the
-    torso tips past ``cfg.max_pitch`` where that is set (evaluation and demos never end so)."""
-    env = make_mujoco_env(scenario, dynamics)
-    return env if cfg.max_pitch is None else EndWhenTipped(env, cfg.max_pitch)
-
-
 def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                  progress: Callable[[int], None] | None = None) -> tuple[TRPO, VecNormalize]:
     """TRPO on the source's true reward, in one torch thread: the same seed gives the same
     expert whatever the machine's core count (two threads train another one)."""
     with one_torch_thread():
-        venv = make_vec_env(partial(training_env, scenario, dynamics, cfg), n_envs=cfg.n_envs,
+        venv = make_vec_env(partial(make_mujoco_env, scenario, dynamics), n_envs=cfg.n_envs,
                             seed=seed)
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.gamma)
         model = TRPO("MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size,

@@ -59,7 +59,7 @@ def dynamics_vector(scenario: str, d: dict) -> np.ndarray:
 
 
 def _dynamics_only(d: dict) -> dict:
-    return {k: v for k, v in d.items() if k in DYNAMICS_KEY.values()}
+    return {k: v for k, v in d.items() if k in {*DYNAMICS_KEY.values(), "max_pitch"}}
 
 
 def _own_expert(block: Any, where: str) -> tuple[tuple[str, Any], ...]:
@@ -122,8 +122,12 @@ class MujocoScenario:
             raise ValueError(f"{scenario}.trajectories must name every source once: got "
                              f"{sorted(counts)}, sources {sorted(p['sources'])}")
         for name, s in items:
-            check_keys(s, {DYNAMICS_KEY[scenario], "transferable", "expert"},
+            check_keys(s, {DYNAMICS_KEY[scenario], "max_pitch", "transferable", "expert"},
                        f"{scenario}.sources.{name}")
+            try:
+                MujocoDynamics.from_dict(scenario, s)
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"{scenario}.sources.{name}: {e}") from None
         dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
