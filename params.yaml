@@ -26,7 +26,6 @@ experts:
   policy_hidden:
   - 64
   - 64
-  max_pitch: null
   eval_episodes: 10
 cluster:
   method: contrastive

@@ -1,4 +1,4 @@
-# oodil sweep sweeps/walker2d_table3.yaml -o results/sweeps/walker2d_table3 --executor local --workers 1
+# oodil sweep sweeps/walker2d_table3.yaml -o results/sweeps/walker2d_table3 --executor local --workers 2
 # The paper's Table 3 at 1:2:2:2 (foot friction 24.8, 9.9, 3.9, 1.1; target 19.9), at the
 # scenario's defaults (1M steps per cluster, 3M final), 3 whole-pipeline replicates of ours,
 # naive_gail, fmdp and oracle. Experts trained once (scenario walker2d: seed 0, or the seed and
@@ -11,5 +11,6 @@ seeds: [2, 3, 4]
 experts: experts/walker2d
 # One run per method (the same pool and clusters, redrawn from the seed): a whole replicate
 # is 2-4 h of a 2-core machine, more than a session holds, and unfinished work does not
-# outlive the session's machine; `ours` (the longest) runs first (docs/protocol.md).
+# outlive the session's machine; a seed's four runs come one after another, so each
+# finished seed is a whole replicate (docs/protocol.md).
 split_methods: true

@@ -15,7 +15,8 @@ Each run is a whole replicate: ``seed`` seeds the demonstrations, clustering and
 well as the final policy (``imitate.seeds: [seed]``), so the spread over a sweep's seeds is the
 spread of the method, not only of its last stage. A run holds every method of the grid, which
 share its pool and clusters; ``split_methods: true`` makes one run per method instead (the
-same pool and clusters, computed once per run, spread over more machines).
+same pool and clusters, computed once per run, spread over more machines), a seed's runs one
+after another, so every seed finished is a whole replicate.
 """
 
 from __future__ import annotations
@@ -117,8 +118,8 @@ class Grid:
         runs = []
         groups = ([[m] for m in self.methods] if self.split_methods else [self.methods])
         for comp, comp_overrides in self.compositions.items():
-            for methods in groups:
-                for seed in self.seeds:
+            for seed in self.seeds:
+                for methods in groups:
                     part = f"_{methods[0]}" if self.split_methods else ""
                     name = _slug(f"{self.scenario}_{comp}{part}_seed{seed}")
                     params = compose([f"scenario={self.scenario}", *self.overrides,
