@@ -68,6 +68,8 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     assert (broken / "logs/demos.log").exists() and not (broken / "run.json").exists()
     good = out / "driving_paper_seed0"
     assert (good / "run.json").exists() and (good / "metrics/evaluate.json").exists()
+    cpu = json.loads((good / "run.json").read_text())["cpu"]  # what changes torch's bits
+    assert cpu["model"] and cpu["torch_kernels"] in {"DEFAULT", "AVX2", "AVX512", "NO AVX"}
     assert (good / "logs/transfer.log").exists()
     stamp = (good / "run.json").stat().st_mtime_ns
 

@@ -43,6 +43,7 @@ from oodil.data.digest import content_sha256
 from oodil.reporting.tables import PARTIAL, RUN
 from oodil.runtime.job_cache import code_digest
 from oodil.runtime.jobs import DeclaresFiles
+from oodil.runtime.machine import cpu_description
 from oodil.runtime.parallel import run_jobs_settled
 from oodil.scenarios.saved_experts import check_experts
 from oodil.weighting.registry import check_methods, check_params
@@ -277,6 +278,7 @@ def run_sweep_job(run: SweepRun) -> dict:
     seconds = time.perf_counter() - start + sum(done[s] for s in resumed)
     return {"name": run.name, "seconds": round(seconds, 2), "stage_seconds": done,
             **({"resumed": resumed} if resumed else {}), "host": os.uname().nodename,
+            "cpu": cpu_description(),
             "code": hashlib.sha256(stamp["code"].encode()).hexdigest()[:16]}
 
 
