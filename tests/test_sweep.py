@@ -42,10 +42,11 @@ def test_grid_names_every_run_and_composes_its_params(tmp_path):
     assert run.params["transfer"]["steps"] == 1000
     assert run.params["driving"]["sources"]["obstacles_0p1_0p5_speed_1"]["steps"] == 2500000
     spec.write_text(spec.read_text() + "split_methods: true\n")
-    order = [r.name for r in Grid.load(spec).runs(tmp_path / "out")]
-    assert order[:4] == ["driving_more_left_ours_seed0", "driving_more_left_naive_gail_seed0",
-                         "driving_more_left_ours_seed3", "driving_more_left_naive_gail_seed3"]
-    split = {r.name: r for r in Grid.load(spec).runs(tmp_path / "out")}
+    split_runs = Grid.load(spec).runs(tmp_path / "out")
+    assert [r.name for r in split_runs][:4] == [
+        "driving_more_left_ours_seed0", "driving_more_left_naive_gail_seed0",
+        "driving_more_left_ours_seed3", "driving_more_left_naive_gail_seed3"]
+    split = {r.name: r for r in split_runs}
     assert len(split) == 8
     assert split["driving_more_left_naive_gail_seed3"].params["methods"] == ["naive_gail"]
 

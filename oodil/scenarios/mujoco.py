@@ -121,14 +121,14 @@ class MujocoScenario:
         if set(counts) != set(p["sources"]):
             raise ValueError(f"{scenario}.trajectories must name every source once: got "
                              f"{sorted(counts)}, sources {sorted(p['sources'])}")
+        dist = []
         for name, s in items:
             check_keys(s, {DYNAMICS_KEY[scenario], "max_pitch", "transferable", "expert"},
                        f"{scenario}.sources.{name}")
-            try:
-                MujocoDynamics.from_dict(scenario, s)
+            try:  # a bad value (a max_pitch <= 0, a missing parameter) names its source
+                dist.append(float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)))
             except (TypeError, ValueError) as e:
                 raise ValueError(f"{scenario}.sources.{name}: {e}") from None
-        dist = [float(np.linalg.norm(dynamics_vector(scenario, s) - t_vec)) for _, s in items]
         nearest = set(np.argsort(dist, kind="stable")[:N_TRANSFERABLE].tolist())
         sources = tuple(MujocoSource(name, _dynamics_only(dict(s)),
                                      demo_amount(counts[name], fraction,
