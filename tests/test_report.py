@@ -195,6 +195,7 @@ def test_mixed_results_are_called_within_noise():
     assert verdict(0.1, 0.45) == "worse, beyond noise"
     assert verdict(0.3, 0.8) == "within noise"
     assert verdict(1.0, 1.0, n=1).startswith("no verdict, n = 1")  # one run each: no spread
+    assert verdict(0.75, 1.0, n=2) == "no verdict, n = 2 (fewer than 3 runs a side)"
 
 
 def test_the_committed_results_page_is_what_its_summaries_give(monkeypatch):

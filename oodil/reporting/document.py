@@ -14,8 +14,8 @@ byte for byte from the committed summaries; ``--check`` says whether it would ch
 
 The verdict rule: the headline score is success where the scenario has one, else return;
 P(X > Y) with its 95 % bootstrap interval; "better" if the interval lies above 0.5, "worse" if
-below, else "within noise"; with fewer than 3 runs on a side, no verdict (the bootstrap of one
-or two runs has no spread to show).
+below, else "within noise"; with fewer than 3 runs on a side, no verdict (one run's bootstrap
+has no spread, and two runs' has only three distinct resamples a side).
 """
 
 from __future__ import annotations
@@ -215,7 +215,7 @@ def improvement_text(xs: np.ndarray, ys: np.ndarray, reps: int) -> tuple[str, st
 def verdict(low: float, high: float, n: int = MIN_REPLICATES) -> str:
     """The rule of the module's docstring; below MIN_REPLICATES runs a side, no verdict."""
     if n < MIN_REPLICATES:
-        return f"no verdict, n = {n} (a bootstrap over {n} run{'s' * (n > 1)} has no spread)"
+        return f"no verdict, n = {n} (fewer than {MIN_REPLICATES} runs a side)"
     if low > 0.5:
         return "better, beyond noise"
     if high < 0.5:
