@@ -18,7 +18,8 @@ halfcheetah:
                       expert: {target_kl: 0.04}}  # as halfcheetah.yaml's
     leg_force_0p9_1: {leg_force: [0.9, 1.0], transferable: true}
     leg_force_1_3: {leg_force: [1.0, 3.0], max_pitch: 1.5708, transferable: false}
-    leg_force_3_1: {leg_force: [3.0, 1.0], max_pitch: 1.5708, transferable: false}
+    leg_force_3_1: {leg_force: [3.0, 1.0], max_pitch: 1.5708, transferable: false,
+                    expert: {steps: 2000000}}  # the retry rule's pick (experts/README.md)
                          # a strong-legged cheetah whose torso tips past vertical has fallen:
                          # its episodes end there, in training, evaluation and demos (without
                          # it their experts somersaulted: experts/README.md)
