@@ -167,6 +167,28 @@ def test_a_document_block_is_rebuilt_from_its_runs_and_checked(tmp_path, capsys)
         render_document("<!-- end oodil report -->\n", tmp_path, ROLES)
 
 
+def test_a_block_counts_its_summaries_in_words(tmp_path):
+    from oodil.reporting.document import render_block
+
+    _document_runs(tmp_path / "one", [3000], [1000])
+    _document_runs(tmp_path / "four", [3000, 3200, 2800, 3400], [1000, 1200, 900, 1100])
+    one = render_block([str(tmp_path / "one")], tmp_path / "figures", ROLES, "", reps=200)
+    four = render_block([str(tmp_path / "four")], tmp_path / "figures", ROLES, "", reps=200)
+    assert one[0].startswith("_Built by `oodil report --document` from 1 run summary under")
+    assert four[0].startswith("_Built by `oodil report --document` from 4 run summaries under")
+
+
+def test_a_curve_plot_without_curves_is_drawn_without_a_warning(tmp_path):
+    import warnings
+
+    from oodil.reporting.plots import plot_learning_curves
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plot_learning_curves({"ours": [], "naive_gail": []}, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 1_000
+
+
 def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
     from oodil.reporting.document import render_document
 

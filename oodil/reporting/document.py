@@ -88,7 +88,8 @@ def render_block(paths: list[str], figures_dir: Path, comparison: Comparison,
     rows = table_rows(runs, comparison, reps=reps)
     name = Path(paths[0]).name
     where = ", ".join(f"`{p}/`" for p in paths)
-    lines = [f"_Built by `oodil report --document` from {len(runs)} run summaries under "
+    summaries = "run summary" if len(runs) == 1 else "run summaries"
+    lines = [f"_Built by `oodil report --document` from {len(runs)} {summaries} under "
              f"{where}._", ""]
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = [r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)]

@@ -64,7 +64,8 @@ def plot_learning_curves(curves: dict[str, list[dict]], path: str | os.PathLike)
     for ax in axes:
         ax.set_xlabel("environment steps of the final imitation")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
     save_figure(fig, path)
 
 
