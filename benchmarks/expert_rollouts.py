@@ -114,8 +114,8 @@ def main() -> None:
 
     def side_by_side(e: Expert) -> Callable[[], tuple[dict, np.ndarray]]:
         def run() -> tuple[dict, np.ndarray]:
-            demos, ret = rollout_demos(e, args.scenario, dynamics, args.episodes, seed,
-                                       args.source, steps=steps, **extra)
+            demos, ret, _ = rollout_demos(e, args.scenario, dynamics, args.episodes, seed,
+                                          args.source, steps=steps, **extra)
             return arrays_of(demos), ret
         return run
 

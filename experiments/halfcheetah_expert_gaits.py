@@ -35,8 +35,8 @@ def gait(folder: Path, episodes: int, seed: int, never_fall: bool) -> dict:
     dynamics = {"leg_force": record["leg_force"]}
     if record.get("max_pitch") is not None and not never_fall:
         dynamics["max_pitch"] = record["max_pitch"]
-    demos, returns = rollout_demos(Expert(folder), "halfcheetah", dynamics, episodes,
-                                   seed=seed, source=record["source"], steps=1000)
+    demos, returns, _ = rollout_demos(Expert(folder), "halfcheetah", dynamics, episodes,
+                                      seed=seed, source=record["source"], steps=1000)
     pitch, height = demos.obs[:, PITCH], demos.obs[:, HEIGHT]
     return {"expert": str(folder), "leg_force": tuple(record["leg_force"]),
             "target_kl": record.get("trpo", {}).get("target_kl", "?"),

@@ -50,9 +50,9 @@ def main() -> None:
     scenario = build(compose(["scenario=hopper"]))
     parts = []
     for i, src in enumerate(s for s in scenario.sources if s.transferable):
-        demos, _ = rollout_demos(Expert(f"{args.experts}/{src.name}"), "hopper", src.dynamics,
-                                 src.demos, seed=50_000 + 1000 * i, source=src.name,
-                                 include_x=True)
+        demos = rollout_demos(Expert(f"{args.experts}/{src.name}"), "hopper", src.dynamics,
+                              src.demos, seed=50_000 + 1000 * i, source=src.name,
+                              include_x=True).demos
         parts.append(demos.transitions())
     s = np.concatenate([p[0] for p in parts])
     s_next = np.concatenate([p[1] for p in parts])

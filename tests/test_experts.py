@@ -20,8 +20,8 @@ def test_expert_trains_saves_and_rolls_out_valid_demos(tmp_path, monkeypatch):
     expert = Expert(tmp_path / "e")
     obs = np.zeros((1, 11))
     np.testing.assert_array_equal(expert.act(obs), Expert(tmp_path / "e").act(obs))
-    demos, returns = rollout_demos(expert, "hopper", {"gravity": 9.8}, n=2, seed=0,
-                                   source="g9.8", steps=50)
+    demos, returns, _ = rollout_demos(expert, "hopper", {"gravity": 9.8}, n=2, seed=0,
+                                      source="g9.8", steps=50)
     assert demos.n_trajectories == 2 and returns.shape == (2,)
     assert demos.sim_state.shape[1] == 12  # Hopper qpos (6) ‖ qvel (6)
     write_demos(tmp_path / "d.parquet", demos)
@@ -49,14 +49,43 @@ def test_episodes_side_by_side_are_those_of_one_episode_after_another(tiny_exper
                                                              "reward", "offsets"))
     assert (np.diff(offsets) < 61).any()  # an episode ends before the step budget
     for n_envs in (1, 2, 8):
-        demos, ret = rollout_demos(tiny_expert, "hopper", {"gravity": 9.8}, n=5, seed=40,
-                                   source="g", steps=60, include_x=include_x,
-                                   first_traj_id=3, n_envs=n_envs)
+        demos, ret, again = rollout_demos(tiny_expert, "hopper", {"gravity": 9.8}, n=5,
+                                          seed=40, source="g", steps=60, include_x=include_x,
+                                          first_traj_id=3, n_envs=n_envs)
+        assert again == 0
         np.testing.assert_array_equal(demos.traj_id, np.arange(3, 8))
         np.testing.assert_array_equal(demos.offsets, offsets)
         for got, want in ((demos.obs, obs), (demos.sim_state, state),
                           (demos.action, action), (demos.reward, reward), (ret, returns)):
             assert got.dtype == want.dtype and got.tobytes() == want.tobytes()
+
+
+def test_episodes_shorter_than_the_minimum_are_rolled_again_with_the_next_seeds(tiny_expert):
+    """Kept: the first n episodes in seed order of at least ``min_length`` states, whatever
+    the number of envs stepped together; the shorter ones before them are counted, and an
+    expert that falls more often than not is refused."""
+    n = 3
+    every, returns = one_episode_after_another(tiny_expert, "hopper", {"gravity": 9.8}, n=16,
+                                               seed=40, steps=60)
+    lengths = np.diff(every["offsets"])
+    for min_length in np.unique(lengths)[1:]:  # one that drops some of the first episodes
+        kept = np.flatnonzero(lengths >= min_length)[:n]
+        if len(kept) == n and 0 < kept[-1] + 1 - n <= n:
+            break
+    else:
+        pytest.fail(f"no minimum length suits episode lengths {lengths}")
+    rows = np.concatenate([np.arange(every["offsets"][k], every["offsets"][k + 1]) for k in kept])
+    for n_envs in (1, 2, 8):
+        demos, ret, again = rollout_demos(tiny_expert, "hopper", {"gravity": 9.8}, n=n, seed=40,
+                                          source="g", steps=60, n_envs=n_envs,
+                                          min_length=int(min_length))
+        assert again == kept[-1] + 1 - n
+        np.testing.assert_array_equal(demos.lengths, lengths[kept])
+        assert demos.obs.tobytes() == every["obs"][rows].tobytes()
+        assert ret.tobytes() == returns[kept].tobytes()
+    with pytest.raises(RuntimeError, match="falls more often than not"):
+        rollout_demos(tiny_expert, "hopper", {"gravity": 9.8}, n=2, seed=40, source="g",
+                      steps=60, min_length=int(lengths.max()) + 1)
 
 
 def test_an_action_does_not_depend_on_the_other_rows(tiny_expert):
@@ -184,8 +213,8 @@ def test_an_expert_trains_and_demonstrates_in_episodes_that_end_at_its_max_pitch
     plain, _ = train_expert("halfcheetah", {"leg_force": [1.0, 0.9]}, TINY, seed=0)
     assert len(plain.ep_info_buffer) == 0
     save_expert(tmp_path, tipped, norm)
-    demos, _ = rollout_demos(Expert(tmp_path), "halfcheetah", tipping, n=3, seed=0, source="s",
-                             steps=50)
+    demos, _, _ = rollout_demos(Expert(tmp_path), "halfcheetah", tipping, n=3, seed=0,
+                                source="s", steps=50)
     assert (demos.lengths - 1).max() < 10
 
 

@@ -96,7 +96,7 @@ def test_the_pool_records_sim_state_and_the_target_replays_from_it():
     built = GymScenario.from_params({**block, "sources": {"same": same},
                                      "trajectories": {"same": 2}, "max_episode_steps": 20})
     assert built.sim_state_dim == 2  # Pendulum: (theta, theta dot)
-    demos, _ = built._rollouts(built.sources[0], FixedRule(), 2, 5, 0)
+    demos, _, _ = built._rollouts(built.sources[0], FixedRule(), 2, 5, 0)
     assert demos.sim_state.shape == (demos.obs.shape[0], 2)
     env = built.target_env().make(2)
     env.reset(seed=0)
@@ -117,7 +117,7 @@ def test_a_source_without_a_state_setter_leaves_the_pool_without_sim_state():
             **block, "sources": {**block["sources"], "g_2": {
                 "id": "oodil-test/NoStateSetter-v0", "transferable": False}}})
         assert built.sim_state_dim is None
-        demos, _ = built._rollouts(built.source("g_9p5"), FixedRule(), 1, 0, 0)
+        demos, _, _ = built._rollouts(built.source("g_9p5"), FixedRule(), 1, 0, 0)
         assert demos.sim_state is None  # so fmdp and id_* are refused by name
     finally:
         gymnasium.registry.pop("oodil-test/NoStateSetter-v0")

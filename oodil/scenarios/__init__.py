@@ -130,12 +130,7 @@ def make_demos(params: dict, on_steps: Callable[[int], None] | None = None,
         origin = {"imported_from": str(user_path), "sha256": user_demos_sha256(str(user_path))}
     else:
         demos, description = scenario.generate(int(params["seed"]), Path(experts_dir),
-                                               on_steps=on_steps)
-        short = demos.lengths < min_length
-        if short.any():
-            raise ValueError(f"{int(short.sum())} generated trajectories are shorter than "
-                             f"cluster.sub_length = {min_length} states (first traj_id "
-                             f"{int(demos.traj_id[short][0])}); lower cluster.sub_length")
+                                               on_steps=on_steps, min_length=min_length)
         dynamics = description["sources"]
         origin = {"generated": True, "seed": int(params["seed"]),
                   "fraction": float(params["demos"]["fraction"]),

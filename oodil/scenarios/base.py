@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from math import isfinite
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, TypeVar
 
 import numpy as np
 
@@ -25,6 +25,15 @@ EVAL_SEED = 900_000  # demonstrators' evaluation episodes use seeds apart from t
 
 class Named(Protocol):
     name: str
+
+
+class Rollouts(NamedTuple):
+    """A demonstrator's episodes, the true return of each, and how many episodes shorter
+    than the minimum length were rolled again in their place."""
+
+    demos: Demonstrations
+    returns: np.ndarray
+    rolled_again: int
 
 
 class Scenario(Protocol):
@@ -53,10 +62,11 @@ class Scenario(Protocol):
         ...
 
     def generate(self, seed: int, experts_dir: Path,
-                 on_steps: Callable[[int], None] | None = None
+                 on_steps: Callable[[int], None] | None = None, min_length: int = 1
                  ) -> tuple[Demonstrations, dict]:
         """The pool, with ``transferable``; and its description (target, dynamics per
-        source) for ``sources.json``."""
+        source) for ``sources.json``. Every trajectory has at least ``min_length`` states: a
+        demonstrator's shorter episodes are not kept and more are rolled in their place."""
         ...
 
     expert_files: tuple[str, ...]  # the files train_demonstrator saves beside expert.json

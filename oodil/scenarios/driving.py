@@ -172,15 +172,17 @@ def rollout_rule(dynamics: DrivingDynamics, n_cars: int, rng: np.random.Generato
 
 
 def generate_source(source: DrivingSource, target: DrivingDynamics, rng: np.random.Generator,
-                    first_traj_id: int = 0, on_steps: Callable[[int], None] | None = None
-                    ) -> Demonstrations:
-    """Successful rule-based demonstrations from one source until ``source.steps`` transitions."""
+                    first_traj_id: int = 0, on_steps: Callable[[int], None] | None = None,
+                    min_length: int = 1) -> Demonstrations:
+    """Successful rule-based demonstrations of at least ``min_length`` states from one source
+    until ``source.steps`` transitions."""
     parts: list[dict[str, np.ndarray]] = []
     total = 0
     while total < source.steps:
         states, obs, actions, rewards, lengths, success = rollout_rule(
             source.dynamics, BATCH_CARS, rng, demonstrator=source.demonstrator)
-        for car in np.flatnonzero(success):
+        kept = success & (lengths + 1 >= min_length)
+        for car in np.flatnonzero(kept):
             if total >= source.steps:
                 break
             n = int(lengths[car])
@@ -194,19 +196,22 @@ def generate_source(source: DrivingSource, target: DrivingDynamics, rng: np.rand
             if on_steps is not None:
                 on_steps(min(n, source.steps - total))
             total += n
-        if not success.any():
-            raise RuntimeError(f"the rule for source {source.name} never reaches the goal")
+        if not kept.any():
+            raise RuntimeError(f"the rule for source {source.name} never reaches the goal in "
+                               f"an episode of at least {min_length} states")
     return Demonstrations.from_episodes(parts, source.name, first_traj_id)
 
 
 def generate_pool(sources: list[DrivingSource], target: DrivingDynamics, seed: int,
-                  on_steps: Callable[[int], None] | None = None) -> Demonstrations:
+                  on_steps: Callable[[int], None] | None = None,
+                  min_length: int = 1) -> Demonstrations:
     """The multimodal demonstration pool: every source in turn, traj_ids consecutive."""
     parts: list[Demonstrations] = []
     next_id = 0
     for i, source in enumerate(sources):
         rng = np.random.default_rng([seed, i])
-        part = generate_source(source, target, rng, first_traj_id=next_id, on_steps=on_steps)
+        part = generate_source(source, target, rng, first_traj_id=next_id, on_steps=on_steps,
+                               min_length=min_length)
         next_id += part.n_trajectories
         parts.append(part)
     return Demonstrations.concatenate(parts)
@@ -272,10 +277,11 @@ class DrivingScenario(StepsPerSource):
                              else max_episode_steps)
 
     def generate(self, seed: int, experts_dir: Path | None = None,
-                 on_steps: Callable[[int], None] | None = None
+                 on_steps: Callable[[int], None] | None = None, min_length: int = 1
                  ) -> tuple[Demonstrations, dict]:
         """The rule demonstrations of every source (no experts to read)."""
-        demos = generate_pool(list(self.sources), self.target, seed, on_steps=on_steps)
+        demos = generate_pool(list(self.sources), self.target, seed, on_steps=on_steps,
+                              min_length=min_length)
         demos.metadata.update({"oodil.scenario": "driving", "oodil.env_id": "oodil/Driving-v0",
                                "oodil.obs_names": ",".join(world.OBS_NAMES)})
         return demos, self.describe()

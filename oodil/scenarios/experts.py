@@ -32,6 +32,7 @@ from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.runtime.progress import silence_sb3
 from oodil.runtime.threads import one_torch_thread
+from oodil.scenarios.base import Rollouts
 
 
 class _Progress(BaseCallback):
@@ -115,9 +116,11 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
                   source: str, steps: int = 1000, include_x: bool = False,
                   first_traj_id: int = 0,
                   on_steps: Callable[[int], None] | None = None,
-                  n_envs: int = ROLLOUT_ENVS) -> tuple[Demonstrations, np.ndarray]:
-    """``n`` demonstrations of up to ``steps`` interaction steps (episode ``i`` reset with seed
-    ``seed + i``); returns them and the true return of each on the source's own dynamics.
+                  n_envs: int = ROLLOUT_ENVS, min_length: int = 1) -> Rollouts:
+    """``n`` demonstrations of up to ``steps`` interaction steps, with the true return of each
+    on the source's own dynamics: the first ``n`` episodes (episode ``i`` reset with seed
+    ``seed + i``) of at least ``min_length`` states. An episode that ends sooner (a fall) is
+    not kept and the next seed is rolled in its place; ``Rollouts.rolled_again`` counts them.
 
     The simulator always reports x (it is qpos[0], the first entry of the observation); the
     expert acts on the observation without it, and ``include_x`` decides what is stored.
@@ -129,6 +132,10 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
         raise ValueError(f"rollout_demos needs n >= 1 and n_envs >= 1, got {n} and {n_envs}")
     envs = MujocoVectorEnv(min(n_envs, n), scenario, dynamics, include_x=True)
     limit = steps if envs.time_limit is None else min(steps, envs.time_limit)
+    if not 1 <= min_length <= limit + 1:
+        envs.close()
+        raise ValueError(f"rollout_demos needs 1 <= min_length <= {limit + 1} states (episodes "
+                         f"of up to {limit} steps), got {min_length}")
     first = 0 if include_x else 1
     lanes = np.arange(envs.num_envs)
     obs_dim = envs.single_observation_space.shape[0]
@@ -141,7 +148,8 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
     episode = lanes.copy()
     obs[lanes, 0] = envs.reset_envs(lanes, seed + episode)
     states[lanes, 0] = envs.sim_states(lanes)
-    parts: list[tuple] = [()] * n
+    parts: dict[int, tuple] = {}  # kept episodes by their number
+    rolled_again = 0
     next_episode = len(lanes)
     active = lanes
     while active.size:
@@ -156,14 +164,24 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
         ended = active[terminated | (step >= limit)]
         for lane in ended:
             length = t[lane]
-            parts[episode[lane]] = (obs[lane, :length + 1, first:].astype(np.float32),
-                                    states[lane, :length + 1].copy(),
-                                    np.concatenate([actions[lane, :length],
-                                                    np.full((1, act_dim), np.nan, np.float32)]),
-                                    np.append(rewards[lane, :length], np.nan))
+            if length + 1 < min_length:
+                rolled_again += 1
+                if rolled_again > n:
+                    envs.close()
+                    raise RuntimeError(f"source {source}'s expert ended {rolled_again} episodes "
+                                       f"before {min_length} states while keeping "
+                                       f"{len(parts)} of {n}: it falls more often than not")
+                continue
+            parts[int(episode[lane])] = (obs[lane, :length + 1, first:].astype(np.float32),
+                                         states[lane, :length + 1].copy(),
+                                         np.concatenate([actions[lane, :length],
+                                                         np.full((1, act_dim), np.nan,
+                                                                 np.float32)]),
+                                         np.append(rewards[lane, :length], np.nan))
             if on_steps is not None:
                 on_steps(int(length))
-        restart = ended[:n - next_episode]
+        running = active.size - ended.size
+        restart = ended[:max(0, n - len(parts) - running)]
         if restart.size:
             episode[restart] = next_episode + np.arange(restart.size)
             next_episode += restart.size
@@ -172,14 +190,14 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
             states[restart, 0] = envs.sim_states(restart)
         active = np.setdiff1d(active, ended[restart.size:])
     envs.close()
-    o, s, a, r = (list(x) for x in zip(*parts, strict=True))
+    o, s, a, r = (list(x) for x in zip(*(parts[k] for k in sorted(parts)), strict=True))
     demos = Demonstrations(
         traj_id=np.arange(first_traj_id, first_traj_id + n, dtype=np.int64),
         offsets=np.concatenate([[0], np.cumsum([len(x) for x in o])]).astype(np.int64),
         obs=np.concatenate(o), source=np.full(n, source, dtype=object),
         sim_state=np.concatenate(s), action=np.concatenate(a),
         reward=np.concatenate(r).astype(np.float32))
-    return demos, np.asarray([float(np.nansum(x)) for x in r])
+    return Rollouts(demos, np.asarray([float(np.nansum(x)) for x in r]), rolled_again)
 
 
 def return_summary(returns: np.ndarray, lengths: np.ndarray) -> dict:

@@ -25,7 +25,14 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
 from oodil.runtime.model_files import load_sb3, save_sb3
-from oodil.scenarios.base import EVAL_SEED, check_fraction, check_keys, demo_amount, find_source
+from oodil.scenarios.base import (
+    EVAL_SEED,
+    Rollouts,
+    check_fraction,
+    check_keys,
+    demo_amount,
+    find_source,
+)
 
 if TYPE_CHECKING:
     from oodil.config.settings import ExpertConfig
@@ -234,21 +241,25 @@ class GymScenario:
         model.learn(total_timesteps=source.expert_steps)
         save_sb3(model, out / MODEL_FILE)
         env.close()
-        part, returns = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed, 0)
+        part, returns, _ = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed,
+                                          0)
         from oodil.scenarios.experts import return_summary
 
         return {**record, "evaluation": return_summary(returns, part.lengths - 1)}
 
     def _rollouts(self, source: GymSource, model: Any, episodes: int, seed: int,
-                  first_traj_id: int, on_steps: Callable[[int], None] | None = None
-                  ) -> tuple[Demonstrations, np.ndarray]:
-        """``episodes`` deterministic episodes of ``model`` on the source's env (seeds
-        ``seed``, ``seed + 1``, ...): the demonstrations and each episode's return."""
+                  first_traj_id: int, on_steps: Callable[[int], None] | None = None,
+                  min_length: int = 1) -> Rollouts:
+        """``episodes`` deterministic episodes of ``model`` on the source's env: the first of
+        seeds ``seed``, ``seed + 1``, ... to last ``min_length`` states (the others are rolled
+        again, and counted); the demonstrations and each episode's return."""
         env = source.env.make(self.max_episode_steps)
         with_state = self.sim_state_dim is not None
         obs_parts, act_parts, rew_parts, sim_parts, returns = [], [], [], [], []
+        rolled_again, ep = 0, -1
         try:
-            for ep in range(episodes):
+            while len(returns) < episodes:
+                ep += 1
                 obs, _ = env.reset(seed=seed + ep)
                 states, actions, rewards = [obs], [], []
                 sims = [get_sim_state(env)] if with_state else []
@@ -262,6 +273,14 @@ class GymScenario:
                     actions.append(np.asarray(action, dtype=np.float32).reshape(-1))
                     rewards.append(float(reward))
                     done = terminated or truncated
+                if len(states) < min_length:
+                    rolled_again += 1
+                    if rolled_again > episodes:
+                        raise RuntimeError(f"source {source.name}'s expert ended "
+                                           f"{rolled_again} episodes before {min_length} "
+                                           f"states while keeping {len(returns)} of "
+                                           f"{episodes}: it falls more often than not")
+                    continue
                 obs_parts.append(np.asarray(states, dtype=np.float32))
                 act_parts.append(np.vstack([actions, np.full((1, len(actions[0])), np.nan)]))
                 rew_parts.append(np.append(rewards, np.nan))
@@ -280,13 +299,14 @@ class GymScenario:
             sim_state=np.concatenate(sim_parts) if with_state else None,
             action=np.concatenate(act_parts).astype(np.float32),
             reward=np.concatenate(rew_parts).astype(np.float32))
-        return demos, np.asarray(returns)
+        return Rollouts(demos, np.asarray(returns), rolled_again)
 
     def generate(self, seed: int, experts_dir: Path,
-                 on_steps: Callable[[int], None] | None = None
+                 on_steps: Callable[[int], None] | None = None, min_length: int = 1
                  ) -> tuple[Demonstrations, dict]:
-        """Every source's expert rolled out deterministically from seeds of its own; the
-        description holds each source's demo returns."""
+        """Every source's expert rolled out deterministically from seeds of its own, keeping
+        episodes of at least ``min_length`` states; the description holds each source's demo
+        returns and how many episodes were rolled again."""
         from oodil.scenarios.experts import return_summary
 
         parts, description, next_id = [], self.describe(), 0
@@ -295,12 +315,14 @@ class GymScenario:
             if not path.exists():
                 raise FileNotFoundError(f"no {path}: run `dvc repro experts@{src.name}` first")
             model = load_sb3(algorithm(src.algo), path)
-            part, returns = self._rollouts(src, model, src.trajectories,
-                                           seed * 100_000 + i * 10_000, next_id, on_steps)
+            part, returns, again = self._rollouts(src, model, src.trajectories,
+                                                  seed * 100_000 + i * 10_000, next_id,
+                                                  on_steps, min_length)
             parts.append(part)
             next_id += part.n_trajectories
-            description["sources"][src.name]["demo_return"] = return_summary(
-                returns, part.lengths - 1)
+            description["sources"][src.name]["demo_return"] = {
+                **return_summary(returns, part.lengths - 1),
+                "short_episodes_rolled_again": again}
         demos = Demonstrations.concatenate(parts)
         demos.metadata.update({"oodil.scenario": "gym", "oodil.env_id": self.target.id})
         return demos, description

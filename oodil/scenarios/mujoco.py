@@ -165,24 +165,27 @@ class MujocoScenario:
         return sum(s.demos * self.demo_steps for s in self.sources)
 
     def generate(self, seed: int, experts_dir: Path,
-                 on_steps: Callable[[int], None] | None = None
+                 on_steps: Callable[[int], None] | None = None, min_length: int = 1
                  ) -> tuple[Demonstrations, dict]:
-        """Roll every source's expert out; the description holds each source's demo
-        returns."""
+        """Roll every source's expert out, keeping episodes of at least ``min_length`` states
+        (``rollout_demos``); the description holds each source's demo returns and how many
+        episodes were rolled again."""
         from oodil.scenarios.experts import Expert, return_summary, rollout_demos
 
         parts, returns = [], {}
         next_id = 0
         for i, src in enumerate(self.sources):
             expert = Expert(Path(experts_dir) / src.name)
-            part, ret = rollout_demos(expert, self.scenario, src.dynamics, src.demos,
-                                      seed=seed * 100_000 + i * 10_000, source=src.name,
-                                      steps=self.demo_steps, include_x=self.include_x,
-                                      first_traj_id=next_id, on_steps=on_steps)
+            part, ret, again = rollout_demos(expert, self.scenario, src.dynamics, src.demos,
+                                             seed=seed * 100_000 + i * 10_000, source=src.name,
+                                             steps=self.demo_steps, include_x=self.include_x,
+                                             first_traj_id=next_id, on_steps=on_steps,
+                                             min_length=min_length)
             part.transferable = np.full(part.n_trajectories, src.transferable)
             parts.append(part)
             next_id += part.n_trajectories
-            returns[src.name] = return_summary(ret, part.lengths - 1)
+            returns[src.name] = {**return_summary(ret, part.lengths - 1),
+                                 "short_episodes_rolled_again": again}
         demos = Demonstrations.concatenate(parts)
         demos.metadata.update({"oodil.scenario": self.scenario,
                                "oodil.env_id": ENV_IDS[self.scenario],
@@ -228,9 +231,9 @@ class MujocoScenario:
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
                                    progress=lambda n: report(n, {}))
         save_expert(out, model, norm)
-        demos, returns = rollout_demos(Expert(out), self.scenario, source.dynamics,
-                                       cfg.eval_episodes, EVAL_SEED + seed, name,
-                                       steps=self.max_episode_steps)
+        demos, returns, _ = rollout_demos(Expert(out), self.scenario, source.dynamics,
+                                          cfg.eval_episodes, EVAL_SEED + seed, name,
+                                          steps=self.max_episode_steps)
         return {**record, "evaluation": return_summary(returns, demos.lengths - 1)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:

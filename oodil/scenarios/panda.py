@@ -182,9 +182,11 @@ class PandaSource:
 
 def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
                     first_traj_id: int = 0, on_steps: Callable[[int], None] | None = None,
-                    max_episode_steps: int = MAX_EPISODE_STEPS) -> Demonstrations:
-    """Successful rule episodes of one arm until ``source.steps`` transitions, each flagged
-    ``transferable`` by replay on the target arm."""
+                    max_episode_steps: int = MAX_EPISODE_STEPS,
+                    min_length: int = 1) -> Demonstrations:
+    """Successful rule episodes of at least ``min_length`` states of one arm until
+    ``source.steps`` transitions, each flagged ``transferable`` by replay on the target
+    arm."""
     env = source.make_env(max_episode_steps)
     target_env = PandaPushEnv(target, max_episode_steps)
     rule = ScriptedPush(source.rule, np.random.default_rng([seed, 1]))
@@ -194,12 +196,13 @@ def generate_source(source: PandaSource, target: tuple[int, ...], seed: int,
         while total < source.steps:
             obs, states, actions, rewards, ok = run_episode(env, rule, seed * 1_000_003 + episode)
             episode += 1
-            if not ok:
+            if not ok or len(obs) < min_length:
                 failures += 1
                 if failures >= 10 and not parts:
                     raise RuntimeError(f"the rule '{source.rule}' of source {source.name} "
                                        f"(joints {list(source.disabled)} disabled) never "
-                                       f"reaches the goal in {failures} episodes")
+                                       f"reaches the goal in {failures} episodes of at least "
+                                       f"{min_length} states")
                 continue
             hand, box = replay_errors(target_env, obs, states)
             parts.append({"obs": obs, "sim_state": states,
@@ -268,14 +271,14 @@ class PandaScenario(StepsPerSource):
                            else max_episode_steps)
 
     def generate(self, seed: int, experts_dir: Path | None = None,
-                 on_steps: Callable[[int], None] | None = None
+                 on_steps: Callable[[int], None] | None = None, min_length: int = 1
                  ) -> tuple[Demonstrations, dict]:
         """The scripted pushes of every source arm (no experts to read); source ``i`` of pool
         ``seed`` draws its episodes from seed ``100 seed + i``."""
         parts, next_id = [], 0
         for i, src in enumerate(self.sources):
             part = generate_source(src, self.target, seed * 100 + i, next_id, on_steps,
-                                   self.max_episode_steps)
+                                   self.max_episode_steps, min_length)
             next_id += part.n_trajectories
             parts.append(part)
         demos = Demonstrations.concatenate(parts)
