@@ -42,6 +42,23 @@ def test_executor_settings_are_checked():
         Executor(kind="slurm")
     with pytest.raises(ValueError, match="unknown executor"):
         Executor.from_params({"n_workers": 1, "executor": {"kind": "ray", "cpu": 1}})
+    with pytest.raises(ValueError, match="a local Ray with 1 CPUs cannot start a job"):
+        Executor(kind="ray", n_workers=1, cpus_per_job=2)  # it would wait for ever
+    assert Executor(kind="ray", n_workers=1, address="auto", cpus_per_job=2).cpus_per_job == 2
+
+
+def test_a_sweep_whose_jobs_cannot_start_is_refused_before_anything_is_written(tmp_path,
+                                                                             capsys):
+    from oodil.cli.commands import main
+
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("scenario: gym\ncompositions: {\"1:1\": []}\nmethods: [naive_gail]\n"
+                    "seeds: [1]\n")
+    out = tmp_path / "runs"
+    assert main(["sweep", str(grid), "-o", str(out), "--workers", "1",
+                 "--cpus-per-job", "2"]) != 0
+    assert "cannot start a job that reserves 2" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_auto_workers_run_a_short_last_round_beside_the_others(monkeypatch):

@@ -106,6 +106,10 @@ class Executor:
                              f"{self.kind!r}")
         if self.n_workers < 1 or self.cpus_per_job <= 0:
             raise ValueError("n_workers must be >= 1 and executor.cpus_per_job > 0")
+        if self.kind == "ray" and self.address is None and self.cpus_per_job > self.n_workers:
+            raise ValueError(f"a local Ray with {self.n_workers} CPUs cannot start a job that "
+                             f"reserves {self.cpus_per_job:g}: set n_workers (--workers) to at "
+                             f"least {self.cpus_per_job:g} or lower executor.cpus_per_job")
 
     @classmethod
     def from_params(cls, params: dict) -> Executor:
