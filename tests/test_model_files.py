@@ -70,6 +70,29 @@ def test_a_trained_model_loads_the_same_as_sb3_loads_it(tmp_path):
         load_sb3(PPO, tmp_path / "m.zip", observation_space=gymnasium.spaces.Box(-1, 1, (4,)))
 
 
+def test_a_saved_model_has_the_same_bytes_on_another_machine(tmp_path, monkeypatch):
+    """The machine's kernel and Python release are left out of the zip; the pinned library
+    versions stay, and the model still loads the same."""
+    import platform
+
+    from oodil.runtime.model_files import save_sb3
+
+    model = PPO("MlpPolicy", gymnasium.make("Pendulum-v1"), n_steps=64, seed=0, device="cpu")
+    save_sb3(model, tmp_path / "here.zip")
+    monkeypatch.setattr(platform, "platform", lambda *a, **k: "Linux-9.9-other-kernel")
+    monkeypatch.setattr(platform, "version", lambda: "#2 SMP PREEMPT_DYNAMIC Tue Dec 1")
+    monkeypatch.setattr(platform, "python_version", lambda: "3.11.99")
+    save_sb3(model, tmp_path / "there.zip")
+    assert (tmp_path / "here.zip").read_bytes() == (tmp_path / "there.zip").read_bytes()
+    with zipfile.ZipFile(tmp_path / "there.zip") as zf:
+        info = zf.read("system_info.txt").decode()
+    assert "Stable-Baselines3:" in info and "OS:" not in info and "Python:" not in info
+    obs = np.zeros((2, 3), np.float32)
+    loaded = load_sb3(PPO, tmp_path / "there.zip")
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0],
+                                  model.predict(obs, deterministic=True)[0])
+
+
 def test_a_crafted_expert_folder_is_refused_and_never_runs(tmp_path):
     folder = tmp_path / "expert"
     folder.mkdir()

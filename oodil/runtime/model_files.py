@@ -207,10 +207,11 @@ VOLATILE = {"start_time": 0, "ep_info_buffer": None, "ep_success_buffer": None}
 
 
 def save_sb3(model: Any, path: str | os.PathLike) -> None:
-    """``model.save`` made reproducible: the same model gives the same bytes (no wall-clock
-    start time, episode-time buffers, entry dates, memory addresses, the spaces' unseeded
-    random generators or the learning-rate schedule, which loading rebuilds from
-    ``learning_rate``), written atomically."""
+    """``model.save`` made reproducible: the same model gives the same bytes on any machine
+    (no wall-clock start time, episode-time buffers, entry dates, memory addresses, the spaces'
+    unseeded random generators, the learning-rate schedule, which loading rebuilds from
+    ``learning_rate``, or the machine's OS and Python lines of ``system_info.txt``), written
+    atomically."""
     from oodil.data.atomic import atomic_path
 
     buffer = io.BytesIO()
@@ -230,9 +231,13 @@ def save_sb3(model: Any, path: str | os.PathLike) -> None:
                 data = json.loads(blob)
                 data.update({k: v for k, v in VOLATILE.items() if k in data})
                 blob = json.dumps(_without_addresses(data), indent=4).encode()
+            elif name == "system_info.txt":
+                blob = b"".join(line for line in blob.splitlines(keepends=True)
+                                if not line.startswith(MACHINE_LINES))
             zout.writestr(zipfile.ZipInfo(name, FIXED_DATE), blob)
 
 
+MACHINE_LINES = (b"- OS:", b"- Python:")  # system_info.txt's lines that name the machine
 ADDRESS = re.compile(r" at 0x[0-9a-f]+")  # in the str() SB3 keeps beside each pickle
 
 
