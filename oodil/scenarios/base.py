@@ -36,6 +36,15 @@ class Rollouts(NamedTuple):
     rolled_again: int
 
 
+def falls_too_often(source: str, rolled_again: int, kept: int, n: int,
+                    min_length: int) -> RuntimeError:
+    """The error for an expert whose episodes shorter than ``min_length`` states outnumber
+    the ``n`` asked for (raised once ``rolled_again > n``)."""
+    return RuntimeError(f"source {source}'s expert ended {rolled_again} episodes before "
+                        f"{min_length} states while keeping {kept} of {n}: it falls more "
+                        f"often than not")
+
+
 class Scenario(Protocol):
     """A target robot and the demonstrator sources of its pool (one block of params.yaml)."""
 

@@ -32,7 +32,7 @@ from oodil.envs.mujoco_vector import MujocoVectorEnv
 from oodil.runtime.model_files import load_sb3, load_vecnormalize, save_sb3
 from oodil.runtime.progress import silence_sb3
 from oodil.runtime.threads import one_torch_thread
-from oodil.scenarios.base import Rollouts
+from oodil.scenarios.base import Rollouts, falls_too_often
 
 
 class _Progress(BaseCallback):
@@ -168,9 +168,7 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
                 rolled_again += 1
                 if rolled_again > n:
                     envs.close()
-                    raise RuntimeError(f"source {source}'s expert ended {rolled_again} episodes "
-                                       f"before {min_length} states while keeping "
-                                       f"{len(parts)} of {n}: it falls more often than not")
+                    raise falls_too_often(source, rolled_again, len(parts), n, min_length)
                 continue
             parts[int(episode[lane])] = (obs[lane, :length + 1, first:].astype(np.float32),
                                          states[lane, :length + 1].copy(),

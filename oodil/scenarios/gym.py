@@ -31,6 +31,7 @@ from oodil.scenarios.base import (
     check_fraction,
     check_keys,
     demo_amount,
+    falls_too_often,
     find_source,
 )
 
@@ -276,10 +277,8 @@ class GymScenario:
                 if len(states) < min_length:
                     rolled_again += 1
                     if rolled_again > episodes:
-                        raise RuntimeError(f"source {source.name}'s expert ended "
-                                           f"{rolled_again} episodes before {min_length} "
-                                           f"states while keeping {len(returns)} of "
-                                           f"{episodes}: it falls more often than not")
+                        raise falls_too_often(source.name, rolled_again, len(returns),
+                                              episodes, min_length)
                     continue
                 obs_parts.append(np.asarray(states, dtype=np.float32))
                 act_parts.append(np.vstack([actions, np.full((1, len(actions[0])), np.nan)]))
