@@ -42,8 +42,11 @@ def test_executor_settings_are_checked():
         Executor(kind="slurm")
     with pytest.raises(ValueError, match="unknown executor"):
         Executor.from_params({"n_workers": 1, "executor": {"kind": "ray", "cpu": 1}})
-    with pytest.raises(ValueError, match="a local Ray with 1 CPUs cannot start a job"):
+    with pytest.raises(ValueError, match="a local Ray with 1 CPU cannot start a job"):
         Executor(kind="ray", n_workers=1, cpus_per_job=2)  # it would wait for ever
+    with pytest.raises(ValueError,
+                       match=r"reserves 2\.5 CPUs: set n_workers \(--workers\) to at least 3 "):
+        Executor(kind="ray", n_workers=2, cpus_per_job=2.5)  # Ray's CPUs are whole workers
     assert Executor(kind="ray", n_workers=1, address="auto", cpus_per_job=2).cpus_per_job == 2
 
 

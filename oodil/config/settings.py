@@ -5,6 +5,7 @@ its block takes. The scenario's own block is read by its `Scenario` (``oodil.sce
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -107,9 +108,11 @@ class Executor:
         if self.n_workers < 1 or self.cpus_per_job <= 0:
             raise ValueError("n_workers must be >= 1 and executor.cpus_per_job > 0")
         if self.kind == "ray" and self.address is None and self.cpus_per_job > self.n_workers:
-            raise ValueError(f"a local Ray with {self.n_workers} CPUs cannot start a job that "
-                             f"reserves {self.cpus_per_job:g}: set n_workers (--workers) to at "
-                             f"least {self.cpus_per_job:g} or lower executor.cpus_per_job")
+            cpus = "1 CPU" if self.n_workers == 1 else f"{self.n_workers} CPUs"
+            raise ValueError(f"a local Ray with {cpus} cannot start a job that reserves "
+                             f"{self.cpus_per_job:g} CPUs: set n_workers (--workers) to at "
+                             f"least {math.ceil(self.cpus_per_job)} or lower "
+                             f"executor.cpus_per_job")
 
     @classmethod
     def from_params(cls, params: dict) -> Executor:
