@@ -2,18 +2,20 @@
 method's weights through the transfer stage on a tiny Driving configuration."""
 
 import json
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pytest
 from conftest import run_stage, tiny_params
 
-from oodil.config.settings import BaselineConfig
+from oodil.config.settings import BaselineConfig, GAILConfig
 from oodil.data import read_demos, read_weights
 from oodil.data.assignments import read_assignments
 from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
 from oodil.envs.driving_world import DrivingDynamics
 from oodil.scenarios.driving import DrivingTarget
+from oodil.weighting.methods.fmdp import FmdpJob, run_fmdp_job
 from oodil.weighting.methods.inverse_dynamics import (
     calibrated_weights,
     fit_inverse_dynamics,
@@ -80,7 +82,7 @@ def test_replaying_the_recorded_actions_tracks_the_targets_own_path_exactly(thre
     actions = iter(steering)
     own = demos.select(np.array([0]))
     d = tracking_distances(TARGET, own, lambda o: np.array([[next(actions)]]),
-                           state_scale(demos), 0.99, 3.0)
+                           state_scale(demos), 0.99, 3.0, n_slots=1)
     assert d[0] < 1e-5
 
 
@@ -156,5 +158,48 @@ def test_fmdp_distance_is_the_discounted_mean_of_the_per_step_distances(three_de
     shifted.obs[1:] += 0.3 * scale
     actions = iter(steering)
     d = tracking_distances(TARGET, shifted, lambda o: np.array([[next(actions)]]), scale,
-                           0.9, 3.0)
+                           0.9, 3.0, n_slots=1)
     assert d[0] == pytest.approx(0.3, rel=1e-4)
+
+
+def test_the_slot_count_decides_memory_not_distances(three_demos):
+    """Every demonstration is replayed from its own start: on Driving one slot at a time,
+    three side by side or more slots than demonstrations give the same distances, bit for bit
+    (a PyBullet arm's replay carries ~1e-6 of its client's history: docs/benchmarks.md)."""
+    demos, _ = three_demos
+    scale = state_scale(demos)
+
+    def steer(obs: np.ndarray) -> np.ndarray:  # closed loop: reads the state it reached
+        return np.tanh(obs[:, 1:2] - obs[:, :1]).astype(np.float32)
+
+    one, three, many = (tracking_distances(TARGET, demos, steer, scale, 0.99, 3.0, n_slots=n)
+                        for n in (1, 3, 8))
+    assert len(set(one.round(6))) == 3  # three different paths, three different distances
+    np.testing.assert_array_equal(one, three)
+    np.testing.assert_array_equal(one, many)
+
+
+@dataclass(frozen=True)
+class _CountingTarget:
+    """The Driving target, noting how many copies of it each ``make`` builds."""
+
+    max_episode_steps: int
+    made: list = field(default_factory=list, compare=False, hash=False)
+
+    def make(self, n: int):
+        self.made.append(n)
+        return replace(TARGET, max_episode_steps=self.max_episode_steps).make(n)
+
+
+def test_fmdp_scores_with_no_more_copies_of_the_target_than_it_trained_with(three_demos,
+                                                                           tmp_path):
+    """A Panda arm takes ~87 MB: scoring 300 demonstrations 256 at a time ran a 24 GB machine
+    out of memory, where training held ``gail.n_envs`` = 16 copies."""
+    demos, _ = three_demos
+    target = _CountingTarget(TARGET.max_episode_steps)
+    gail = GAILConfig(n_envs=2, n_steps=16, batch_size=32, n_epochs=1)
+    job = FmdpJob("fmdp", "0", np.arange(3), demos, state_scale(demos), target, gail,
+                  BaselineConfig(fmdp_steps=32), seed=0, out_dir=str(tmp_path / "group_0"))
+    result = run_fmdp_job(job)
+    assert result.weights.shape == (3,)
+    assert len(target.made) == 2 and max(target.made) <= gail.n_envs  # training, then scoring

@@ -154,10 +154,12 @@ class TrackingVectorEnv(VectorEnv):
 
 
 def tracking_distances(target: TargetEnv, demos: Demonstrations, act: Act, scale: np.ndarray,
-                       gamma: float, fail_distance: float, n_slots: int = 256) -> np.ndarray:
+                       gamma: float, fail_distance: float, n_slots: int) -> np.ndarray:
     """Per trajectory: sum_t gamma^t d_t / sum_t gamma^t over its transitions, where d_t is the
     distance from the state the target reached (acting with ``act`` on (s, s*_{t+1} - s),
-    closed loop) to the demonstration's, and ``fail_distance`` after an early end."""
+    closed loop) to the demonstration's, and ``fail_distance`` after an early end. At most
+    ``n_slots`` copies of the target side by side: callers pass the count their own training
+    held, so scoring needs no more memory than training did."""
     n = demos.n_trajectories
     env = TrackingVectorEnv(target, min(n_slots, n), demos, np.arange(n), scale, seed=0,
                             sequential=True)

@@ -124,7 +124,7 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     distances = tracking_distances(
         job.target, job.demos.select(job.trajectories),
         lambda o: model.predict(o, deterministic=True)[0], scale, job.cfg.gamma,
-        job.cfg.fail_distance)
+        job.cfg.fail_distance, n_slots=job.gail.n_envs)
     weights = np.exp(-distances)
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)

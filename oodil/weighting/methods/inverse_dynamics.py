@@ -173,8 +173,9 @@ def inverse_dynamics_weights(demos: Demonstrations, target: TargetEnv, cfg: Base
     n_cal = min(cfg.id_calibration_episodes, episodes.n_trajectories)
     cal_set = episodes.select(np.arange(n_cal))
     calibration = tracking_distances(target, cal_set, g.act, scale, cfg.gamma,
-                                     cfg.fail_distance)
-    distances = tracking_distances(target, demos, g.act, scale, cfg.gamma, cfg.fail_distance)
+                                     cfg.fail_distance, n_slots=cfg.id_n_envs)
+    distances = tracking_distances(target, demos, g.act, scale, cfg.gamma, cfg.fail_distance,
+                                   n_slots=cfg.id_n_envs)
     info = {"rollout_transitions": len(rollouts.s),
             "calibration_transitions": len(held_out.s), "calibration_episodes": n_cal,
             "calibration_distance_median": float(np.median(calibration)),
