@@ -280,3 +280,29 @@ def test_the_discriminator_sees_only_the_demonstrations_the_weights_keep(monkeyp
     assert (seen[:, 0] < 50).all()  # no row of the zero-weight mode
     # and the kept mode is drawn across its rows, not from one
     assert len(np.unique(seen, axis=0)) > 100
+
+
+@pytest.mark.parametrize("fails", [False, True])
+def test_gail_closes_the_copies_it_trained_in_also_when_training_fails(fails):
+    """A robot's copies can hold gigabytes (a Panda arm ~87 MB each): a job closes them when
+    it ends, not when its worker process does."""
+    cfg = GAILConfig(n_envs=2, n_steps=16, batch_size=32, disc_updates=1, disc_batch=32)
+    demo = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
+    made = []
+
+    def make(n: int) -> DrivingVectorEnv:
+        made.append(DrivingVectorEnv(n, max_episode_steps=50))
+        return made[-1]
+
+    def evaluator(model, disc) -> dict:
+        if fails:
+            raise RuntimeError("an evaluation that fails")
+        return {}
+
+    if fails:
+        with pytest.raises(RuntimeError, match="an evaluation that fails"):
+            train_gail(make, demo, demo + 0.1, None, cfg, 64, seed=0, evaluator=evaluator,
+                       eval_every=32)
+    else:
+        train_gail(make, demo, demo + 0.1, None, cfg, 64, seed=0)
+    assert len(made) == 1 and made[0].closed

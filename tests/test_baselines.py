@@ -181,20 +181,25 @@ def test_the_slot_count_decides_memory_not_distances(three_demos):
 
 @dataclass(frozen=True)
 class _CountingTarget:
-    """The Driving target, noting how many copies of it each ``make`` builds."""
+    """The Driving target, noting the copies each ``make`` builds and how many copies were
+    still open when it was called."""
 
     max_episode_steps: int
     made: list = field(default_factory=list, compare=False, hash=False)
+    open_at_make: list = field(default_factory=list, compare=False, hash=False)
 
     def make(self, n: int):
-        self.made.append(n)
-        return replace(TARGET, max_episode_steps=self.max_episode_steps).make(n)
+        self.open_at_make.append(sum(e.num_envs for e in self.made if not e.closed))
+        env = replace(TARGET, max_episode_steps=self.max_episode_steps).make(n)
+        self.made.append(env)
+        return env
 
 
-def test_fmdp_scores_with_no_more_copies_of_the_target_than_it_trained_with(three_demos,
-                                                                           tmp_path):
+def test_fmdp_never_holds_more_copies_of_the_target_than_it_trains_with(three_demos,
+                                                                        tmp_path):
     """A Panda arm takes ~87 MB: scoring 300 demonstrations 256 at a time ran a 24 GB machine
-    out of memory, where training held ``gail.n_envs`` = 16 copies."""
+    out of memory, where training held ``gail.n_envs`` = 16 copies. Training's copies are
+    closed before scoring builds its own, and scoring's when it ends."""
     demos, _ = three_demos
     target = _CountingTarget(TARGET.max_episode_steps)
     gail = GAILConfig(n_envs=2, n_steps=16, batch_size=32, n_epochs=1)
@@ -202,4 +207,6 @@ def test_fmdp_scores_with_no_more_copies_of_the_target_than_it_trained_with(thre
                   BaselineConfig(fmdp_steps=32), seed=0, out_dir=str(tmp_path / "group_0"))
     result = run_fmdp_job(job)
     assert result.weights.shape == (3,)
-    assert len(target.made) == 2 and max(target.made) <= gail.n_envs  # training, then scoring
+    assert [e.num_envs for e in target.made] == [2, 2]  # training, then scoring
+    assert target.open_at_make == [0, 0]
+    assert all(e.closed for e in target.made)

@@ -216,7 +216,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     what ``terminal: absorbing`` learns the reward of ending from. With ``checkpoints`` the
     policy kept is the checkpoint they choose (``selection.py``), not the last one.
     ``disc_scaling`` (mean, std per state dimension) standardises a new discriminator's input;
-    None: the statistics of ``demo_s`` and ``demo_next``.
+    None: the statistics of ``demo_s`` and ``demo_next``. The copies ``make_env`` builds are
+    closed when training ends, or fails: the model returned keeps no environment to step.
     """
     absorbing = cfg.terminal == "absorbing"
     if absorbing and demo_terminal is None:
@@ -284,8 +285,11 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
         silence_sb3(model)
     callback = _GAILCallback(venv, disc, demo, sampler, cfg, rng, evaluator, eval_every,
                              progress, start, checkpoints)
-    model.learn(total_timesteps=total_steps, callback=callback,
-                reset_num_timesteps=init_policy is None)
+    try:
+        model.learn(total_timesteps=total_steps, callback=callback,
+                    reset_num_timesteps=init_policy is None)
+    finally:
+        learner_env.close()
     if eval_every and (not callback.curve or callback.curve[-1]["step"] != model.num_timesteps):
         callback._evaluate()  # the end of training, unless the last rollout just evaluated it
     disc.eval()

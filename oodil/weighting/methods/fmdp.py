@@ -102,7 +102,8 @@ def _input_statistics(demos: Demonstrations, trajectories: np.ndarray
 
 
 def run_fmdp_job(job: FmdpJob) -> FmdpResult:
-    """Train the group's tracking policy, then score every demonstration of the group."""
+    """Train the group's tracking policy, then score every demonstration of the group; the
+    training copies of the target are closed before scoring builds its own, never both sets."""
     start = time.perf_counter()
     torch.manual_seed(job.seed)
     scale, d = job.scale, job.demos.obs_dim
@@ -120,7 +121,10 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
         "features_extractor_class": StandardisedInput,
         "features_extractor_kwargs": {"mean": mean, "std": std}})
     printer = step_printer(f"{job.method} group {job.group}", job.cfg.fmdp_steps, every=0.25)
-    model.learn(total_timesteps=job.cfg.fmdp_steps, callback=_Progress(printer))
+    try:
+        model.learn(total_timesteps=job.cfg.fmdp_steps, callback=_Progress(printer))
+    finally:
+        venv.close()
     distances = tracking_distances(
         job.target, job.demos.select(job.trajectories),
         lambda o: model.predict(o, deterministic=True)[0], scale, job.cfg.gamma,
