@@ -19,11 +19,13 @@ def read_json(path: Path) -> dict:
     return json.loads(Path(path).read_text())
 
 
-def kept_step(policy: Path) -> dict:
-    """``{"kept_step": N}`` where imitate kept a checkpoint, not the last policy."""
+def kept_checkpoint(policy: Path) -> dict:
+    """Where imitate kept a checkpoint, not the last policy: the step kept and every
+    checkpoint's score (``{"step", "distinguishability"}``), so a summary says why."""
     description = policy.with_suffix(".json")
     selection = read_json(description).get("selection") if description.exists() else None
-    return {"kept_step": selection["kept_step"]} if selection else {}
+    return ({"kept_step": selection["kept_step"], "checkpoints": selection["checkpoints"]}
+            if selection else {})
 
 
 def main() -> None:
@@ -46,7 +48,7 @@ def main() -> None:
                                 settings.evaluate.episodes, eval_seed)
             per_seed.append({"seed": int(seed), **{k: round(v, 4) if isinstance(v, float) else v
                                                    for k, v in r.summary().items()},
-                             **kept_step(paths.policy_file(method, seed))})
+                             **kept_checkpoint(paths.policy_file(method, seed))})
         transfer_steps = sum(j["env_steps"] for j in transfer_cost["jobs"]
                              if j["method"] == method)
         imitate_steps = [j["env_steps"] for j in imitate_cost["jobs"] if j["method"] == method]

@@ -132,7 +132,8 @@ def test_imitate_settings_refuse_a_selection_they_cannot_run():
 @pytest.mark.slow
 def test_the_pipeline_keeps_the_chosen_checkpoint_and_says_which(tmp_path):
     """imitate with least_distinguishable: every policy's description names its checkpoints
-    and the one kept, and evaluate.json records the kept step per seed."""
+    and the one kept, and evaluate.json records the kept step and every checkpoint's score
+    per seed."""
     import json
 
     from conftest import run_stage, tiny_params
@@ -154,7 +155,9 @@ def test_the_pipeline_keeps_the_chosen_checkpoint_and_says_which(tmp_path):
         steps = [c["step"] for c in selection["checkpoints"]]
         assert steps == [512, 1024, 2048, 3072, 4096]  # the first rollout, every 1024, the last
         assert selection["kept_step"] in steps
-        assert evaluation["methods"][method]["per_seed"][0]["kept_step"] == selection["kept_step"]
+        kept = evaluation["methods"][method]["per_seed"][0]
+        assert kept["kept_step"] == selection["kept_step"]
+        assert kept["checkpoints"] == selection["checkpoints"]  # why, readable from a summary
 
 
 def test_each_select_name_is_one_rule_class_chosen_once():
