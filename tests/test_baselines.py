@@ -14,10 +14,12 @@ from oodil.data.assignments import read_assignments
 from oodil.data.demos import Demonstrations
 from oodil.envs import DrivingVectorEnv
 from oodil.envs.driving_world import DrivingDynamics
+from oodil.policy.evaluation import evaluate
 from oodil.scenarios.driving import DrivingTarget
 from oodil.weighting.methods.fmdp import FmdpJob, run_fmdp_job
 from oodil.weighting.methods.inverse_dynamics import (
     calibrated_weights,
+    collect_rollouts,
     fit_inverse_dynamics,
     inverse_dynamics_weights,
 )
@@ -210,3 +212,32 @@ def test_fmdp_never_holds_more_copies_of_the_target_than_it_trains_with(three_de
     assert [e.num_envs for e in target.made] == [2, 2]  # training, then scoring
     assert target.open_at_make == [0, 0]
     assert all(e.closed for e in target.made)
+
+
+class _FailsOnItsThirdCall:
+    """A policy that acts twice, then raises."""
+
+    calls = 0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        if self.calls == 3:
+            raise RuntimeError("a policy that fails")
+        return np.zeros((len(obs), 1), dtype=np.float32)
+
+
+@pytest.mark.parametrize("replay", ["tracking", "id_rollouts", "evaluation"])
+def test_a_replay_closes_its_copies_of_the_target_also_when_the_policy_fails(three_demos,
+                                                                             replay):
+    """A failed job inside a worker must not leave a robot's copies (~87 MB a Panda arm)
+    open until the worker ends: every replay closes what it made, however it ends."""
+    demos, _ = three_demos
+    target = _CountingTarget(TARGET.max_episode_steps)
+    act = _FailsOnItsThirdCall()
+    run = {"tracking": lambda: tracking_distances(target, demos, act, state_scale(demos),
+                                                   0.99, 3.0, n_slots=2),
+           "id_rollouts": lambda: collect_rollouts(target, act, 64, 2, seed=0),
+           "evaluation": lambda: evaluate(act, target.make, 2, seed=0)}
+    with pytest.raises(RuntimeError, match="a policy that fails"):
+        run[replay]()
+    assert len(target.made) == 1 and target.made[0].closed

@@ -239,3 +239,35 @@ def test_an_expert_is_the_same_whatever_the_callers_thread_count():
         assert digest() == with_two
     finally:
         torch.set_num_threads(previous)
+
+
+def test_the_rollouts_close_their_envs_also_when_the_expert_fails(tiny_expert, monkeypatch):
+    """A failed rollout leaves no simulator copies open until its process ends."""
+    from oodil.scenarios import experts
+
+    made = []
+
+    class Recorded(experts.MujocoVectorEnv):
+        closed = False
+
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            made.append(self)
+
+        def close(self, **kwargs):
+            super().close(**kwargs)
+            self.closed = True
+
+    class Fails:
+        calls = 0
+
+        def act(self, obs):
+            self.calls += 1
+            if self.calls == 3:
+                raise RuntimeError("an expert that fails")
+            return tiny_expert.act(obs)
+
+    monkeypatch.setattr(experts, "MujocoVectorEnv", Recorded)
+    with pytest.raises(RuntimeError, match="an expert that fails"):
+        rollout_demos(Fails(), "hopper", {"gravity": 9.8}, n=2, seed=0, source="g", steps=20)
+    assert len(made) == 1 and made[0].closed

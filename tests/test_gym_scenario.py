@@ -156,3 +156,25 @@ def test_pendulum_runs_end_to_end(tmp_path):
     assert run.returncode == 0, run.stderr
     for method in ("fmdp", "id_random"):
         assert (tmp_path / "data/weights" / f"{method}.parquet").exists()
+
+
+def test_a_source_algorithm_that_fails_leaves_its_env_closed(tmp_path, monkeypatch):
+    """The expert's training env is closed however its training ends."""
+    from oodil.config.settings import ExpertConfig
+    from oodil.scenarios import gym
+
+    closed = []
+
+    class Fails:
+        def __init__(self, policy, env, **kwargs):
+            close = env.close
+            env.close = lambda: (close(), closed.append(env))
+
+        def learn(self, total_timesteps):
+            raise RuntimeError("an algorithm that fails")
+
+    monkeypatch.setattr(gym, "algorithm", lambda name: Fails)
+    built = scenarios.build(compose(["scenario=pendulum"]))
+    with pytest.raises(RuntimeError, match="an algorithm that fails"):
+        built.train_demonstrator("g_2", ExpertConfig(), seed=0, out=tmp_path)
+    assert len(closed) == 1

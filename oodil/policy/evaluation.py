@@ -6,6 +6,7 @@ This is the only place where the environment's reward is read.
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,22 +40,22 @@ def evaluate(act: Act, make_env: Callable[[int], VectorEnv], episodes: int, seed
     """One episode per car of an ``episodes``-car vector env seeded with ``seed``, every car
     driven by ``act`` (deterministic), each episode counted once from its start to its end."""
     env = make_env(episodes)
-    obs, _ = env.reset(seed=seed)
-    returns = np.zeros(episodes)
-    lengths = np.zeros(episodes, dtype=np.int64)
-    success = np.zeros(episodes, dtype=bool)
-    running = np.ones(episodes, dtype=bool)
-    has_success = False  # MuJoCo tasks have none: their success_rate is None
-    while running.any():
-        obs, reward, terminated, truncated, info = env.step(act(obs))
-        returns[running] += reward[running]
-        lengths[running] += 1
-        done = (terminated | truncated) & running
-        if done.any() and "success" in info:
-            has_success = True
-            success[done] = info["success"][done]
-        running &= ~done
-    env.close()
+    with closing(env):
+        obs, _ = env.reset(seed=seed)
+        returns = np.zeros(episodes)
+        lengths = np.zeros(episodes, dtype=np.int64)
+        success = np.zeros(episodes, dtype=bool)
+        running = np.ones(episodes, dtype=bool)
+        has_success = False  # MuJoCo tasks have none: their success_rate is None
+        while running.any():
+            obs, reward, terminated, truncated, info = env.step(act(obs))
+            returns[running] += reward[running]
+            lengths[running] += 1
+            done = (terminated | truncated) & running
+            if done.any() and "success" in info:
+                has_success = True
+                success[done] = info["success"][done]
+            running &= ~done
     return EvalResult(returns=returns, success=success if has_success else None,
                       lengths=lengths)
 

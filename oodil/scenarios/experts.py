@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from contextlib import closing
 from functools import partial
 from pathlib import Path
 
@@ -131,63 +132,61 @@ def rollout_demos(expert: Expert, scenario: str, dynamics: dict, n: int, seed: i
     if n < 1 or n_envs < 1:
         raise ValueError(f"rollout_demos needs n >= 1 and n_envs >= 1, got {n} and {n_envs}")
     envs = MujocoVectorEnv(min(n_envs, n), scenario, dynamics, include_x=True)
-    limit = steps if envs.time_limit is None else min(steps, envs.time_limit)
-    if not 1 <= min_length <= limit + 1:
-        envs.close()
-        raise ValueError(f"rollout_demos needs 1 <= min_length <= {limit + 1} states (episodes "
-                         f"of up to {limit} steps), got {min_length}")
-    first = 0 if include_x else 1
-    lanes = np.arange(envs.num_envs)
-    obs_dim = envs.single_observation_space.shape[0]
-    act_dim = envs.single_action_space.shape[0]
-    obs = np.empty((len(lanes), limit + 1, obs_dim))
-    states = np.empty((len(lanes), limit + 1, envs.sim_states(lanes[:1]).shape[1]))
-    actions = np.empty((len(lanes), limit + 1, act_dim), dtype=np.float32)
-    rewards = np.empty((len(lanes), limit + 1))
-    t = np.zeros(len(lanes), dtype=np.int64)
-    episode = lanes.copy()
-    obs[lanes, 0] = envs.reset_envs(lanes, seed + episode)
-    states[lanes, 0] = envs.sim_states(lanes)
-    parts: dict[int, tuple] = {}  # kept episodes by their number
-    rolled_again = 0
-    next_episode = len(lanes)
-    active = lanes
-    while active.size:
-        step = t[active]
-        act = expert.act(obs[active, step, 1:])
-        actions[active, step] = act
-        obs_next, reward, terminated, state = envs.advance(active, act)
-        rewards[active, step] = reward
-        t[active] = step = step + 1
-        obs[active, step] = obs_next
-        states[active, step] = state
-        ended = active[terminated | (step >= limit)]
-        for lane in ended:
-            length = t[lane]
-            if length + 1 < min_length:
-                rolled_again += 1
-                if rolled_again > n:
-                    envs.close()
-                    raise falls_too_often(source, rolled_again, len(parts), n, min_length)
-                continue
-            parts[int(episode[lane])] = (obs[lane, :length + 1, first:].astype(np.float32),
-                                         states[lane, :length + 1].copy(),
-                                         np.concatenate([actions[lane, :length],
-                                                         np.full((1, act_dim), np.nan,
-                                                                 np.float32)]),
-                                         np.append(rewards[lane, :length], np.nan))
-            if on_steps is not None:
-                on_steps(int(length))
-        running = active.size - ended.size
-        restart = ended[:max(0, n - len(parts) - running)]
-        if restart.size:
-            episode[restart] = next_episode + np.arange(restart.size)
-            next_episode += restart.size
-            t[restart] = 0
-            obs[restart, 0] = envs.reset_envs(restart, seed + episode[restart])
-            states[restart, 0] = envs.sim_states(restart)
-        active = np.setdiff1d(active, ended[restart.size:])
-    envs.close()
+    with closing(envs):
+        limit = steps if envs.time_limit is None else min(steps, envs.time_limit)
+        if not 1 <= min_length <= limit + 1:
+            raise ValueError(f"rollout_demos needs 1 <= min_length <= {limit + 1} states (episodes "
+                             f"of up to {limit} steps), got {min_length}")
+        first = 0 if include_x else 1
+        lanes = np.arange(envs.num_envs)
+        obs_dim = envs.single_observation_space.shape[0]
+        act_dim = envs.single_action_space.shape[0]
+        obs = np.empty((len(lanes), limit + 1, obs_dim))
+        states = np.empty((len(lanes), limit + 1, envs.sim_states(lanes[:1]).shape[1]))
+        actions = np.empty((len(lanes), limit + 1, act_dim), dtype=np.float32)
+        rewards = np.empty((len(lanes), limit + 1))
+        t = np.zeros(len(lanes), dtype=np.int64)
+        episode = lanes.copy()
+        obs[lanes, 0] = envs.reset_envs(lanes, seed + episode)
+        states[lanes, 0] = envs.sim_states(lanes)
+        parts: dict[int, tuple] = {}  # kept episodes by their number
+        rolled_again = 0
+        next_episode = len(lanes)
+        active = lanes
+        while active.size:
+            step = t[active]
+            act = expert.act(obs[active, step, 1:])
+            actions[active, step] = act
+            obs_next, reward, terminated, state = envs.advance(active, act)
+            rewards[active, step] = reward
+            t[active] = step = step + 1
+            obs[active, step] = obs_next
+            states[active, step] = state
+            ended = active[terminated | (step >= limit)]
+            for lane in ended:
+                length = t[lane]
+                if length + 1 < min_length:
+                    rolled_again += 1
+                    if rolled_again > n:
+                        raise falls_too_often(source, rolled_again, len(parts), n, min_length)
+                    continue
+                parts[int(episode[lane])] = (obs[lane, :length + 1, first:].astype(np.float32),
+                                             states[lane, :length + 1].copy(),
+                                             np.concatenate([actions[lane, :length],
+                                                             np.full((1, act_dim), np.nan,
+                                                                     np.float32)]),
+                                             np.append(rewards[lane, :length], np.nan))
+                if on_steps is not None:
+                    on_steps(int(length))
+            running = active.size - ended.size
+            restart = ended[:max(0, n - len(parts) - running)]
+            if restart.size:
+                episode[restart] = next_episode + np.arange(restart.size)
+                next_episode += restart.size
+                t[restart] = 0
+                obs[restart, 0] = envs.reset_envs(restart, seed + episode[restart])
+                states[restart, 0] = envs.sim_states(restart)
+            active = np.setdiff1d(active, ended[restart.size:])
     o, s, a, r = (list(x) for x in zip(*(parts[k] for k in sorted(parts)), strict=True))
     demos = Demonstrations(
         traj_id=np.arange(first_traj_id, first_traj_id + n, dtype=np.int64),

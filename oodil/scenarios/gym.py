@@ -14,6 +14,7 @@ the reset-to-state baselines run; elsewhere it has none and they are refused by 
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -236,12 +237,11 @@ class GymScenario:
         saved as ``model.zip`` and evaluated on its own env."""
         source = self.source(name)
         record = self.demonstrator_record(name, cfg, seed)
-        env = source.env.make(self.max_episode_steps)
-        model = algorithm(source.algo)("MlpPolicy", env, seed=seed, verbose=0, device="cpu",
-                                       **dict(source.expert_kwargs))
-        model.learn(total_timesteps=source.expert_steps)
+        with closing(source.env.make(self.max_episode_steps)) as env:
+            model = algorithm(source.algo)("MlpPolicy", env, seed=seed, verbose=0,
+                                           device="cpu", **dict(source.expert_kwargs))
+            model.learn(total_timesteps=source.expert_steps)
         save_sb3(model, out / MODEL_FILE)
-        env.close()
         part, returns, _ = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed,
                                           0)
         from oodil.scenarios.experts import return_summary

@@ -14,6 +14,7 @@ early (a fall, a crash).
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import replace
 from typing import Any, ClassVar
 
@@ -163,17 +164,17 @@ def tracking_distances(target: TargetEnv, demos: Demonstrations, act: Act, scale
     n = demos.n_trajectories
     env = TrackingVectorEnv(target, min(n_slots, n), demos, np.arange(n), scale, seed=0,
                             sequential=True)
-    obs, _ = env.reset(seed=0)
-    total = np.zeros(n)
-    transitions = demos.lengths - 1
-    while env.any_active:
-        obs, _, _, _, info = env.step(act(obs))
-        live = info["active"]
-        traj, t = info["traj"][live], info["t"][live]
-        total[traj] += gamma ** t * info["distance"][live]
-        for j in np.flatnonzero(info["missed"][live] > 0):
-            rest = np.arange(t[j] + 1, transitions[traj[j]])
-            total[traj[j]] += fail_distance * (gamma ** rest).sum()
-    env.close()
+    with closing(env):
+        obs, _ = env.reset(seed=0)
+        total = np.zeros(n)
+        transitions = demos.lengths - 1
+        while env.any_active:
+            obs, _, _, _, info = env.step(act(obs))
+            live = info["active"]
+            traj, t = info["traj"][live], info["t"][live]
+            total[traj] += gamma ** t * info["distance"][live]
+            for j in np.flatnonzero(info["missed"][live] > 0):
+                rest = np.arange(t[j] + 1, transitions[traj[j]])
+                total[traj[j]] += fail_distance * (gamma ** rest).sum()
     norm = (1 - gamma ** transitions) / (1 - gamma) if gamma < 1 else transitions.astype(float)
     return total / norm

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -109,34 +110,35 @@ def collect_rollouts(target: TargetEnv, policy: Policy | None, steps: int, n_env
                      seed: int) -> Rollouts:
     """``steps`` transitions of ``policy`` (None: uniform random actions) in the target env."""
     env = target.make(n_envs)
-    rng = np.random.default_rng(seed)
-    obs, _ = env.reset(seed=seed)
-    states = env.sim_states()
-    low, high = env.single_action_space.low, env.single_action_space.high
-    open_obs = [[o] for o in obs]
-    open_sim = [[x] for x in states]
-    s_l, a_l, n_l, finished = [], [], [], []
-    for _ in range(max(1, steps // n_envs)):
-        act = (rng.uniform(low, high, (n_envs, len(low))) if policy is None
-               else policy(obs)).astype(np.float32)
-        nxt, _true_reward, ended, cut, info = env.step(act)  # true reward unused
-        reached = nxt.copy()
-        done = ended | cut
-        if done.any():
-            reached[done] = info["final_obs"][done]
-        s_l.append(obs)
-        a_l.append(act)
-        n_l.append(reached)
-        new_states = env.sim_states()
-        for i in range(n_envs):
-            open_obs[i].append(reached[i])
-            if done[i]:
-                finished.append((np.array(open_obs[i]), np.array(open_sim[i] + [open_sim[i][-1]])))
-                open_obs[i], open_sim[i] = [nxt[i]], [new_states[i]]
-            else:
-                open_sim[i].append(new_states[i])
-        obs = nxt
-    env.close()
+    with closing(env):
+        rng = np.random.default_rng(seed)
+        obs, _ = env.reset(seed=seed)
+        states = env.sim_states()
+        low, high = env.single_action_space.low, env.single_action_space.high
+        open_obs = [[o] for o in obs]
+        open_sim = [[x] for x in states]
+        s_l, a_l, n_l, finished = [], [], [], []
+        for _ in range(max(1, steps // n_envs)):
+            act = (rng.uniform(low, high, (n_envs, len(low))) if policy is None
+                   else policy(obs)).astype(np.float32)
+            nxt, _true_reward, ended, cut, info = env.step(act)  # true reward unused
+            reached = nxt.copy()
+            done = ended | cut
+            if done.any():
+                reached[done] = info["final_obs"][done]
+            s_l.append(obs)
+            a_l.append(act)
+            n_l.append(reached)
+            new_states = env.sim_states()
+            for i in range(n_envs):
+                open_obs[i].append(reached[i])
+                if done[i]:
+                    finished.append((np.array(open_obs[i]),
+                                     np.array(open_sim[i] + [open_sim[i][-1]])))
+                    open_obs[i], open_sim[i] = [nxt[i]], [new_states[i]]
+                else:
+                    open_sim[i].append(new_states[i])
+            obs = nxt
     finished = [f for f in finished if len(f[0]) >= 2]
     if not finished:
         raise ValueError("the imitator's rollouts completed no episode; raise "
