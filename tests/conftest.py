@@ -33,6 +33,19 @@ def make_table(lengths=(5, 4, 6), obs_dim=3, seed=0, **overrides) -> pa.Table:
     return pa.table(cols)
 
 
+class FailsOnItsThirdCall:
+    """A policy that acts as ``act`` twice, then raises."""
+
+    def __init__(self, act):
+        self.act, self.calls = act, 0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        if self.calls == 3:
+            raise RuntimeError("a policy that fails")
+        return self.act(obs)
+
+
 @pytest.fixture
 def repo() -> Path:
     return REPO

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pytest
-from conftest import run_stage, tiny_params
+from conftest import FailsOnItsThirdCall, run_stage, tiny_params
 
 from oodil.config.settings import BaselineConfig, GAILConfig
 from oodil.data import read_demos, read_weights
@@ -214,18 +214,6 @@ def test_fmdp_never_holds_more_copies_of_the_target_than_it_trains_with(three_de
     assert all(e.closed for e in target.made)
 
 
-class _FailsOnItsThirdCall:
-    """A policy that acts twice, then raises."""
-
-    calls = 0
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        self.calls += 1
-        if self.calls == 3:
-            raise RuntimeError("a policy that fails")
-        return np.zeros((len(obs), 1), dtype=np.float32)
-
-
 @pytest.mark.parametrize("replay", ["tracking", "id_rollouts", "evaluation"])
 def test_a_replay_closes_its_copies_of_the_target_also_when_the_policy_fails(three_demos,
                                                                              replay):
@@ -233,7 +221,7 @@ def test_a_replay_closes_its_copies_of_the_target_also_when_the_policy_fails(thr
     open until the worker ends: every replay closes what it made, however it ends."""
     demos, _ = three_demos
     target = _CountingTarget(TARGET.max_episode_steps)
-    act = _FailsOnItsThirdCall()
+    act = FailsOnItsThirdCall(lambda obs: np.zeros((len(obs), 1), dtype=np.float32))
     run = {"tracking": lambda: tracking_distances(target, demos, act, state_scale(demos),
                                                    0.99, 3.0, n_slots=2),
            "id_rollouts": lambda: collect_rollouts(target, act, 64, 2, seed=0),

@@ -1,7 +1,10 @@
 """MuJoCo experts on a tiny budget: training, saving with the normaliser, rolling out demos."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
+from conftest import FailsOnItsThirdCall
 from rollout_reference import one_episode_after_another
 
 from oodil.config.settings import ExpertConfig
@@ -258,16 +261,8 @@ def test_the_rollouts_close_their_envs_also_when_the_expert_fails(tiny_expert, m
             super().close(**kwargs)
             self.closed = True
 
-    class Fails:
-        calls = 0
-
-        def act(self, obs):
-            self.calls += 1
-            if self.calls == 3:
-                raise RuntimeError("an expert that fails")
-            return tiny_expert.act(obs)
-
+    fails = SimpleNamespace(act=FailsOnItsThirdCall(tiny_expert.act))
     monkeypatch.setattr(experts, "MujocoVectorEnv", Recorded)
-    with pytest.raises(RuntimeError, match="an expert that fails"):
-        rollout_demos(Fails(), "hopper", {"gravity": 9.8}, n=2, seed=0, source="g", steps=20)
+    with pytest.raises(RuntimeError, match="a policy that fails"):
+        rollout_demos(fails, "hopper", {"gravity": 9.8}, n=2, seed=0, source="g", steps=20)
     assert len(made) == 1 and made[0].closed
