@@ -8,6 +8,7 @@ stages:
       - stages/check.py
       - oodil/__init__.py
       - oodil/adversarial
+      - oodil/imitators
       - oodil/clustering/__init__.py
       - oodil/clustering/contrastive.py
       - oodil/clustering/kmeans.py
@@ -198,6 +199,7 @@ stages:
       - stages/transfer.py
       - oodil/__init__.py
       - oodil/adversarial
+      - oodil/imitators
       - oodil/clustering/__init__.py
       - oodil/clustering/contrastive.py
       - oodil/clustering/kmeans.py
@@ -239,6 +241,7 @@ stages:
       - n_workers
       - ${scenario}
       - gail
+      - dac
       - transfer
       - baselines
       - cluster
@@ -254,6 +257,7 @@ stages:
       - stages/imitate.py
       - oodil/__init__.py
       - oodil/adversarial
+      - oodil/imitators
       - oodil/config/__init__.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
@@ -290,6 +294,7 @@ stages:
       - n_workers
       - ${scenario}
       - gail
+      - dac
       - imitate
     outs:
       - data/models/policy
@@ -306,6 +311,8 @@ stages:
     deps:
       - stages/evaluate.py
       - oodil/__init__.py
+      - oodil/adversarial
+      - oodil/imitators
       - oodil/config/__init__.py
       - oodil/config/settings.py
       - oodil/data/__init__.py
@@ -315,6 +322,7 @@ stages:
       - oodil/data/extras.py
       - oodil/data/limits.py
       - oodil/data/minari_datasets.py
+      - oodil/data/standardise.py
       - oodil/data/weights.py
       - oodil/envs/__init__.py
       - oodil/envs/driving.py
@@ -370,6 +378,7 @@ stages:
       - stages/finetune.py
       - oodil/__init__.py
       - oodil/adversarial
+      - oodil/imitators
       - oodil/clustering/__init__.py
       - oodil/clustering/contrastive.py
       - oodil/clustering/kmeans.py
@@ -419,6 +428,7 @@ stages:
       - scenario
       - ${scenario}
       - gail
+      - dac
       - n_workers
       - imitate.seeds
       - evaluate

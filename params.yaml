@@ -71,8 +71,35 @@ gail:
   disc_updates: 8
   disc_batch: 1024
   disc_grad_penalty: 0.0
+dac:
+  generator:
+    n_envs: 4
+    gradient_steps: 1
+    batch_size: 256
+    buffer_size: 1000000
+    learning_starts: 10000
+    learning_rate: 0.0003
+    gamma: 0.99
+    tau: 0.005
+    ent_coef: auto
+    policy_hidden:
+    - 256
+    - 256
+    normalise_obs: true
+  discriminator:
+    hidden:
+    - 256
+    - 256
+    lr: 0.0003
+    updates: 1
+    batch: 256
+    grad_penalty: 10.0
+    reward: logit
+    reward_clip: 10.0
+    terminal: absorbing
 transfer:
   steps: 300000
+  algorithm: ppo_gail
   gail:
     n_envs: 256
     n_steps: 16
@@ -102,6 +129,7 @@ baselines:
   fmdp_steps: 300000
 imitate:
   steps: 786432
+  algorithm: ppo_gail
   seeds:
   - 0
   eval_every: 131072

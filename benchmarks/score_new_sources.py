@@ -23,9 +23,10 @@ import time
 
 import numpy as np
 
-from oodil.config.settings import GAILConfig, load_params
+from oodil.config.settings import Settings, load_params
 from oodil.data import read_demos
 from oodil.envs.driving_world import DrivingDynamics
+from oodil.imitators import imitator_for
 from oodil.reporting.statistics import roc_auc
 from oodil.reporting.tables import format_table
 from oodil.scenarios import build, target_env
@@ -79,7 +80,7 @@ def main() -> None:
     if not args.no_adapt:
         with tempfile.TemporaryDirectory() as out:
             adapted, info = adapt(scorer, demos, scored, target_env(params),
-                                  GAILConfig.for_transfer(params),
+                                  imitator_for(Settings.from_params(params), "transfer"),
                                   int(params["transfer"]["steps"]), int(params["seed"]), out, 2)
         w_after = adapted.trajectory_weights
     rows, verdicts = [], []

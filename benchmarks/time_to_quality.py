@@ -48,6 +48,7 @@ from oodil.config.compose import compose  # noqa: E402
 from oodil.config.settings import Executor, GAILConfig  # noqa: E402
 from oodil.data import read_demos  # noqa: E402
 from oodil.data.assignments import read_assignments  # noqa: E402
+from oodil.imitators.ppo_gail import PPOGAIL  # noqa: E402
 from oodil.policy.evaluation import evaluate_policy  # noqa: E402
 from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.reporting.statistics import weight_quality  # noqa: E402
@@ -197,7 +198,8 @@ def main() -> None:
 
     tasks = [CheckpointedTransfer(s.name, seed, job, args.every)
              for seed in seeds for s in chosen
-             for job in transfer_jobs(demos, "ours", labels, env, s.transfer_gail, s.transfer_steps,
+             for job in transfer_jobs(demos, "ours", labels, env, PPOGAIL(s.transfer_gail),
+                                      s.transfer_steps,
                                       seed, scratch / s.name / str(seed))]
     print(f"time_to_quality: {len(tasks)} transfer jobs on {executor.describe()}", flush=True)
     by_run: dict[tuple[str, int], list] = {}
@@ -222,7 +224,7 @@ def main() -> None:
             final = clustered_weights(demos, labels, [r for r, _ in runs], score)
             s_, s_next, w = aligned_transitions(demos, final)
             imitate_tasks.append(TimedImitate(s.name, seed, ImitateJob(
-                "ours", seed, s_, s_next, w, env, s.imitate_gail,
+                "ours", seed, s_, s_next, w, env, PPOGAIL(s.imitate_gail),
                 s.imitate_steps, args.eval_every, args.eval_episodes,
                 int(params["imitate"]["eval_seed"]),
                 str(scratch / s.name / f"policy_{seed}.zip"), terminal=terminal),

@@ -91,8 +91,33 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   disc_batch: 1024       # demonstration and policy transitions per discriminator step
   disc_grad_penalty: 0.0 # weight of a gradient penalty on the discriminator (DAC uses 10)
 
+dac:                     # the off-policy imitator (imitate/transfer.algorithm: dac): SB3 SAC +
+                         # D(s, s'), rewards relabelled from the current D (oodil/adversarial/dac.py)
+  generator:
+    n_envs: 4            # copies stepped together; each vector step is followed by
+    gradient_steps: 1    # this many SAC updates: update-to-data ratio 1/4
+    batch_size: 256
+    buffer_size: 1000000
+    learning_starts: 10000  # env steps of random actions first
+    learning_rate: 0.0003
+    gamma: 0.99
+    tau: 0.005
+    ent_coef: auto       # auto | auto_<init> | a number
+    policy_hidden: [256, 256]
+    normalise_obs: true  # actor and critics see states standardised by the demonstrations'
+  discriminator:
+    hidden: [256, 256]
+    lr: 0.0003
+    updates: 1           # discriminator steps per vector step
+    batch: 256
+    grad_penalty: 10.0   # DAC's gradient penalty
+    reward: logit        # log(1 - D) - log D (DAC) | positive: -log D
+    reward_clip: 10.0
+    terminal: absorbing  # end | bootstrap | absorbing, as gail.terminal
+
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)
+  algorithm: ppo_gail    # the per-cluster imitator: ppo_gail (gail block) | dac (dac block)
   gail: {}               # gail settings for the per-cluster GAILs only (and the baselines'
                          # PPO), over the gail block; the final GAIL uses gail as it is
   score: transition      # how D_k becomes a weight (ours, ours_no_cluster, kmeans;
@@ -128,6 +153,7 @@ baselines:               # the feasibility baselines (id_*, fmdp*): each replays
 
 imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eqs. 7-8)
   steps: 1500000         # env steps per method and seed
+  algorithm: ppo_gail    # the final imitator: ppo_gail (gail block) | dac (dac block)
   seeds: ['${seed}']     # a replicate is the whole pipeline under one seed: spread comes from
                          # replicates (oodil sweep, or dvc exp run -S seed=...), not from here
   eval_every: 150000     # learning-curve point every this many steps (true reward, plot only)

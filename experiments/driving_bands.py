@@ -17,11 +17,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from stable_baselines3 import PPO
 
 from oodil.config.compose import compose
 from oodil.envs.driving_world import start_band
-from oodil.runtime.model_files import load_sb3
+from oodil.imitators import load_policy
 from oodil.scenarios import target_env
 from oodil.scenarios.driving import START_BAND_NAMES
 
@@ -38,7 +37,7 @@ def main() -> None:
     params = compose(["scenario=driving", f"driving_pool={args.pool}", f"seed={args.seed}"])
     n = args.episodes
     env = target_env(params).make(n)
-    model = load_sb3(PPO, args.policy)
+    model = load_policy(args.policy)
     obs, _ = env.reset(seed=args.eval_seed)
     band = start_band(env.sim_states()[:, 0])
     running = np.ones(n, bool)

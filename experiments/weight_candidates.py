@@ -42,6 +42,7 @@ from oodil.config.compose import compose  # noqa: E402
 from oodil.config.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
 from oodil.data.demos import Demonstrations, read_demos, write_demos  # noqa: E402
 from oodil.data.weights import Weights  # noqa: E402
+from oodil.imitators.ppo_gail import PPOGAIL  # noqa: E402
 from oodil.policy.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.reporting.statistics import weight_quality  # noqa: E402
@@ -74,7 +75,7 @@ def transfer_phase(args: argparse.Namespace, executor: Executor) -> None:
                                      seed=seed)
         labels = assignment.cluster.astype(np.int32)
         env = target_env(params)
-        gail = GAILConfig.for_transfer(params)
+        gail = PPOGAIL(GAILConfig.for_transfer(params))
         steps = int(params["transfer"]["steps"])
         jobs = (transfer_jobs(demos, "ours", labels, env, gail, steps, seed, out / "ours",
                               **_job_settings(params, demos))
@@ -102,7 +103,7 @@ def ensemble_phase(args: argparse.Namespace, executor: Executor) -> None:
     params = compose(_overrides(args.pool, args.seed, extra))
     demos = read_demos(folder / "demos.parquet")
     env = target_env(params)
-    gail = GAILConfig.for_transfer(params)
+    gail = PPOGAIL(GAILConfig.for_transfer(params))
     steps = int(params["transfer"]["steps"])
     zeros = np.zeros(demos.n_trajectories, np.int32)
     jobs = [job for i in range(1, args.k1_seeds + 1)
@@ -203,7 +204,7 @@ def final_phase(args: argparse.Namespace, executor: Executor) -> None:
         entry = figures.setdefault(key, {"final": {}})
         entry["diagnostics"] = weight_quality(demos, weights, start_groups)
         s, s_next, w = aligned_transitions(demos, weights)
-        jobs += [ImitateJob(key, seed, s, s_next, w, env, final_gail,
+        jobs += [ImitateJob(key, seed, s, s_next, w, env, PPOGAIL(final_gail),
                             int(params["imitate"]["steps"]), 0, 0, eval_seed,
                             str(folder / "policies" / f"{key}_{seed}.zip"), terminal=terminal,
                             holdout=rule.held_out(traj, seed), selection=rule)

@@ -34,6 +34,7 @@ from oodil.clustering import fit_clusters  # noqa: E402
 from oodil.clustering.report import cluster_metrics  # noqa: E402
 from oodil.config.compose import compose  # noqa: E402
 from oodil.config.settings import ClusterConfig, Executor, GAILConfig  # noqa: E402
+from oodil.imitators.ppo_gail import PPOGAIL  # noqa: E402
 from oodil.policy.evaluation import evaluate_policy, evaluation_seed  # noqa: E402
 from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job  # noqa: E402
 from oodil.reporting.statistics import weight_quality  # noqa: E402
@@ -63,7 +64,7 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
     purity = cluster_metrics(demos, assignment, model)
     env = target_env(params)
     jobs: list[TransferJob] = transfer_jobs(
-        demos, "ours", assignment.cluster, env, GAILConfig.for_transfer(params),
+        demos, "ours", assignment.cluster, env, PPOGAIL(GAILConfig.for_transfer(params)),
         int(params["transfer"]["steps"]), seed, scratch)
     results = list(run_jobs(run_transfer_job, jobs, executor))
     out = {"purity_source": purity["purity_source"],
@@ -71,7 +72,7 @@ def probe(overrides: list[str], executor: Executor, scratch: Path,
     finals = []
     _, traj = demos.transition_index()
     terminal = demos.terminal_transitions(env.max_episode_steps)
-    final_gail = GAILConfig.from_params(params["gail"])
+    final_gail = PPOGAIL(GAILConfig.from_params(params["gail"]))
     for score in ("transition", "trajectory"):
         weights = clustered_weights(demos, assignment.cluster, results, score)
         q = weight_quality(demos, weights)

@@ -8,6 +8,7 @@ import numpy as np
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.data.digest import content_sha256
+from oodil.imitators import imitator_for
 from oodil.policy.evaluation import evaluate_policy, evaluation_seed
 from oodil.policy.imitation import ImitateJob, aligned_transitions, discriminator_path
 from oodil.reporting.statistics import roc_auc
@@ -62,14 +63,14 @@ def main() -> None:
     with atomic_path(paths.FINETUNE) as out:
         out.mkdir()
         if p.adapt:  # the new clusters' GAILs land in data/finetune/adapted/cluster_<k>
-            scored, adaptation = adapt(scorer, new, scored, env, settings.transfer_gail,
+            scored, adaptation = adapt(scorer, new, scored, env, imitator_for(settings, "transfer"),
                                        settings.transfer.steps, settings.seed, out / "adapted",
                                        settings.executor, p.new_clusters)
         w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
         scored.write(out / "weights_new.parquet")
         jobs = [ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w, env=env,
-                           gail=settings.gail, steps=p.steps, eval_every=0, eval_episodes=0,
-                           eval_seed=0,
+                           imitator=imitator_for(settings, "imitate"), steps=p.steps,
+                           eval_every=0, eval_episodes=0, eval_seed=0,
                            out_path=str(paths.policy_file(method, seed, out / "policy")),
                            init_policy=trained(seed),
                            init_discriminator=str(discriminator_path(trained(seed))),

@@ -1,4 +1,5 @@
-"""DVC stage `imitate`: the final GAIL per method and seed, demonstrations sampled ∝ weight."""
+"""DVC stage `imitate`: the final policy per method and seed (``imitate.algorithm``),
+demonstrations sampled ∝ weight."""
 
 import csv
 import json
@@ -10,6 +11,7 @@ import numpy as np
 from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
+from oodil.imitators import imitator_for
 from oodil.policy.imitation import ImitateJob, aligned_transitions
 from oodil.reporting.statistics import mean_std
 from oodil.runtime import paths, provenance
@@ -32,6 +34,7 @@ def main() -> None:
     terminal = demos.terminal_transitions(env.max_episode_steps)
     _, traj = demos.transition_index()
     rule = selection_rule(p.select, p.checkpoint_every, p.holdout)
+    imitator = imitator_for(settings, "imitate")
     jobs = []
     with atomic_path(paths.POLICY_MODELS) as models:
         models.mkdir()
@@ -41,7 +44,7 @@ def main() -> None:
             for seed in p.seeds:
                 held = rule.held_out(traj, seed)
                 jobs.append(ImitateJob(method=method, seed=seed, s=s, s_next=s_next, weights=w,
-                                       env=env, gail=settings.gail, steps=p.steps,
+                                       env=env, imitator=imitator, steps=p.steps,
                                        eval_every=p.eval_every, eval_episodes=p.eval_episodes,
                                        eval_seed=p.eval_seed,
                                        out_path=str(paths.policy_file(method, seed, models)),

@@ -8,6 +8,7 @@ from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
+from oodil.imitators import imitator_for
 from oodil.runtime import paths, provenance
 from oodil.runtime.job_cache import JobCache
 from oodil.runtime.jobs import cost_and_timing, cost_entry, timing_entry
@@ -30,7 +31,8 @@ def main() -> None:
                                      transfer_select=selection_rule(
                                          settings.transfer.select,
                                          settings.transfer.checkpoint_every,
-                                         settings.transfer.holdout))
+                                         settings.transfer.holdout),
+                                     imitator=imitator_for(settings, "transfer"))
     env = target_env(settings.params)
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

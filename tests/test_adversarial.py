@@ -7,6 +7,7 @@ import torch
 from conftest import make_table
 from scipy.stats import chisquare
 
+from oodil.adversarial.adversary import with_absorbing_ends
 from oodil.adversarial.discriminator import (
     TransitionDiscriminator,
     discriminator_loss,
@@ -14,7 +15,7 @@ from oodil.adversarial.discriminator import (
     load_discriminator,
     save_discriminator,
 )
-from oodil.adversarial.gail import train_gail, with_absorbing_ends
+from oodil.adversarial.gail import train_gail
 from oodil.adversarial.sampler import WeightedTransitionSampler
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import GAILConfig
@@ -253,11 +254,17 @@ def test_learning_curve_gets_the_discriminator_and_training_seconds_without_eval
     assert result.seconds - seconds[-1] >= 0.3 * len(result.curve) - 0.05
 
 
-def test_the_discriminator_sees_only_the_demonstrations_the_weights_keep(monkeypatch):
+@pytest.mark.parametrize("algorithm", ["ppo_gail", "dac"])
+def test_the_discriminator_sees_only_the_demonstrations_the_weights_keep(monkeypatch,
+                                                                          algorithm):
     """Two modes, weight 1 on one and 0 on the other: every demonstration batch the
-    discriminator trains on comes from the kept mode (a uniform sampler, i.e. ``ours`` turned
-    into ``naive_gail``, would draw about half of them from the other)."""
-    import oodil.adversarial.gail as gail
+    discriminator trains on, under either generator, comes from the kept mode (a uniform
+    sampler, i.e. ``ours`` turned into ``naive_gail``, would draw about half of them from the
+    other)."""
+    import oodil.adversarial.adversary as adversary
+    from oodil.config.settings import DACConfig, DiscriminatorConfig, SACConfig
+    from oodil.imitators.dac import DAC
+    from oodil.imitators.ppo_gail import PPOGAIL
 
     rng = np.random.default_rng(0)
     kept = rng.normal(size=(200, 6)).astype(np.float32)
@@ -265,18 +272,23 @@ def test_the_discriminator_sees_only_the_demonstrations_the_weights_keep(monkeyp
     s = np.concatenate([kept, dropped])
     weights = np.concatenate([np.ones(200), np.zeros(200)])
     batches = []
-    real_loss = gail.discriminator_loss
+    real_loss = adversary.discriminator_loss
 
     def recording_loss(disc, demo, policy):
         batches.append(demo[0].numpy().copy())
         return real_loss(disc, demo, policy)
 
-    monkeypatch.setattr(gail, "discriminator_loss", recording_loss)
-    cfg = GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=2, disc_batch=64)
-    train_gail(lambda n: DrivingVectorEnv(n, max_episode_steps=50), s, s + 0.1, weights, cfg,
-               128, seed=0)
+    monkeypatch.setattr(adversary, "discriminator_loss", recording_loss)
+    imitator = (PPOGAIL(GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=2,
+                                   disc_batch=64)) if algorithm == "ppo_gail"
+                else DAC(DACConfig(SACConfig(n_envs=4, learning_starts=96, batch_size=32,
+                                             policy_hidden=(16,)),
+                                   DiscriminatorConfig(hidden=(16,), batch=64, updates=1,
+                                                       terminal="end"))))
+    imitator.train(lambda n: DrivingVectorEnv(n, max_episode_steps=50), s, s + 0.1, weights,
+                   128, seed=0)
     seen = np.concatenate(batches)
-    assert len(batches) == 4 and len(seen) == 4 * 64
+    assert len(batches) >= 4 and len(seen) == len(batches) * 64
     assert (seen[:, 0] < 50).all()  # no row of the zero-weight mode
     # and the kept mode is drawn across its rows, not from one
     assert len(np.unique(seen, axis=0)) > 100

@@ -14,9 +14,12 @@ import pytest
 from conftest import REPO, run_stage, tiny_params
 
 from oodil.config.settings import GAILConfig
+from oodil.imitators.ppo_gail import PPOGAIL
 from oodil.runtime.job_cache import job_key
 from oodil.scenarios import target_env
 from oodil.weighting.transfer import TransferJob
+
+PPO_GAIL = PPOGAIL(GAILConfig())  # PPO-GAIL at the default settings
 
 pytestmark = pytest.mark.slow
 
@@ -71,7 +74,7 @@ def test_a_killed_transfer_redoes_only_its_unfinished_jobs(tmp_path):
 
 def test_a_job_is_kept_by_what_it_depends_on_not_by_where_it_writes():
     s = np.zeros((4, 6), np.float32)
-    job = TransferJob("ours", 0, s, s + 1, target_env(PARAMS), GAILConfig(), 100, 0, "a")
+    job = TransferJob("ours", 0, s, s + 1, target_env(PARAMS), PPO_GAIL, 100, 0, "a")
     assert job_key(job) == job_key(dataclasses.replace(job, out_dir="elsewhere"))
     assert job_key(job) != job_key(dataclasses.replace(job, steps=200))
     assert job_key(job) != job_key(dataclasses.replace(job, s_next=s + 2))

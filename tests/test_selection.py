@@ -94,22 +94,20 @@ def test_the_kept_checkpoint_does_not_depend_on_the_true_reward():
     assert all(torch.equal(a, b) for a, b in zip(kept[0][1], kept[1][1], strict=True))
 
 
-def test_an_imitate_job_with_holdout_never_trains_on_the_held_out_demos(monkeypatch, tmp_path):
+def test_an_imitate_job_with_holdout_never_trains_on_the_held_out_demos(tmp_path):
     from types import SimpleNamespace
-
-    import oodil.policy.imitation as imitation
 
     seen = {}
 
-    def fake_train(make_env, s, s_next, weights, cfg, steps, seed, **kw):
+    def fake_train(make_env, s, s_next, weights, steps, seed, **kw):
         seen.update(weights=weights, checkpoints=kw["checkpoints"])
         raise RuntimeError("stop here")
 
-    monkeypatch.setattr(imitation, "train_gail", fake_train)
     s = np.random.default_rng(0).normal(size=(100, 6)).astype(np.float32)
     held = np.arange(100) < 10
     job = ImitateJob(method="ours", seed=0, s=s, s_next=s + 0.1, weights=np.ones(100),
-                     env=SimpleNamespace(make=None), gail=GAILConfig(), steps=100,
+                     env=SimpleNamespace(make=None),
+                     imitator=SimpleNamespace(name="any", train=fake_train), steps=100,
                      eval_every=0, eval_episodes=1, eval_seed=0,
                      out_path=str(tmp_path / "p.zip"), holdout=held,
                      selection=LeastDistinguishable(50))

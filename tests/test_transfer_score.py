@@ -10,9 +10,12 @@ from oodil.adversarial.selection import LeastDistinguishable
 from oodil.config.settings import GAILConfig, check_transfer_score
 from oodil.data import validate_table
 from oodil.envs.driving_world import DrivingDynamics
+from oodil.imitators.ppo_gail import PPOGAIL
 from oodil.scenarios.driving import DrivingTarget
 from oodil.weighting.transfer import TransferResult, clustered_gail_weights, transfer_jobs
 from oodil.weighting.transferability import sigmoid, transferability
+
+PPO_GAIL = PPOGAIL(GAILConfig())  # PPO-GAIL at the default settings
 
 LOGITS = np.array([-3, -3, 5, 5, 2.0, -1.0, 0.5], dtype=np.float32)
 TRAJ = np.array([0, 0, 0, 0, 1, 1, 2])
@@ -77,7 +80,7 @@ def test_unknown_settings_are_refused():
 
 def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_path):
     _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
-    jobs = transfer_jobs(demos, "ours", np.array([1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+    jobs = transfer_jobs(demos, "ours", np.array([1, 0, 1]), _driving(), PPO_GAIL, 10, 0,
                          tmp_path)
     by_cluster = {job.cluster: job for job in jobs}
     assert by_cluster[0].terminal.tolist() == [False, False, True]  # 3 < 5 steps: terminated
@@ -99,12 +102,12 @@ def _with_sim_state(lengths: tuple[int, ...], first_x: list[float]):
 def test_own_starts_give_each_cluster_its_own_trajectories_first_states(tmp_path):
     demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
     labels = np.array([0, 1, 0, 2])
-    jobs = {j.cluster: j for j in transfer_jobs(demos, "ours", labels, _driving(), GAILConfig(),
+    jobs = {j.cluster: j for j in transfer_jobs(demos, "ours", labels, _driving(), PPO_GAIL,
                                                 10, 0, tmp_path, starts="own")}
     assert sorted(jobs[0].starts[:, 0].tolist()) == [5.0, 7.0]
     assert jobs[1].starts[:, 0].tolist() == [30.0]
     assert jobs[2].starts[:, 0].tolist() == [55.0]
-    target = transfer_jobs(demos, "ours", labels, _driving(), GAILConfig(), 10, 0, tmp_path)
+    target = transfer_jobs(demos, "ours", labels, _driving(), PPO_GAIL, 10, 0, tmp_path)
     assert all(j.starts is None for j in target)
 
 
@@ -131,12 +134,12 @@ def test_pool_scaling_gives_every_cluster_the_pools_statistics(tmp_path):
     demos = _with_sim_state((5, 4, 6, 5), [5.0, 30.0, 7.0, 55.0])
     rows, _ = demos.transition_index()
     mean, std = mean_and_std(np.concatenate(demos.transitions(rows)))
-    jobs = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+    jobs = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), PPO_GAIL, 10, 0,
                          tmp_path, scaling="pool")
     for job in jobs:
         np.testing.assert_array_equal(job.disc_scaling[0], mean)
         np.testing.assert_array_equal(job.disc_scaling[1], std)
-    own = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), GAILConfig(), 10, 0,
+    own = transfer_jobs(demos, "ours", np.array([0, 1, 0, 1]), _driving(), PPO_GAIL, 10, 0,
                         tmp_path)
     assert all(j.disc_scaling is None for j in own)
     cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1)
@@ -151,7 +154,7 @@ def test_select_holds_whole_trajectories_out_of_clusters_that_have_two_or_more(t
     demos = _with_sim_state((5, 4, 6, 5, 7), [5.0, 30.0, 7.0, 55.0, 8.0])
     labels = np.array([0, 1, 0, 2, 0])
     jobs = {j.cluster: j for j in transfer_jobs(
-        demos, "ours", labels, _driving(), GAILConfig(), 10, 0, tmp_path,
+        demos, "ours", labels, _driving(), PPO_GAIL, 10, 0, tmp_path,
         select=LeastDistinguishable(4, 0.34))}
     held = jobs[0].holdout  # cluster 0: trajectories of 4, 5 and 6 transitions
     assert held is not None and len(held) == 15
@@ -173,7 +176,7 @@ def test_the_d_k_kept_is_the_discriminator_of_the_kept_checkpoint(tmp_path):
 
     demos = _with_sim_state((30, 30, 30), [5.0, 30.0, 55.0])
     cfg = GAILConfig(n_envs=4, n_steps=8, batch_size=32, n_epochs=1, disc_batch=32)
-    (job,) = transfer_jobs(demos, "ours", np.zeros(3, int), _driving(20), cfg, 96, 0,
+    (job,) = transfer_jobs(demos, "ours", np.zeros(3, int), _driving(20), PPOGAIL(cfg), 96, 0,
                            tmp_path, select=LeastDistinguishable(32, 0.34))
     held = job.holdout
     cp = Checkpoints.from_holdout(job.s[held], job.s_next[held], np.ones(int(held.sum())), 32,

@@ -37,11 +37,14 @@ from oodil.config.compose import compose
 from oodil.config.settings import ClusterConfig, GAILConfig, ParamsError
 from oodil.data import DataError, read_demos, write_demos
 from oodil.data.demos import validate_table
+from oodil.imitators.ppo_gail import PPOGAIL
 from oodil.runtime.job_cache import JobCache
 from oodil.runtime.model_files import ModelFileError, load_sb3, load_vecnormalize
 from oodil.scenarios import target_env
 from oodil.weighting.scoring import CLUSTER_STAGE_MODEL, Scorer, save_scorer_spec
 from oodil.weighting.transfer import TransferJob, TransferResult
+
+PPO_GAIL = PPOGAIL(GAILConfig())  # PPO-GAIL at the default settings
 
 
 def one_line_error(capsys) -> str:
@@ -318,7 +321,7 @@ def cached_job(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     s = np.zeros((4, 3), np.float32)
     params = compose(["scenario=driving"])
-    job = TransferJob("ours", 0, s, s + 1, target_env(params), GAILConfig(), 100, 0,
+    job = TransferJob("ours", 0, s, s + 1, target_env(params), PPO_GAIL, 100, 0,
                       str(tmp_path / "out" / "cluster_0"))
     Path(job.out_dir).mkdir(parents=True)
     (Path(job.out_dir) / "discriminator.pt").write_bytes(b"weights")

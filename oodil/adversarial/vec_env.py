@@ -18,7 +18,7 @@ price: a failure end (the box knocked off) becomes as free as the goal.
 terminated, and its last reward gains the discounted return of the absorbing state that follows
 it, gamma * (r(s_T, absorbing) + gamma / (1 - gamma) * r(absorbing, absorbing)), with both
 rewards read from the discriminator, which learns them from the demonstrations' own ends (the
-absorbing state remembers s_T: see ``oodil.adversarial.gail.with_absorbing_ends``). The final
+absorbing state remembers s_T: see ``oodil.adversarial.adversary.with_absorbing_ends``). The final
 states of terminated episodes are kept for the discriminator (``pop_terminal_states``).
 """
 
@@ -38,7 +38,10 @@ TerminalRewardFn = Callable[[np.ndarray], np.ndarray]
 class ImitationVecEnv(VecEnv):
     def __init__(self, env: VectorEnv, reward_fn: RewardFn | None = None,
                  bootstrap_terminal: bool = False,
-                 terminal_reward_fn: TerminalRewardFn | None = None) -> None:
+                 terminal_reward_fn: TerminalRewardFn | None = None,
+                 record: bool = True) -> None:
+        """``record`` False: no (s, s') kept for ``pop_transitions`` (an off-policy learner
+        keeps its own)."""
         if bootstrap_terminal and terminal_reward_fn is not None:
             raise ValueError("bootstrap_terminal and terminal_reward_fn are two cures for the "
                              "same ends: choose one")
@@ -47,6 +50,7 @@ class ImitationVecEnv(VecEnv):
         self.reward_fn = reward_fn
         self.bootstrap_terminal = bootstrap_terminal
         self.terminal_reward_fn = terminal_reward_fn
+        self.record = record
         self._ends: list[np.ndarray] = []
         self._actions: np.ndarray | None = None
         self._last_obs: np.ndarray | None = None
@@ -70,8 +74,9 @@ class ImitationVecEnv(VecEnv):
         s_next = obs.copy()
         if done.any():
             s_next[done] = info["final_obs"][done]
-        self._s.append(self._last_obs)
-        self._s_next.append(s_next)
+        if self.record:
+            self._s.append(self._last_obs)
+            self._s_next.append(s_next)
         reward = (np.zeros(self.num_envs, dtype=np.float32) if self.reward_fn is None
                   else self.reward_fn(self._last_obs, s_next).astype(np.float32))
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]

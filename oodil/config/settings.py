@@ -17,6 +17,7 @@ import yaml
 
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
+REWARD_FORMS = ("positive", "logit")  # the policy's reward read from D (discriminator.py)
 EXECUTOR_KINDS = ("local", "ray")
 # transfer.score: how D_k becomes a weight (oodil/weighting/transferability.py)
 TRANSFER_SCORES = ("transition", "trajectory_logit", "trajectory", "trajectory_mean")
@@ -24,7 +25,8 @@ TRANSFER_STARTS = ("target", "own")  # transfer.starts: where each cluster's GAI
 TRANSFER_SCALINGS = ("cluster", "pool")  # transfer.scaling: whose statistics scale D_k's input
 # the top-level keys of params.yaml besides the active scenario's block
 BLOCKS = ("seed", "methods", "n_workers", "executor", "demos", "experts", "cluster", "gail",
-          "transfer", "baselines", "imitate", "evaluate", "finetune", "scenario", "source_names")
+          "dac", "transfer", "baselines", "imitate", "evaluate", "finetune", "scenario",
+          "source_names")
 
 
 class ParamsError(ValueError):
@@ -274,9 +276,16 @@ class GAILConfig:
     # whose reward the discriminator learns from the demonstrations that terminated
 
     def __post_init__(self) -> None:
-        if self.terminal not in TERMINAL_MODES:
-            raise ValueError(f"gail.terminal must be one of {', '.join(TERMINAL_MODES)}, "
-                             f"got {self.terminal!r}")
+        check_choice("gail.terminal", self.terminal, TERMINAL_MODES)
+        check_choice("gail.reward", self.reward, REWARD_FORMS)
+
+    @property
+    def discriminator(self) -> DiscriminatorConfig:
+        """The discriminator's settings among these (``disc_*``, reward, clip, terminal)."""
+        return DiscriminatorConfig(hidden=self.disc_hidden, lr=self.disc_lr,
+                                   updates=self.disc_updates, batch=self.disc_batch,
+                                   grad_penalty=self.disc_grad_penalty, reward=self.reward,
+                                   reward_clip=self.reward_clip, terminal=self.terminal)
 
     @classmethod
     def from_params(cls, p: dict, overrides: dict | None = None,
@@ -290,6 +299,79 @@ class GAILConfig:
     def for_transfer(cls, params: dict) -> GAILConfig:
         """The per-cluster GAILs' settings: ``gail`` with ``transfer.gail`` on top."""
         return cls.from_params(params["gail"], params["transfer"].get("gail"), "transfer.gail")
+
+
+@dataclass(frozen=True)
+class DiscriminatorConfig:
+    """The state-only discriminator D(s, s') and the reward read from it, whichever generator
+    learns from it (``dac.discriminator``; PPO-GAIL's are its ``gail.disc_*`` settings).
+    ``updates``: gradient steps per rollout (PPO-GAIL) or per vector step (DAC)."""
+
+    hidden: tuple[int, ...] = (256, 256)
+    lr: float = 3e-4
+    updates: int = 1
+    batch: int = 256  # demonstration and policy transitions per step
+    grad_penalty: float = 10.0  # weight of the gradient penalty (DAC: 10); 0 = none
+    reward: str = "logit"  # positive: -log D (>= 0); logit: log(1 - D) - log D
+    reward_clip: float = 10.0
+    terminal: str = "absorbing"  # end | bootstrap | absorbing (``gail.terminal``)
+
+    def __post_init__(self) -> None:
+        check_choice("dac.discriminator.terminal", self.terminal, TERMINAL_MODES)
+        check_choice("dac.discriminator.reward", self.reward, REWARD_FORMS)
+        require_at_least_one("dac.discriminator", self, "updates", "batch")
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """DAC's generator: SB3 SAC (``dac.generator``). Every vector step of ``n_envs`` copies is
+    followed by ``gradient_steps`` updates: update-to-data ratio gradient_steps / n_envs."""
+
+    n_envs: int = 4
+    gradient_steps: int = 1
+    batch_size: int = 256
+    buffer_size: int = 1_000_000
+    learning_starts: int = 10_000  # env steps of random actions before the first update
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    tau: float = 0.005
+    ent_coef: str = "auto"  # SAC's entropy weight: auto (learned), auto_<init> or a number
+    policy_hidden: tuple[int, ...] = (256, 256)
+    normalise_obs: bool = True  # actor and critics see states standardised by the demos'
+
+    def __post_init__(self) -> None:
+        require_at_least_one("dac.generator", self, "n_envs", "gradient_steps", "batch_size",
+                             "buffer_size")
+        if not 0 < self.gamma < 1:
+            raise ValueError(f"dac.generator.gamma must be in (0, 1), got {self.gamma}")
+
+
+@dataclass(frozen=True)
+class DACConfig:
+    """The off-policy imitator (``dac``: its ``generator`` and ``discriminator`` blocks)."""
+
+    generator: SACConfig = field(default_factory=SACConfig)
+    discriminator: DiscriminatorConfig = field(default_factory=DiscriminatorConfig)
+
+    @property
+    def n_envs(self) -> int:
+        return self.generator.n_envs
+
+    @property
+    def gamma(self) -> float:
+        return self.generator.gamma
+
+    @classmethod
+    def from_params(cls, p: Any) -> DACConfig:
+        if not isinstance(p, dict):
+            raise ParamsError("params 'dac' must be a mapping with generator and discriminator")
+        unknown = sorted(set(p) - {"generator", "discriminator"})
+        if unknown:
+            raise ParamsError(f"unknown dac settings: {', '.join(f'dac.{k}' for k in unknown)};"
+                              f" dac takes: generator, discriminator")
+        return cls(dataclass_from_section(SACConfig, "dac.generator", p.get("generator", {})),
+                   dataclass_from_section(DiscriminatorConfig, "dac.discriminator",
+                                          p.get("discriminator", {})))
 
 
 def dotted(value: Any, prefix: str = "") -> dict[str, Any]:
@@ -353,6 +435,7 @@ class TransferSettings:
     ``gail`` (``gail``)."""
 
     steps: int = 600_000
+    algorithm: str = "ppo_gail"  # the imitator of the per-cluster runs (oodil/imitators/)
     score: str = "transition"
     starts: str = "target"
     scaling: str = "cluster"
@@ -380,6 +463,7 @@ class ImitateSettings:
     distinguishable from the held-out share ``holdout`` of the demonstrations)."""
 
     steps: int = 1_500_000
+    algorithm: str = "ppo_gail"  # the final imitator (oodil/imitators/): ppo_gail | dac
     seeds: tuple[int, ...] = (0,)
     eval_every: int = 150_000
     eval_episodes: int = 30
@@ -437,6 +521,7 @@ class Settings:
     cluster: ClusterConfig
     gail: GAILConfig
     transfer_gail: GAILConfig  # ``gail`` with ``transfer.gail`` on top
+    dac: DACConfig
     transfer: TransferSettings
     baselines: BaselineConfig
     imitate: ImitateSettings
@@ -475,6 +560,7 @@ class Settings:
             cluster=ClusterConfig.from_params(_block(params, "cluster")),
             gail=GAILConfig.from_params(_block(params, "gail")),
             transfer_gail=GAILConfig.for_transfer(params),
+            dac=DACConfig.from_params(_block(params, "dac")),
             transfer=transfer,
             baselines=BaselineConfig.from_params(_block(params, "baselines")),
             imitate=dataclass_from_section(ImitateSettings, "imitate", _block(params, "imitate")),

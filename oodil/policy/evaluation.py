@@ -62,10 +62,9 @@ def evaluate(act: Act, make_env: Callable[[int], VectorEnv], episodes: int, seed
 
 def evaluate_policy(path: str | Path, make_env: Callable[[int], VectorEnv], episodes: int,
                     seed: int) -> EvalResult:
-    """A saved SB3 policy (zip), deterministic, on the fixed seeds ``seed``, ``seed + 1``, …"""
-    from stable_baselines3 import PPO
+    """A saved policy (SB3 zip of any registered imitator), deterministic, on the fixed seeds
+    ``seed``, ``seed + 1``, …"""
+    from oodil.imitators import load_policy
 
-    from oodil.runtime.model_files import load_sb3
-
-    model = load_sb3(PPO, path)
+    model = load_policy(path)
     return evaluate(lambda o: model.predict(o, deterministic=True)[0], make_env, episodes, seed)

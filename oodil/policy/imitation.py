@@ -1,4 +1,5 @@
-"""The final policy (paper Eqs. 7-8): GAIL whose demonstration batches follow p_w ∝ w.
+"""The final policy (paper Eqs. 7-8): an imitator (``imitate.algorithm``) whose demonstration
+batches follow p_w ∝ w.
 
 One job per (method, seed). The learning curve evaluates the deterministic policy on the
 target's true reward at fixed steps and fixed seeds: for plotting only, never for choosing what
@@ -13,19 +14,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from stable_baselines3 import PPO
 
+from oodil.adversarial.adversary import save_adversarial
 from oodil.adversarial.discriminator import load_discriminator
-from oodil.adversarial.gail import save_gail, train_gail
 from oodil.adversarial.selection import KEEP_LAST, Selection
-from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
+from oodil.imitators import IMITATORS, Imitator, load_policy
 from oodil.policy.evaluation import evaluate
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
-from oodil.runtime.model_files import load_sb3
 from oodil.runtime.progress import step_printer
 
 
@@ -39,13 +38,13 @@ class ImitateJob(DeclaresFiles):
     s_next: np.ndarray
     weights: np.ndarray  # one per transition, aligned with (s, s_next)
     env: TargetEnv
-    gail: GAILConfig
+    imitator: Imitator
     steps: int
     eval_every: int
     eval_episodes: int
     eval_seed: int
     out_path: str  # the SB3 zip to write
-    init_policy: str | None = None  # an SB3 zip to fine-tune instead of starting afresh
+    init_policy: str | None = None  # a saved policy to fine-tune instead of starting afresh
     init_discriminator: str | None = None  # and the discriminator trained with it
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
     holdout: np.ndarray | None = None  # per transition: held out to choose the checkpoint kept
@@ -89,8 +88,18 @@ def discriminator_path(policy_zip: str | Path) -> Path:
     return p.with_name(p.stem + "_discriminator.pt")
 
 
+def initial_policy(path: str, imitator: Imitator) -> object:
+    """The saved policy to fine-tune, refused unless ``imitator``'s algorithm made it."""
+    model = load_policy(path)
+    expected = IMITATORS[imitator.name].sb3_class
+    if not isinstance(model, expected):
+        raise ValueError(f"{path} is a {type(model).__name__} policy; {imitator.name} "
+                         f"fine-tunes {expected.__name__} policies only")
+    return model
+
+
 def run_imitate_job(job: ImitateJob) -> ImitateResult:
-    def evaluator(model: PPO, _disc: object) -> dict:
+    def evaluator(model: object, _disc: object) -> dict:
         r = evaluate(lambda o: model.predict(o, deterministic=True)[0], job.env.make,
                      job.eval_episodes, job.eval_seed)
         s = r.summary()
@@ -100,17 +109,17 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
                                                      job.holdout, job.steps, job.seed)
     if checkpoints is not None and not weights.sum() > 0:
         raise ValueError(f"{job.method}: every demonstration it weighs is held out")
-    init = load_sb3(PPO, job.init_policy) if job.init_policy else None
+    init = initial_policy(job.init_policy, job.imitator) if job.init_policy else None
     disc = (load_discriminator(job.init_discriminator)
             if job.init_discriminator and Path(job.init_discriminator).exists() else None)
-    result = train_gail(job.env.make, job.s, job.s_next, weights, job.gail, job.steps,
-                        job.seed, evaluator=evaluator if job.eval_every else None,
-                        eval_every=job.eval_every, init_policy=init, init_discriminator=disc,
-                        demo_terminal=job.terminal, checkpoints=checkpoints,
-                        progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps,
-                                              every=0.2))
+    result = job.imitator.train(
+        job.env.make, job.s, job.s_next, weights, job.steps, job.seed,
+        evaluator=evaluator if job.eval_every else None, eval_every=job.eval_every,
+        init_policy=init, init_discriminator=disc, demo_terminal=job.terminal,
+        checkpoints=checkpoints,
+        progress=step_printer(f"imitate {job.method} seed {job.seed}", job.steps, every=0.2))
     out = Path(job.out_path)
-    save_gail(result, out, discriminator_path(out), out.with_suffix(".json"),
-              {"method": job.method, "seed": job.seed})
+    save_adversarial(result, out, discriminator_path(out), out.with_suffix(".json"),
+                     {"method": job.method, "seed": job.seed, "algorithm": job.imitator.name})
     return ImitateResult(job.method, job.seed, result.curve, result.env_steps, result.seconds,
                          result.selection)

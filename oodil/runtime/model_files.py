@@ -127,6 +127,15 @@ def _box(entry: Any, what: str, path: Path) -> spaces.Box:
         raise ModelFileError(f"{path}: cannot read its {what} ({exc}); pass the env's") from exc
 
 
+def zip_policy_module(path: str | os.PathLike) -> str | None:
+    """The module of the policy class an SB3 zip names (which algorithm made it), read from
+    its JSON without unpickling anything."""
+    path = Path(path)
+    stored = _zip_data(path, _zip_members(path)).get("policy_class", {})
+    module = stored.get("__module__") if isinstance(stored, dict) else None
+    return module if isinstance(module, str) else None
+
+
 def load_sb3(cls: Any, path: str | os.PathLike, observation_space: spaces.Space | None = None,
              action_space: spaces.Space | None = None) -> Any:
     """An SB3 / sb3-contrib model of class ``cls`` with an ``MlpPolicy``, on the CPU, loaded

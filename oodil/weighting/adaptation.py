@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.config.settings import Executor, GAILConfig
+from oodil.config.settings import Executor
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
+from oodil.imitators import Imitator
 from oodil.runtime.jobs import run_job
 from oodil.runtime.parallel import run_jobs
 from oodil.weighting.scoring import Scored, Scorer, pad_short
@@ -43,7 +44,7 @@ class Adaptation:
 
 
 def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
-          gail: GAILConfig, steps: int, seed: int, out_dir: str | Path,
+          imitator: Imitator, steps: int, seed: int, out_dir: str | Path,
           executor: Executor | int = 1, new_clusters: int = 2) -> tuple[Scored, Adaptation]:
     """``scored`` with the far trajectories re-clustered and re-weighed by new GAILs, whose
     models land in ``out_dir/cluster_<k>``."""
@@ -62,7 +63,7 @@ def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
     mine_cluster = int(max(len(model.centres), scored.cluster.max() + 1)) + labels
     cluster = scored.cluster.copy()
     cluster[flagged] = mine_cluster
-    jobs = transfer_jobs(mine, METHOD, mine_cluster, env, gail, steps, seed, Path(out_dir))
+    jobs = transfer_jobs(mine, METHOD, mine_cluster, env, imitator, steps, seed, Path(out_dir))
     results = list(run_jobs(run_job, jobs, executor))
     new_w = clustered_gail_weights(mine, mine_cluster, results, scorer.score_kind)
     _, traj = demos.transition_index()

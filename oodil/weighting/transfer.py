@@ -1,4 +1,5 @@
-"""Transferability (paper §4.2, Eqs. 5-6): one state-only GAIL per cluster in the target env.
+"""Transferability (paper §4.2, Eqs. 5-6): one state-only adversarial imitator per cluster
+in the target env (``transfer.algorithm``; the paper: GAIL).
 
 The discriminator D_k of cluster k, trained against the imitator's own policy, scores every
 transition of that cluster: D_k(s, s'), the probability that the imitator produced it, kept as its
@@ -16,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from oodil.adversarial.gail import save_gail, train_gail
+from oodil.adversarial.adversary import save_adversarial
 from oodil.adversarial.selection import KEEP_LAST, Selection
-from oodil.config.settings import GAILConfig
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.envs.starts import StartingFrom
 from oodil.envs.target import TargetEnv
+from oodil.imitators import Imitator
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.progress import step_printer
@@ -37,7 +38,7 @@ class TransferJob(DeclaresFiles):
     s: np.ndarray  # (n, obs_dim) demonstration states of this cluster's transitions
     s_next: np.ndarray  # (n, obs_dim) the states that follow them
     env: TargetEnv
-    gail: GAILConfig
+    imitator: Imitator
     steps: int
     seed: int
     out_dir: str  # where this job saves its policy and discriminator
@@ -77,23 +78,24 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
     weights, checkpoints = job.selection.checkpoints(job.s, job.s_next, None, job.holdout,
                                                      job.steps, job.seed,
                                                      keep_discriminator=True)
-    result = train_gail(env.make, job.s, job.s_next, weights, job.gail, job.steps, job.seed,
-                        demo_terminal=job.terminal, disc_scaling=job.disc_scaling,
-                        checkpoints=checkpoints,
-                        progress=step_printer(f"transfer {job.method} cluster {job.cluster}",
-                                              job.steps, every=0.25))
+    result = job.imitator.train(
+        env.make, job.s, job.s_next, weights, job.steps, job.seed, demo_terminal=job.terminal,
+        disc_scaling=job.disc_scaling, checkpoints=checkpoints,
+        progress=step_printer(f"transfer {job.method} cluster {job.cluster}", job.steps,
+                              every=0.25))
     logits = result.discriminator.logit_policy(job.s, job.s_next)
     out = Path(job.out_dir)
-    save_gail(result, out / "policy.zip", out / "discriminator.pt", out / "job.json",
-              {"method": job.method, "cluster": job.cluster, "transitions": len(job.s),
-               "seed": job.seed, "mean_weight": float(sigmoid(logits).mean()),
-               "starts": "target" if job.starts is None else f"{len(job.starts)} own"})
+    save_adversarial(result, out / "policy.zip", out / "discriminator.pt", out / "job.json",
+                     {"method": job.method, "cluster": job.cluster, "transitions": len(job.s),
+                      "seed": job.seed, "mean_weight": float(sigmoid(logits).mean()),
+                      "starts": "target" if job.starts is None else f"{len(job.starts)} own",
+                      "algorithm": job.imitator.name})
     return TransferResult(job.method, job.cluster, logits.astype(np.float32),
                           result.env_steps, result.seconds)
 
 
 def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
-                  gail: GAILConfig, steps: int, seed: int, out_dir: Path,
+                  imitator: Imitator, steps: int, seed: int, out_dir: Path,
                   starts: str = "target", scaling: str = "cluster",
                   select: Selection = KEEP_LAST) -> list[TransferJob]:
     """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``.
@@ -117,7 +119,7 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
         job_seed = seed * 1000 + int(k)
         member = traj[trans_cluster == k]
         held = select.held_out(member, job_seed) if len(np.unique(member)) > 1 else None
-        jobs.append(TransferJob(method, int(k), s, s_next, env, gail,
+        jobs.append(TransferJob(method, int(k), s, s_next, env, imitator,
                                 steps, job_seed, str(out_dir / f"cluster_{k}"),
                                 terminal[trans_cluster == k], own, disc_scaling, held,
                                 select if held is not None else KEEP_LAST))

@@ -24,7 +24,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from stable_baselines3 import PPO
 from torch import nn
 
 from oodil.config.settings import BaselineConfig
@@ -32,9 +31,9 @@ from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
+from oodil.imitators import load_policy
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
-from oodil.runtime.model_files import load_sb3
 from oodil.weighting.method import Role, WeightRun, uniform_groups
 from oodil.weighting.tracking import (
     require_sim_state,
@@ -220,7 +219,7 @@ def run_id_job(job: IdJob) -> IdResult:
     start = time.perf_counter()
     policy = None
     if job.policy_path is not None:
-        model = load_sb3(PPO, job.policy_path)
+        model = load_policy(job.policy_path)
         model.set_random_seed(job.seed)
         policy = lambda obs: model.predict(obs, deterministic=False)[0]  # noqa: E731
     weights, info = inverse_dynamics_weights(job.demos, job.target, job.cfg, policy, job.seed)

@@ -1,0 +1,112 @@
+"""Which imitator reaches its demonstrators, in env steps and in seconds? (issue 1/4)
+
+    python experiments/imitators.py --scenario hopper --demos <validation pool>.parquet \
+        --arms ppo_gail dac --weights oracle naive_gail --seeds 0 1 [--steps 1000000] \
+        [--out docs/experiments/imitators_hopper.json]
+
+Every arm is the final stage's job (``ImitateJob``, as ``stages/imitate.py`` makes it) on a
+validation pool, with ``oracle`` weights (the ``transferable`` label) or ``naive_gail``'s
+(all 1), at the scenario's composed settings with the arm's overrides on top. Its learning
+curve is the true return (and success) of the deterministic policy on fixed evaluation seeds
+at ``--points`` points, each with the training seconds so far (evaluations excluded): score
+against env steps and against wall-clock. Jobs run two side by side, one core each, so a
+PPO-GAIL arm and a DAC arm are timed under the same sharing. Run it on a validation pool
+(docs/protocol.md), never on a pool that is reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from oodil.config.compose import compose
+from oodil.config.settings import Settings
+from oodil.data import read_demos
+from oodil.imitators import imitator_for
+from oodil.policy.imitation import ImitateJob, run_imitate_job
+from oodil.reporting.tables import format_table
+from oodil.runtime.parallel import run_jobs
+from oodil.scenarios import target_env
+
+ARMS = {  # name -> overrides on the scenario's composed settings
+    "ppo_gail": ["imitate.algorithm=ppo_gail"],
+    "dac": ["imitate.algorithm=dac"],
+    "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
+                "dac.discriminator.hidden=[128,128]"],
+    "dac_128_positive": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
+                         "dac.discriminator.hidden=[128,128]",
+                         "dac.discriminator.reward=positive"],
+}
+
+
+def arm_job(args: tuple) -> dict:
+    scenario, arm, weighting, demos_path, steps, seed, points, episodes, extra = args
+    params = compose([f"scenario={scenario}", *ARMS[arm], *extra])
+    settings = Settings.from_params(params)
+    env = target_env(params)
+    demos = read_demos(demos_path)
+    s, s_next = demos.transitions()
+    _, traj = demos.transition_index()
+    w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
+         else np.ones(len(s)))
+    with tempfile.TemporaryDirectory() as scratch:
+        start = time.perf_counter()
+        result = run_imitate_job(ImitateJob(
+            method=weighting, seed=seed, s=s, s_next=s_next, weights=w, env=env,
+            imitator=imitator_for(settings, "imitate"), steps=steps,
+            eval_every=steps // points, eval_episodes=episodes, eval_seed=10_000,
+            out_path=str(Path(scratch) / "policy.zip"),
+            terminal=demos.terminal_transitions(env.max_episode_steps)))
+        wall = time.perf_counter() - start
+    return {"arm": arm, "weights": weighting, "seed": seed, "env_steps": result.env_steps,
+            "train_seconds": round(result.seconds, 1), "wall_seconds": round(wall, 1),
+            "curve": [{k: row[k] for k in ("step", "seconds", "return_mean", "success_rate")}
+                      for row in result.curve]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scenario", default="hopper")
+    parser.add_argument("--demos", required=True, help="a validation pool with `transferable`")
+    parser.add_argument("--arms", nargs="+", default=["ppo_gail", "dac"], choices=list(ARMS))
+    parser.add_argument("--weights", nargs="+", default=["oracle"],
+                        choices=["oracle", "naive_gail"])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--steps", type=int, nargs="+", default=[1_000_000],
+                        help="env steps per arm (one, or one per arm)")
+    parser.add_argument("--points", type=int, default=10)
+    parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="settings over every arm's, e.g. dac.generator.n_envs=8")
+    parser.add_argument("--out", type=Path, default=None, help="JSON of every curve")
+    args = parser.parse_args()
+    steps = dict(zip(args.arms, args.steps * len(args.arms) if len(args.steps) == 1
+                     else args.steps, strict=True))
+    jobs = [(args.scenario, arm, weighting, args.demos, steps[arm], seed, args.points,
+             args.episodes, args.set)
+            for seed in args.seeds for weighting in args.weights for arm in args.arms]
+    results = []
+    for res in run_jobs(arm_job, jobs, 2):
+        results.append(res)
+        last = res["curve"][-1]
+        print(f"{res['arm']} {res['weights']} seed {res['seed']}: return "
+              f"{last['return_mean']:.0f} after {res['env_steps']} steps, "
+              f"{res['train_seconds']:.0f} s", flush=True)
+        if args.out is not None:
+            args.out.write_text(json.dumps({"scenario": args.scenario, "demos": args.demos,
+                                            "overrides": args.set, "runs": results},
+                                           indent=1) + "\n")
+    rows = [{"arm": r["arm"], "weights": r["weights"], "seed": r["seed"],
+             **{f"{p['step'] // 1000}k": round(p["return_mean"]) for p in r["curve"][1:]},
+             "train s": r["train_seconds"]}
+            for r in sorted(results, key=lambda r: (r["arm"], r["weights"], r["seed"]))]
+    print(format_table(rows))
+
+
+if __name__ == "__main__":
+    main()
