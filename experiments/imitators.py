@@ -3,6 +3,8 @@
     python experiments/imitators.py --scenario hopper --demos <validation pool>.parquet \
         --arms ppo_gail dac --weights oracle naive_gail --seeds 0 1 [--steps 1000000] \
         [--out docs/experiments/imitators_hopper.json]
+    python experiments/imitators.py --plot docs/experiments/imitators_hopper.json [more.json]
+        docs/figures/imitators_hopper.png
 
 Every arm is the final stage's job (``ImitateJob``, as ``stages/imitate.py`` makes it) on a
 validation pool, with ``oracle`` weights (the ``transferable`` label) or ``naive_gail``'s
@@ -33,8 +35,11 @@ from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
 
-ARMS = {  # name -> overrides on the scenario's composed settings
+ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_recipe: PPO-GAIL
+    # with what the anchors report matters (gradient penalty, absorbing ends, 8 D steps)
     "ppo_gail": ["imitate.algorithm=ppo_gail"],
+    "ppo_gail_dac_recipe": ["imitate.algorithm=ppo_gail", "gail.disc_grad_penalty=10",
+                            "gail.terminal=absorbing", "gail.disc_updates=8"],
     "dac": ["imitate.algorithm=dac"],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                 "dac.discriminator.hidden=[128,128]"],
@@ -69,10 +74,42 @@ def arm_job(args: tuple) -> dict:
                       for row in result.curve]}
 
 
+def plot(sources: list[Path], figure: Path) -> None:
+    """Return against env steps and against training seconds, one line per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = [r for src in sources for r in json.loads(src.read_text())["runs"]]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    colours: dict[str, str] = {}
+    for r in runs:
+        key = f"{r['arm']} ({r['weights']})"
+        colour = colours.setdefault(key, f"C{len(colours)}")
+        steps = [p["step"] for p in r["curve"]]
+        seconds = [p["seconds"] / 60 for p in r["curve"]]
+        score = [p["return_mean"] for p in r["curve"]]
+        label = key if r["seed"] == min(q["seed"] for q in runs if q["arm"] == r["arm"]
+                                        and q["weights"] == r["weights"]) else None
+        axes[0].plot(steps, score, color=colour, label=label)
+        axes[1].plot(seconds, score, color=colour)
+    axes[0].set_xlabel("env steps")
+    axes[1].set_xlabel("training minutes on one core")
+    axes[0].set_ylabel("true return (5 episodes)")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figure, dpi=110)
+    print(f"-> {figure}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--plot", nargs="+", type=Path, default=None, metavar="PATH",
+                        help="draw the JSON files given (the last path: the PNG) and stop")
     parser.add_argument("--scenario", default="hopper")
-    parser.add_argument("--demos", required=True, help="a validation pool with `transferable`")
+    parser.add_argument("--demos", help="a validation pool with `transferable`")
     parser.add_argument("--arms", nargs="+", default=["ppo_gail", "dac"], choices=list(ARMS))
     parser.add_argument("--weights", nargs="+", default=["oracle"],
                         choices=["oracle", "naive_gail"])
@@ -85,6 +122,11 @@ def main() -> None:
                         help="settings over every arm's, e.g. dac.generator.n_envs=8")
     parser.add_argument("--out", type=Path, default=None, help="JSON of every curve")
     args = parser.parse_args()
+    if args.plot:
+        plot(args.plot[:-1], args.plot[-1])
+        return
+    if args.demos is None:
+        parser.error("--demos is required to run arms")
     steps = dict(zip(args.arms, args.steps * len(args.arms) if len(args.steps) == 1
                      else args.steps, strict=True))
     jobs = [(args.scenario, arm, weighting, args.demos, steps[arm], seed, args.points,

@@ -204,3 +204,19 @@ def test_a_registered_toy_imitator_runs_transfer_imitate_and_evaluate(tmp_path):
     assert json.loads((tmp_path / "ours_0.json").read_text())["algorithm"] == "still"
     result = evaluate_policy(tmp_path / "ours_0.zip", env.make, 3, 7)
     assert result.returns.shape == (3,)
+
+
+def test_dac_keeps_the_checkpoint_the_label_free_rule_chooses():
+    from oodil.adversarial.selection import Checkpoints
+
+    demo = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
+    cp = Checkpoints.from_holdout(demo, demo + 0.1, np.ones(64), every=32, total=96, seed=0)
+    result = _train_tiny_dac(checkpoints=cp)
+    assert cp.steps[0] >= TINY_DAC.generator.learning_starts and cp.steps[-1] == 96
+    assert result.selection["rule"] == "least_distinguishable"
+    kept = cp.steps.index(result.selection["kept_step"])
+    for name, value in result.model.policy.state_dict().items():
+        torch.testing.assert_close(value, cp.states[kept][name], rtol=0, atol=0)
+    # each checkpoint is judged on transitions collected before it, no more than there are
+    assert all(0 < len(sample) <= step for sample, step in zip(cp.samples, cp.steps,
+                                                               strict=True))

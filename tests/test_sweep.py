@@ -179,7 +179,9 @@ def test_an_interrupted_run_resumes_at_the_stage_it_was_in(fake_pipeline):
     assert result["resumed"] == ["demos", "cluster"]
     assert len(result["code"]) == 16  # which sources computed it, for runs of several sessions
     assert list(result["stage_seconds"]) == list(PIPELINE)
-    assert result["seconds"] >= sum(result["stage_seconds"].values())
+    # both sides rounded to the centisecond the summary keeps (a float sum of rounded parts
+    # can exceed their rounded total by its last bit: 0.43 against 0.43000000000000005)
+    assert result["seconds"] >= round(sum(result["stage_seconds"].values()), 2)
     assert (Path(run.out_dir) / "metrics/evaluate.json").exists()
     assert not work.parent.exists()  # .partial/ goes with its last run
 

@@ -35,11 +35,13 @@ from oodil.adversarial.selection import Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import GAILConfig
 from oodil.data.standardise import mean_and_std
+from oodil.runtime.model_files import register_policy_class
 from oodil.runtime.progress import silence_sb3
 
 EnvFactory = Callable[[int], VectorEnv]
 
 
+@register_policy_class
 class StandardisedInput(BaseFeaturesExtractor):
     """The policy's input layer: (s - mean) / std with fixed statistics of the demonstrations.
 

@@ -276,6 +276,8 @@ def run_sweep_job(run: SweepRun) -> dict:
     with contextlib.suppress(OSError):
         work.parent.rmdir()  # .partial/ once no run is unfinished
     seconds = time.perf_counter() - start + sum(done[s] for s in resumed)
+    # the whole is never less than its rounded parts
+    seconds = max(seconds, sum(done.values()))
     return {"name": run.name, "seconds": round(seconds, 2), "stage_seconds": done,
             **({"resumed": resumed} if resumed else {}), "host": os.uname().nodename,
             "cpu": cpu_description(),

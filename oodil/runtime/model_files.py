@@ -47,13 +47,19 @@ VECNORMALIZE_GLOBALS = {
 }
 
 
-# classes a policy's kwargs may name (by their str()), imported only when named
-POLICY_CLASSES = {
-    "<class 'oodil.adversarial.gail.StandardisedInput'>": ("oodil.adversarial.gail",
-                                                          "StandardisedInput"),
-    **{f"<class 'torch.nn.modules.activation.{n}'>": ("torch.nn", n)
-       for n in ("Tanh", "ReLU", "ELU", "LeakyReLU", "SiLU", "GELU")},
-}
+# classes a policy's kwargs may name (by their str()): torch's activations, imported only when
+# named, and the classes the floors above register (``register_policy_class``)
+TORCH_ACTIVATIONS = {f"<class 'torch.nn.modules.activation.{n}'>": ("torch.nn", n)
+                     for n in ("Tanh", "ReLU", "ELU", "LeakyReLU", "SiLU", "GELU")}
+REGISTERED_CLASSES: dict[str, type] = {}
+
+
+def register_policy_class(cls: type) -> type:
+    """Let a saved policy's kwargs name ``cls`` (use as a decorator where it is defined): the
+    module above that defines a policy layer registers it, so this one imports nothing
+    above it by name."""
+    REGISTERED_CLASSES[str(cls)] = cls
+    return cls
 
 
 class ModelFileError(ValueError):
@@ -188,11 +194,14 @@ def _policy_kwargs(entry: dict, path: Path) -> dict:
         if key in (":type:", SERIALIZED):
             continue
         if isinstance(value, str):
-            if value not in POLICY_CLASSES:
+            if value in REGISTERED_CLASSES:
+                value = REGISTERED_CLASSES[value]
+            elif value in TORCH_ACTIVATIONS:
+                module, name = TORCH_ACTIVATIONS[value]
+                value = getattr(importlib.import_module(module), name)
+            else:
                 raise ModelFileError(f"{path}: its policy_kwargs.{key} is {value!r}, not a "
                                      f"class oodil loads")
-            module, name = POLICY_CLASSES[value]
-            value = getattr(importlib.import_module(module), name)
         elif not _is_plain(value):
             raise ModelFileError(f"{path}: its policy_kwargs.{key} is not a plain value")
         kwargs[key] = value
