@@ -220,3 +220,16 @@ def test_dac_keeps_the_checkpoint_the_label_free_rule_chooses():
     # each checkpoint is judged on transitions collected before it, no more than there are
     assert all(0 < len(sample) <= step for sample, step in zip(cp.samples, cp.steps,
                                                                strict=True))
+
+
+def test_ppo_gails_discriminator_settings_are_its_disc_fields():
+    from oodil.config.settings import GAILConfig
+
+    cfg = GAILConfig(disc_hidden=(7,), disc_lr=0.5, disc_updates=3, disc_batch=9,
+                     disc_grad_penalty=2.0, reward="logit", reward_clip=4.0,
+                     terminal="bootstrap")
+    assert cfg.discriminator == DiscriminatorConfig(
+        hidden=(7,), lr=0.5, updates=3, batch=9, grad_penalty=2.0, reward="logit",
+        reward_clip=4.0, terminal="bootstrap")
+    with pytest.raises(ValueError, match=r"gail\.reward must be one of positive, logit"):
+        GAILConfig(reward="log")

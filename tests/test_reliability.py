@@ -78,4 +78,5 @@ def test_a_job_is_kept_by_what_it_depends_on_not_by_where_it_writes():
     assert job_key(job) == job_key(dataclasses.replace(job, out_dir="elsewhere"))
     assert job_key(job) != job_key(dataclasses.replace(job, steps=200))
     assert job_key(job) != job_key(dataclasses.replace(job, s_next=s + 2))
-    assert job_key(job) != job_key(dataclasses.replace(job, gail=GAILConfig(disc_lr=0.01)))
+    other = PPOGAIL(GAILConfig(disc_lr=0.01))
+    assert job_key(job) != job_key(dataclasses.replace(job, imitator=other))
