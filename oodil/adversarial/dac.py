@@ -3,8 +3,8 @@ the state-only discriminator D(s, s') of GAIfO / OPOLO): SB3 SAC as the generato
 
 What makes it DAC rather than GAIL with another optimiser:
 
-- **no stale reward**: the replay buffer stores no reward; each batch SAC draws is rewarded
-  by the discriminator as it is at that moment (``RelabelledReplayBuffer``);
+- **no stale reward**: the rewards the replay buffer stores are never read; each batch SAC
+  draws is rewarded by the discriminator as it is at that moment (``RelabelledReplayBuffer``);
 - **true terminations**: a terminated transition is not bootstrapped (SB3's ``dones``; a
   time limit is), and under ``terminal: absorbing`` its reward gains the discounted return of
   the absorbing state after it (``AdversarialReward.terminal``), learned from where the
@@ -13,11 +13,8 @@ What makes it DAC rather than GAIL with another optimiser:
   started, on policy transitions drawn uniformly from the whole replay buffer against
   demonstrations drawn ∝ weight, with a gradient penalty.
 
-SB3 (torch) rather than sbx-rl (JAX): measured on this machine's core (Hopper,
-``benchmarks/offpolicy_throughput.py``), sbx's SAC is 1.7× SB3's at the same 256×256
-networks, which SB3 matches with 128×128 ones; sbx brings JAX, flax and a nightly TFP, a
-second kernel dispatcher whose bits depend on the CPU, and pickled parameters our loader
-would have to open (docs/experiments/imitators.md).
+SB3 (torch) is the generator rather than sbx-rl (JAX); why, with the measurements:
+docs/experiments/imitators.md.
 """
 
 from __future__ import annotations
