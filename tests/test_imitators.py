@@ -172,6 +172,9 @@ def test_the_dac_settings_are_checked_by_their_dotted_names():
 
     with pytest.raises(ValueError, match=r"transfer\.algorithm must be one of .*got 'trpo'"):
         check_params(tiny_params(**{"transfer.algorithm": "trpo"}))
+    with pytest.raises(ValueError, match=r"transfer\.steps \(2000\) must exceed "
+                                         r"dac\.generator\.learning_starts \(10000\)"):
+        check_params(tiny_params(**{"transfer.algorithm": "dac", "transfer.steps": 2000}))
     with pytest.raises(ValueError, match="ent_coef"):
         from oodil.adversarial.dac import entropy_coefficient
         entropy_coefficient("learned")

@@ -30,6 +30,13 @@ class DAC:
 
 
 def build(settings: Settings, stage: str) -> DAC:
+    """DAC at the ``dac`` settings; refused where the stage's steps end before SAC and the
+    discriminator would take their first step."""
+    steps = getattr(settings, stage).steps
+    starts = settings.dac.generator.learning_starts
+    if steps <= starts:
+        raise ValueError(f"{stage}.steps ({steps}) must exceed dac.generator.learning_starts "
+                         f"({starts}): nothing would be learned")
     return DAC(settings.dac)
 
 

@@ -74,13 +74,13 @@ def check_methods(methods: list[str]) -> None:
 def check_params(params: dict) -> Settings:
     """Every setting of params.yaml checked: the typed settings, the scenario's block (its envs
     are made) and the method names."""
-    from oodil.imitators import check_algorithm
+    from oodil.imitators import imitator_for
     from oodil.scenarios import build
 
     settings = Settings.from_params(params)
     check_methods(list(settings.methods))
     for stage in ("transfer", "imitate"):
-        check_algorithm(getattr(settings, stage).algorithm, f"{stage}.algorithm")
+        imitator_for(settings, stage)  # a name it knows, settings it can train with
     build(params)
     return settings
 
