@@ -117,6 +117,25 @@ def keep_chosen(checkpoints: Checkpoints | None, policy: torch.nn.Module,
             "checkpoints": scores}
 
 
+def learn_and_keep(model: BaseAlgorithm, callback: ImitationCallback, env: Any,
+                   total_steps: int, fresh: bool, checkpoints: Checkpoints | None,
+                   start: float) -> AdversarialResult:
+    """Train ``model`` for ``total_steps`` (counted from 0 when ``fresh``, else on from its
+    own count), close ``env`` however training ends, evaluate the end, and keep the
+    checkpoint ``checkpoints`` choose (if any); ``start``: when the job's clock started."""
+    try:
+        model.learn(total_timesteps=total_steps, callback=callback,
+                    reset_num_timesteps=fresh)
+    finally:
+        env.close()
+    callback.evaluate_at_end()
+    callback.disc.eval()
+    selection = keep_chosen(checkpoints, model.policy, callback.disc)
+    return AdversarialResult(model=model, discriminator=callback.disc, curve=callback.curve,
+                             env_steps=int(model.num_timesteps),
+                             seconds=time.perf_counter() - start, selection=selection)
+
+
 class DemoBatches:
     """The demonstration transitions as the discriminator sees them, drawn ∝ weight (Eq. 7).
 

@@ -38,11 +38,11 @@ from oodil.adversarial.adversary import (
     ImitationCallback,
     Progress,
     adversary_for,
-    keep_chosen,
+    learn_and_keep,
     policy_batch,
 )
 from oodil.adversarial.discriminator import TransitionDiscriminator
-from oodil.adversarial.gail import EnvFactory, StandardisedInput
+from oodil.adversarial.gail import EnvFactory, standardised_input
 from oodil.adversarial.selection import SAMPLE, Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import DACConfig, SACConfig
@@ -198,12 +198,8 @@ def train_dac(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     venv = ImitationVecEnv(make_env(gen.n_envs), None,
                            bootstrap_terminal=dis.terminal == "bootstrap", record=False)
     venv.seed(seed)
-    policy_kwargs: dict = {}
-    if gen.normalise_obs:
-        mean, std = mean_and_std(np.asarray(demo_s, dtype=np.float32))
-        policy_kwargs.update(features_extractor_class=StandardisedInput,
-                             features_extractor_kwargs={"mean": mean.tolist(),
-                                                        "std": std.tolist()})
+    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32)))
+                     if gen.normalise_obs else {})
     model = (make_sac(gen, venv, seed, policy_kwargs) if init_policy is None
              else continue_sac(init_policy, gen, venv))
     buffer = model.replay_buffer
@@ -213,15 +209,7 @@ def train_dac(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     callback = _DACCallback(buffer, trainer, disc, dis.updates, dis.batch,
                             model.learning_starts, rng, evaluator, eval_every, progress, start,
                             checkpoints)
-    try:
-        model.learn(total_timesteps=total_steps, callback=callback,
-                    reset_num_timesteps=init_policy is None)
-    finally:
-        venv.close()
-    callback.evaluate_at_end()
-    disc.eval()
-    selection = keep_chosen(checkpoints, model.policy, disc)
+    result = learn_and_keep(model, callback, venv, total_steps, init_policy is None,
+                            checkpoints, start)
     model.replay_buffer = None  # the saved policy keeps no transitions
-    return AdversarialResult(model=model, discriminator=disc, curve=callback.curve,
-                             env_steps=int(model.num_timesteps),
-                             seconds=time.perf_counter() - start, selection=selection)
+    return result

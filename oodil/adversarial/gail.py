@@ -27,7 +27,7 @@ from oodil.adversarial.adversary import (
     Evaluator,
     ImitationCallback,
     adversary_for,
-    keep_chosen,
+    learn_and_keep,
     policy_batch,
 )
 from oodil.adversarial.discriminator import TransitionDiscriminator
@@ -57,6 +57,13 @@ class StandardisedInput(BaseFeaturesExtractor):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs.flatten(1) - self.mean) / self.std
+
+
+def standardised_input(mean: np.ndarray | list[float], std: np.ndarray | list[float]) -> dict:
+    """SB3 policy kwargs whose input layer is ``StandardisedInput`` with these statistics."""
+    return {"features_extractor_class": StandardisedInput,
+            "features_extractor_kwargs": {"mean": np.asarray(mean).tolist(),
+                                          "std": np.asarray(std).tolist()}}
 
 
 class _GAILCallback(ImitationCallback):
@@ -138,12 +145,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)
-    policy_kwargs: dict = {}
-    if cfg.normalise_obs:
-        mean, std = mean_and_std(np.asarray(demo_s, dtype=np.float32))
-        policy_kwargs.update(features_extractor_class=StandardisedInput,
-                             features_extractor_kwargs={"mean": mean.tolist(),
-                                                        "std": std.tolist()})
+    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32)))
+                     if cfg.normalise_obs else {})
     if init_policy is None:
         model = make_ppo(cfg, learner_env, seed, policy_kwargs)
     else:  # continue training at these settings' schedules (a loaded zip keeps none)
@@ -157,14 +160,5 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     trainer = DiscriminatorTrainer(disc, demo, cfg.discriminator, rng)
     callback = _GAILCallback(venv, disc, trainer, cfg, evaluator, eval_every, progress, start,
                              checkpoints)
-    try:
-        model.learn(total_timesteps=total_steps, callback=callback,
-                    reset_num_timesteps=init_policy is None)
-    finally:
-        learner_env.close()
-    callback.evaluate_at_end()
-    disc.eval()
-    selection = keep_chosen(checkpoints, model.policy, disc)
-    return AdversarialResult(model=model, discriminator=disc, curve=callback.curve,
-                      env_steps=int(model.num_timesteps), seconds=time.perf_counter() - start,
-                      selection=selection)
+    return learn_and_keep(model, callback, learner_env, total_steps, init_policy is None,
+                          checkpoints, start)

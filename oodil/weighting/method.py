@@ -21,7 +21,6 @@ from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.imitators import Imitator
-from oodil.imitators.ppo_gail import PPOGAIL
 
 Role = Literal["proposed", "baseline", "upper_bound", ""]
 ROLES: tuple[Role, ...] = ("proposed", "baseline", "upper_bound")
@@ -29,7 +28,8 @@ ROLES: tuple[Role, ...] = ("proposed", "baseline", "upper_bound")
 
 @dataclass(frozen=True)
 class WeightSettings:
-    gail: GAILConfig
+    gail: GAILConfig  # f-MDP's PPO settings (``gail`` with ``transfer.gail`` on top)
+    imitator: Imitator  # the per-cluster runs' (``transfer.algorithm``)
     transfer_steps: int
     cluster: ClusterConfig
     baselines: BaselineConfig
@@ -38,11 +38,6 @@ class WeightSettings:
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
     transfer_select: Selection = KEEP_LAST  # which checkpoint's D_k each cluster keeps
-    imitator: Imitator | None = None  # the per-cluster runs' (None: PPO-GAIL at ``gail``)
-
-    @property
-    def transfer_imitator(self) -> Imitator:
-        return PPOGAIL(self.gail) if self.imitator is None else self.imitator
 
 
 @dataclass

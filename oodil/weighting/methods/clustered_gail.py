@@ -47,7 +47,7 @@ class ClusteredGail:
             model.save(out / "clustering")
         save_scorer_spec(out, CLUSTER_STAGE_MODEL if model is None else "clustering",
                          s.transfer_score)
-        return transfer_jobs(run.demos, self.name, labels, run.target, s.transfer_imitator,
+        return transfer_jobs(run.demos, self.name, labels, run.target, s.imitator,
                              s.transfer_steps,
                              s.seed, out, s.transfer_starts, s.transfer_scaling,
                              s.transfer_select)

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from oodil.adversarial.gail import StandardisedInput, make_ppo
+from oodil.adversarial.gail import make_ppo, standardised_input
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import BaselineConfig, GAILConfig
 from oodil.data.demos import Demonstrations
@@ -117,9 +117,7 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
     venv = ImitationVecEnv(env, tracking_reward)
     venv.seed(job.seed)
     mean, std = _input_statistics(job.demos, job.trajectories)
-    model = make_ppo(job.gail, venv, job.seed, {
-        "features_extractor_class": StandardisedInput,
-        "features_extractor_kwargs": {"mean": mean, "std": std}})
+    model = make_ppo(job.gail, venv, job.seed, standardised_input(mean, std))
     printer = step_printer(f"{job.method} group {job.group}", job.cfg.fmdp_steps, every=0.25)
     try:
         model.learn(total_timesteps=job.cfg.fmdp_steps, callback=_Progress(printer))
