@@ -414,6 +414,7 @@ stages:
       - oodil/scenarios
       - oodil/weighting/__init__.py
       - oodil/weighting/adaptation.py
+      - oodil/weighting/method.py
       - oodil/weighting/novelty.py
       - oodil/weighting/scoring.py
       - oodil/weighting/transfer.py

@@ -26,12 +26,12 @@ import numpy as np
 from oodil.config.settings import Settings, load_params
 from oodil.data import read_demos
 from oodil.envs.driving_world import DrivingDynamics
-from oodil.imitators import imitator_for
 from oodil.reporting.statistics import roc_auc
 from oodil.reporting.tables import format_table
 from oodil.scenarios import build, target_env
 from oodil.scenarios.driving import Demonstrator, DrivingSource, generate_pool, source_name
 from oodil.weighting.adaptation import adapt
+from oodil.weighting.method import WeightSettings
 from oodil.weighting.scoring import Scorer
 
 UNSEEN = (DrivingDynamics((0.2, 0.4), 1.0),  # a layout no source has, at the target's speed
@@ -80,8 +80,8 @@ def main() -> None:
     if not args.no_adapt:
         with tempfile.TemporaryDirectory() as out:
             adapted, info = adapt(scorer, demos, scored, target_env(params),
-                                  imitator_for(Settings.from_params(params), "transfer"),
-                                  int(params["transfer"]["steps"]), int(params["seed"]), out, 2)
+                                  WeightSettings.from_settings(Settings.from_params(params)),
+                                  out, 2)
         w_after = adapted.trajectory_weights
     rows, verdicts = [], []
     for name, (group, _) in sources.items():

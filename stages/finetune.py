@@ -1,10 +1,12 @@
 """DVC stage `finetune`: score extra demonstrations with the trained models (no re-clustering,
-no new transfer GAILs) and fine-tune the final policies on old + new, sampled ∝ weight."""
+no new transfer GAILs) and fine-tune the final policies on old + new, sampled ∝ weight, keeping
+the checkpoint ``imitate.select`` chooses (its held-out share drawn from old and new alike)."""
 
 import time
 
 import numpy as np
 
+from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, read_weights, write_json
 from oodil.data.digest import content_sha256
@@ -19,6 +21,7 @@ from oodil.runtime.parallel import run_jobs
 from oodil.runtime.stage import run_stage
 from oodil.scenarios import target_env
 from oodil.weighting.adaptation import adapt
+from oodil.weighting.method import WeightSettings
 from oodil.weighting.scoring import Scorer
 
 
@@ -52,6 +55,10 @@ def main() -> None:
     terminal = np.concatenate([old.terminal_transitions(env.max_episode_steps),
                                new.terminal_transitions(env.max_episode_steps)])
     seeds = settings.imitate.seeds
+    rule = selection_rule(settings.imitate.select, settings.imitate.checkpoint_every,
+                          settings.imitate.holdout)
+    traj = np.concatenate([old.transition_index()[1],
+                           old.n_trajectories + new.transition_index()[1]])
 
     def trained(seed: int) -> str:
         return str(paths.policy_file(method, seed))
@@ -63,8 +70,8 @@ def main() -> None:
     with atomic_path(paths.FINETUNE) as out:
         out.mkdir()
         if p.adapt:  # the new clusters' GAILs land in data/finetune/adapted/cluster_<k>
-            scored, adaptation = adapt(scorer, new, scored, env, imitator_for(settings, "transfer"),
-                                       settings.transfer.steps, settings.seed, out / "adapted",
+            scored, adaptation = adapt(scorer, new, scored, env,
+                                       WeightSettings.from_settings(settings), out / "adapted",
                                        settings.executor, p.new_clusters)
         w = np.concatenate([w_old, scored.weights.weight.astype(np.float64)])
         scored.write(out / "weights_new.parquet")
@@ -74,14 +81,16 @@ def main() -> None:
                            out_path=str(paths.policy_file(method, seed, out / "policy")),
                            init_policy=trained(seed),
                            init_discriminator=str(discriminator_path(trained(seed))),
-                           terminal=terminal)
+                           terminal=terminal, holdout=rule.held_out(traj, seed), selection=rule)
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p.steps} steps", flush=True)
         cache = JobCache("finetune")
         results = list(run_jobs(run_job, jobs, settings.executor, cache))
+        kept = {r.seed: r.selection for r in results}  # imitate.select's record, or None
         per_seed = [{"seed": seed, "before": returns(trained(seed)),
-                     "after": returns(str(paths.policy_file(method, seed, out / "policy")))}
+                     "after": returns(str(paths.policy_file(method, seed, out / "policy"))),
+                     "selection": kept[seed]}
                     for seed in seeds]
     traj_w = scored.trajectory_weights
     metrics = {

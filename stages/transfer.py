@@ -4,11 +4,9 @@ import json
 import sys
 import time
 
-from oodil.adversarial.selection import selection_rule
 from oodil.config.settings import load_settings
 from oodil.data import atomic_path, read_demos, write_json, write_weights
 from oodil.data.assignments import read_assignments
-from oodil.imitators import imitator_for
 from oodil.runtime import paths, provenance
 from oodil.runtime.job_cache import JobCache
 from oodil.runtime.jobs import cost_and_timing, cost_entry, timing_entry
@@ -22,17 +20,7 @@ def main() -> None:
     methods = list(settings.methods)
     demos = read_demos(paths.DEMOS)
     labels = read_assignments(paths.ASSIGNMENTS).labels_for(demos.traj_id)
-    weight_settings = WeightSettings(gail=settings.transfer_gail,
-                                     transfer_steps=settings.transfer.steps,
-                                     cluster=settings.cluster, baselines=settings.baselines,
-                                     seed=settings.seed, transfer_score=settings.transfer.score,
-                                     transfer_starts=settings.transfer.starts,
-                                     transfer_scaling=settings.transfer.scaling,
-                                     transfer_select=selection_rule(
-                                         settings.transfer.select,
-                                         settings.transfer.checkpoint_every,
-                                         settings.transfer.holdout),
-                                     imitator=imitator_for(settings, "transfer"))
+    weight_settings = WeightSettings.from_settings(settings)
     env = target_env(settings.params)
     executor = settings.executor
     print(f"transfer: weights of {', '.join(methods)} on {executor.describe()}", flush=True)

@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pytest
+import torch
 
 REPO = Path(__file__).resolve().parents[1]
 
-if os.environ.get("PYTEST_XDIST_WORKER"):  # `make test`: two workers on two cores
-    import torch
-
-    torch.set_num_threads(1)  # one thread each, not two apiece fighting for the cores
+torch.set_num_threads(1)  # one thread each: bit-for-bit checks alike with or without workers
 
 
 def make_table(lengths=(5, 4, 6), obs_dim=3, seed=0, **overrides) -> pa.Table:

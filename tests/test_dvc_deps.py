@@ -137,8 +137,8 @@ def test_dvc_lock_records_the_code_of_this_checkout():
     Python's caches are not part of them (.dvcignore)."""
     source = REPO / "oodil" / "adversarial" / "gail.py"  # in a directory dep of four stages
     py_compile.compile(str(source), cfile=importlib.util.cache_from_source(str(source)))
-    out = subprocess.run([sys.executable, "-m", "dvc", "status", "--json"], cwd=REPO,
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "dvc", "--wait-for-lock", "status", "--json"],
+                         cwd=REPO, capture_output=True, text=True, check=True).stdout
     stale = {stage: path for stage, changes in json.loads(out or "{}").items()
              for change in changes for path in change.get("changed deps", {})
              if path.startswith(("oodil/", "stages/"))}

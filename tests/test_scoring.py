@@ -164,7 +164,11 @@ def faster_copies(demos, first_id: int):
 def test_unseen_transitions_are_flagged_and_adapt_gives_them_clusters_of_their_own(
         trained, tmp_path, capsys):
     pool = read_demos(trained / "data/demos/demos.parquet")
-    mix = pool.select(np.arange(10, 16))
+    models = str(trained / "data/models")
+    # six of the pool's own trajectories that its scoring does not call far (which ones are
+    # depends on the clustering, whose bits depend on the CPU)
+    near = np.flatnonzero(~Scorer.load(models, pool=pool).score(pool).far)[10:16]
+    mix = pool.select(near)
     mix.traj_id = mix.traj_id + 10_000
     mix.sim_state = mix.action = mix.reward = None
     from oodil.data import Demonstrations
@@ -173,7 +177,6 @@ def test_unseen_transitions_are_flagged_and_adapt_gives_them_clusters_of_their_o
     new.transferable = None
     path = tmp_path / "new.parquet"
     write_demos(path, new)
-    models = str(trained / "data/models")
     with pytest.raises(ValueError, match="novelty model expects obs_dim"):
         Scorer.load(models, pool=dataclasses.replace(pool, obs=pool.obs[:, :-1])).score(new)
     as_is = Scorer.load(models, pool=pool).score(new)
@@ -229,3 +232,104 @@ def test_finetune_adapts_far_demonstrations_before_fine_tuning(trained, tmp_path
     assert metrics["adaptation"]["env_steps"] >= PARAMS["transfer"]["steps"]
     for k in metrics["adaptation"]["new_clusters"]:
         assert (work / "data/finetune/adapted" / f"cluster_{k}" / "discriminator.pt").exists()
+
+
+class _Captured(Exception):
+    """Raised by a stand-in ``run_jobs`` once it holds the jobs ``adapt`` made."""
+
+
+def _adapt_jobs(trained, monkeypatch, **transfer) -> list:
+    """The new clusters' GAIL jobs ``adapt`` makes for the far demonstrations of a faster
+    copy of the pool, under the trained pipeline's settings with ``transfer`` on top."""
+    from oodil.config.settings import Settings
+    from oodil.scenarios import target_env
+    from oodil.weighting import adaptation
+    from oodil.weighting.method import WeightSettings
+
+    pool = read_demos(trained / "data/demos/demos.parquet")
+    new = faster_copies(pool, 40_000)
+    new.sim_state = pool.select(np.arange(6)).sim_state  # where their episodes began
+    scorer = Scorer.load(trained / "data/models", pool=pool)
+    scored = scorer.score(new)
+    assert scored.far.any()
+    params = {**PARAMS, "transfer": {**PARAMS["transfer"], **transfer}}
+    jobs: list = []
+
+    def capture(_run, made, *_args, **_kwargs):
+        jobs.extend(made)
+        raise _Captured
+
+    monkeypatch.setattr(adaptation, "run_jobs", capture)
+    with pytest.raises(_Captured):
+        adaptation.adapt(scorer, new, scored, target_env(params),
+                         WeightSettings.from_settings(Settings.from_params(params)),
+                         trained / "unused", 1, 2)
+    return jobs
+
+
+@pytest.mark.slow
+def test_adapt_trains_its_new_clusters_under_the_transfer_settings(trained, monkeypatch):
+    """starts, select, steps and scaling as the transfer stage reads them (not the defaults):
+    under scaling pool, the statistics of the pool the trained discriminators saw."""
+    from oodil.data.standardise import mean_and_std
+
+    jobs = _adapt_jobs(trained, monkeypatch, starts="own", scaling="pool",
+                       select="least_distinguishable", checkpoint_every=1024, steps=4096)
+    pool = read_demos(trained / "data/demos/demos.parquet")
+    pool_mean, pool_std = mean_and_std(np.concatenate(pool.transitions()))
+    assert jobs
+    for job in jobs:
+        assert job.steps == 4096
+        assert job.starts is not None and len(job.starts) >= 1  # the far ones' own starts
+        assert job.selection.name == "least_distinguishable"
+        assert job.holdout is not None and job.holdout.any()
+        mean, std = job.disc_scaling
+        np.testing.assert_array_equal(mean, pool_mean)
+        np.testing.assert_array_equal(std, pool_std)
+
+
+@pytest.mark.slow
+def test_adapt_refuses_pool_scaling_for_discriminators_scaled_per_cluster(trained,
+                                                                          monkeypatch):
+    from oodil.weighting import scoring
+
+    load = Scorer.load
+
+    def per_cluster(cls, *args, **kwargs):  # as transfer.scaling: cluster trains them
+        scorer = load(*args, **kwargs)
+        for i, d in enumerate(scorer.discriminators.values()):
+            d.std = d.std * (i + 1)
+        return scorer
+
+    jobs = _adapt_jobs(trained, monkeypatch, scaling="cluster")
+    assert jobs and all(job.disc_scaling is None for job in jobs)
+    monkeypatch.setattr(scoring.Scorer, "load", classmethod(per_cluster))
+    with pytest.raises(ValueError, match=r"trained under transfer\.scaling: cluster"):
+        _adapt_jobs(trained, monkeypatch, scaling="pool")
+
+
+@pytest.mark.slow
+def test_finetune_keeps_the_checkpoint_imitate_select_chooses(trained, tmp_path):
+    """Under least_distinguishable the fine-tuned policy is one of checkpoints taken every
+    checkpoint_every steps of the fine-tuning (counted from the trained policy's own steps),
+    judged on a held-out share of old and new demonstrations."""
+    work = tmp_path / "w"
+    shutil.copytree(trained, work)
+    select = {"select": "least_distinguishable", "checkpoint_every": 1024, "holdout": 0.2}
+    params = {**PARAMS, "imitate": {**PARAMS["imitate"], **select}}
+    run = run_stage(work, "imitate", params)
+    assert run.returncode == 0, run.stderr
+    write_demos(work / "new.parquet", faster_copies(read_demos(work / "data/demos/demos.parquet"),
+                                                    30_000))
+    params["finetune"] = {**PARAMS["finetune"], "path": "new.parquet", "steps": 2048}
+    run = run_stage(work, "finetune", params)
+    assert run.returncode == 0, run.stderr
+    (per_seed,) = json.loads((work / "data/metrics/finetune.json").read_text())["per_seed"]
+    selection = per_seed["selection"]
+    assert selection["rule"] == "least_distinguishable"
+    trained_steps = PARAMS["imitate"]["steps"]
+    steps = [c["step"] for c in selection["checkpoints"]]
+    assert trained_steps < steps[0] and steps[-1] >= trained_steps + 2048
+    rollout = PARAMS["gail"]["n_envs"] * PARAMS["gail"]["n_steps"]
+    assert rollout < 1024 and len(steps) <= 2048 // 1024 + 1  # not one at every rollout
+    assert selection["kept_step"] in steps

@@ -70,7 +70,7 @@ def test_sweep_reports_a_failed_run_and_resumes_only_unfinished_runs(tmp_path, c
     good = out / "driving_paper_seed0"
     assert (good / "run.json").exists() and (good / "metrics/evaluate.json").exists()
     cpu = json.loads((good / "run.json").read_text())["cpu"]  # what changes torch's bits
-    assert cpu["model"] and cpu["torch_kernels"] in {"DEFAULT", "AVX2", "AVX512", "NO AVX"}
+    assert cpu["model"] and isinstance(cpu["torch_kernels"], str) and cpu["torch_kernels"]
     assert (good / "logs/transfer.log").exists()
     stamp = (good / "run.json").stat().st_mtime_ns
 

@@ -123,6 +123,8 @@ def learn_and_keep(model: BaseAlgorithm, callback: ImitationCallback, env: Any,
     """Train ``model`` for ``total_steps`` (counted from 0 when ``fresh``, else on from its
     own count), close ``env`` however training ends, evaluate the end, and keep the
     checkpoint ``checkpoints`` choose (if any); ``start``: when the job's clock started."""
+    if checkpoints is not None and not fresh:
+        checkpoints.begin_at(int(model.num_timesteps))
     try:
         model.learn(total_timesteps=total_steps, callback=callback,
                     reset_num_timesteps=fresh)

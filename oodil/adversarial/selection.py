@@ -105,6 +105,12 @@ class Checkpoints:
     def due(self, step: int) -> bool:
         return step >= self.next_step or step >= self.total
 
+    def begin_at(self, step: int) -> None:
+        """Count this run's ``every`` and ``total`` from ``step``: a fine-tuned policy's
+        step counter goes on from its own, so its first checkpoint is the first rollout
+        after ``step`` and its last the one reaching ``step + total``."""
+        self.next_step, self.total = step, step + self.total
+
     def record(self, step: int, policy: torch.nn.Module, s: np.ndarray,
                s_next: np.ndarray, discriminator: torch.nn.Module | None = None) -> None:
         """Keep the policy's parameters (and, with ``keep_discriminator``, the

@@ -149,15 +149,14 @@ def _score(args: argparse.Namespace) -> int:
           f"{seconds:.2f} s; {int(scored.far.sum())} far (novel transitions or far from "
           f"every centre); ROC-AUC of trajectory weights vs transferable: {auc()}")
     if settings is not None:
-        from oodil.imitators import imitator_for
         from oodil.scenarios import target_env
         from oodil.weighting.adaptation import adapt
+        from oodil.weighting.method import WeightSettings
 
         out_dir = Path(args.output).with_name(Path(args.output).stem + "_adapted")
         scored, info = adapt(scorer, demos, scored, target_env(settings.params),
-                             imitator_for(settings, "transfer"), settings.transfer.steps,
-                             settings.seed,
-                             out_dir, settings.executor, args.new_clusters)
+                             WeightSettings.from_settings(settings), out_dir, settings.executor,
+                             args.new_clusters)
         print(f"adapted: the {info.flagged} far trajectories in new clusters "
               f"{info.new_clusters}, {info.env_steps} env steps ({info.seconds:.0f} s of GAIL, "
               f"models in {out_dir}); ROC-AUC after adapting: {auc()}")

@@ -3,10 +3,12 @@
 The trajectories flagged ``far`` are embedded by the trained encoder and split by k-means into
 up to ``new_clusters`` new clusters, numbered after the trained ones: far means the trained
 discriminators never saw anything like them, so none of them stays with one. Only the new
-clusters get a state-only GAIL in the target (the transfer stage's job, at its settings), and
-their discriminators weigh their trajectories as the trained ones weigh the rest: every weight
-is a D_k(s, s') on the same [0, 1] scale. The trained clusters and discriminators are not
-touched.
+clusters get a state-only GAIL in the target (the transfer stage's job, under the same
+``transfer`` settings: steps, imitator, starts, scaling, select), and their discriminators weigh
+their trajectories as the trained ones weigh the rest: every weight is a D_k(s, s') on the same
+[0, 1] scale. Under ``transfer.scaling: pool`` the new discriminators standardise their input
+with the trained ones' statistics (those of the pool they were trained on). The trained
+clusters and discriminators are not touched.
 """
 
 from __future__ import annotations
@@ -20,9 +22,9 @@ from oodil.config.settings import Executor
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
-from oodil.imitators import Imitator
 from oodil.runtime.jobs import run_job
 from oodil.runtime.parallel import run_jobs
+from oodil.weighting.method import WeightSettings
 from oodil.weighting.scoring import Scored, Scorer, pad_short
 from oodil.weighting.transfer import clustered_gail_weights, transfer_jobs
 
@@ -44,12 +46,14 @@ class Adaptation:
 
 
 def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
-          imitator: Imitator, steps: int, seed: int, out_dir: str | Path,
-          executor: Executor | int = 1, new_clusters: int = 2) -> tuple[Scored, Adaptation]:
+          settings: WeightSettings, out_dir: str | Path, executor: Executor | int = 1,
+          new_clusters: int = 2) -> tuple[Scored, Adaptation]:
     """``scored`` with the far trajectories re-clustered and re-weighed by new GAILs, whose
     models land in ``out_dir/cluster_<k>``."""
     if new_clusters < 1:
         raise ValueError(f"--new-clusters must be >= 1, got {new_clusters}")
+    pool_scaling = (scorer.shared_input_scaling() if settings.transfer_scaling == "pool"
+                    else None)
     flagged = np.flatnonzero(scored.far)
     if len(flagged) == 0:
         return scored, Adaptation(0, [], 0, 0.0)
@@ -58,12 +62,15 @@ def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
     embedding = model.assign(pad_short(mine, model.config.sub_length)).embedding
     from sklearn.cluster import KMeans  # lazily: scikit-learn imports in ~1.8 s
 
+    seed = settings.seed
     kmeans = KMeans(min(new_clusters, len(flagged)), n_init=4, random_state=seed)
     labels = kmeans.fit_predict(embedding.astype(np.float64))
     mine_cluster = int(max(len(model.centres), scored.cluster.max() + 1)) + labels
     cluster = scored.cluster.copy()
     cluster[flagged] = mine_cluster
-    jobs = transfer_jobs(mine, METHOD, mine_cluster, env, imitator, steps, seed, Path(out_dir))
+    jobs = transfer_jobs(mine, METHOD, mine_cluster, env, settings.imitator,
+                         settings.transfer_steps, seed, Path(out_dir), settings.transfer_starts,
+                         settings.transfer_scaling, settings.transfer_select, pool_scaling)
     results = list(run_jobs(run_job, jobs, executor))
     new_w = clustered_gail_weights(mine, mine_cluster, results, scorer.score_kind)
     _, traj = demos.transition_index()

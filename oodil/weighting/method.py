@@ -15,12 +15,12 @@ from typing import Literal, Protocol
 
 import numpy as np
 
-from oodil.adversarial.selection import KEEP_LAST, Selection
-from oodil.config.settings import BaselineConfig, ClusterConfig, GAILConfig
+from oodil.adversarial.selection import KEEP_LAST, Selection, selection_rule
+from oodil.config.settings import BaselineConfig, ClusterConfig, GAILConfig, Settings
 from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
-from oodil.imitators import Imitator
+from oodil.imitators import Imitator, imitator_for
 
 Role = Literal["proposed", "baseline", "upper_bound", ""]
 ROLES: tuple[Role, ...] = ("proposed", "baseline", "upper_bound")
@@ -38,6 +38,17 @@ class WeightSettings:
     transfer_starts: str = "target"  # or own: each cluster's GAIL from its own start states
     transfer_scaling: str = "cluster"  # or pool: one input scaling for every D_k
     transfer_select: Selection = KEEP_LAST  # which checkpoint's D_k each cluster keeps
+
+    @classmethod
+    def from_settings(cls, settings: Settings) -> WeightSettings:
+        """The ``transfer`` settings as every per-cluster GAIL reads them: the transfer
+        stage's and ``--adapt``'s new clusters' alike."""
+        t = settings.transfer
+        return cls(gail=settings.transfer_gail, imitator=imitator_for(settings, "transfer"),
+                   transfer_steps=t.steps, cluster=settings.cluster,
+                   baselines=settings.baselines, seed=settings.seed, transfer_score=t.score,
+                   transfer_starts=t.starts, transfer_scaling=t.scaling,
+                   transfer_select=selection_rule(t.select, t.checkpoint_every, t.holdout))
 
 
 @dataclass

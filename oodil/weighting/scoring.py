@@ -138,6 +138,19 @@ class Scorer:
     def obs_dim(self) -> int:
         return self.cluster_model.obs_dim
 
+    def shared_input_scaling(self) -> tuple[np.ndarray, np.ndarray]:
+        """The mean and std of s that every discriminator standardises its input with (one
+        scaling, as ``transfer.scaling: pool`` trains them); refused where they differ."""
+        scalings = {(d.mean[:self.obs_dim].numpy().tobytes(),
+                     d.std[:self.obs_dim].numpy().tobytes())
+                    for d in self.discriminators.values()}
+        if len(scalings) != 1:
+            raise ValueError("transfer.scaling is pool, but the trained discriminators "
+                             "standardise their input each by its own cluster (trained under "
+                             "transfer.scaling: cluster): set it as they were trained")
+        d = next(iter(self.discriminators.values()))
+        return d.mean[:self.obs_dim].numpy().copy(), d.std[:self.obs_dim].numpy().copy()
+
     def score(self, demos: Demonstrations) -> Scored:
         padded = pad_short(demos, self.cluster_model.config.sub_length)
         full = self.cluster_model.assign(padded)  # exactly the cluster stage's assignment

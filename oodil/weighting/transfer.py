@@ -97,11 +97,15 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
 def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, env: TargetEnv,
                   imitator: Imitator, steps: int, seed: int, out_dir: Path,
                   starts: str = "target", scaling: str = "cluster",
-                  select: Selection = KEEP_LAST) -> list[TransferJob]:
+                  select: Selection = KEEP_LAST,
+                  pool_scaling: tuple[np.ndarray, np.ndarray] | None = None
+                  ) -> list[TransferJob]:
     """One job per non-empty cluster; seeds differ per cluster but are fixed by ``seed``.
     ``starts`` own: each job's episodes begin at its own trajectories' first ``sim_state``
     (the target's starts where the pool has none); ``scaling`` pool: one input scaling,
-    the whole pool's, for every discriminator; ``select`` (``selection_rule``): with
+    the whole pool's (``demos``', or ``pool_scaling``: the mean and std of the pool the
+    other discriminators were trained on), for every discriminator; ``select``
+    (``selection_rule``): with
     least_distinguishable, a cluster of 2 or more trajectories holds a share out and keeps the
     D_k of its least distinguishable checkpoint (a cluster of one keeps its last)."""
     traj_cluster = np.asarray(traj_cluster)
@@ -110,8 +114,10 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     terminal = demos.terminal_transitions(env.max_episode_steps)
     first_states = (demos.sim_state[demos.offsets[:-1]]
                     if starts == "own" and demos.sim_state is not None else None)
-    disc_scaling = (mean_and_std(np.concatenate(demos.transitions(rows)))
-                    if scaling == "pool" else None)
+    disc_scaling = None
+    if scaling == "pool":
+        disc_scaling = (pool_scaling if pool_scaling is not None
+                        else mean_and_std(np.concatenate(demos.transitions(rows))))
     jobs = []
     for k in np.unique(trans_cluster):
         s, s_next = demos.transitions(rows[trans_cluster == k])
