@@ -301,17 +301,18 @@ def test_observations_beyond_the_bound_are_refused(tmp_path, capsys):
 
 # --- 5. Text from data files is shown escaped ------------------------------------------------
 
-def test_control_sequences_in_source_names_are_printed_escaped(tmp_path, capsys):
+def test_control_sequences_in_source_names_are_refused_and_printed_escaped(tmp_path, capsys):
     evil = "\x1b]0;pwned\x07\x1b[2J\r\nforged | 999"
     lengths = (5, 4, 6)
     table = make_table(lengths=lengths, source=pa.array(
         np.repeat(["ok", evil, "ok"], lengths).tolist()))
     pq.write_table(table, tmp_path / "d.parquet")
-    assert main(["inspect", "demos", str(tmp_path / "d.parquet")]) == 0
-    out = capsys.readouterr().out
-    assert "\x1b" not in out and "\x07" not in out and "\r" not in out
-    assert "\\x1b]0;pwned\\x07\\x1b[2J\\r\\nforged | 999" in out
-    assert len(out.strip().splitlines()) == 2 + 2  # header, rule, one row per source
+    assert main(["inspect", "demos", str(tmp_path / "d.parquet")]) == 1
+    out, err = capsys.readouterr()
+    for text in (out, err):
+        assert "\x1b" not in text and "\x07" not in text and "\r" not in text
+    assert "\\x1b]0;pwned\\x07\\x1b[2J\\r\\nforged | 999" in out + err
+    assert "control character" in out + err
 
 
 # --- 6. The job cache: a digest on every entry, a bad entry is a miss -----------------------
@@ -459,7 +460,12 @@ def test_a_pickle_that_is_not_a_vecnormalize_is_refused(tmp_path):
 
 
 def test_a_permission_error_is_one_line_naming_the_file(tmp_path, monkeypatch, capsys):
+    from contextlib import nullcontext
+
+    import oodil.config.settings
     import oodil.data.atomic
+
+    monkeypatch.setattr(oodil.config.settings, "dvc_lock", nullcontext)  # held by other tests
 
     def denied(path):
         raise PermissionError(13, "Permission denied", str(path))

@@ -19,11 +19,12 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from oodil.data.atomic import atomic_path
-from oodil.data.limits import LimitError, check_limit, limit
+from oodil.data.limits import FileKindError, LimitError, check_limit, limit, regular_file
 
 FORMAT_VERSION = "1"
 REQUIRED = ("traj_id", "t", "obs")
 DEFAULT_SOURCE = "unknown"
+CONTROL = r"[\x{00}-\x{1f}\x{7f}-\x{9f}]"  # Unicode category Cc, in RE2 syntax
 
 
 @dataclass(frozen=True)
@@ -248,13 +249,14 @@ def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
     if path.is_dir():
         return None, [Problem("<file>", f"{path} is a directory, expected a Parquet file")]
     try:
+        regular_file(path)  # then read by path, with Arrow's own file
         meta = pq.read_metadata(path)
         check_limit("rows", meta.num_rows, str(path), "its row count")
         check_limit("bytes", sum(meta.row_group(i).total_byte_size
                                  for i in range(meta.num_row_groups)),
                     str(path), "its decompressed size in bytes")
         return pq.read_table(path), []
-    except LimitError as exc:
+    except (LimitError, FileKindError) as exc:
         return None, [Problem("<file>", str(exc).removeprefix(f"{path}: "))]
     except (pa.ArrowInvalid, OSError) as exc:
         return None, [Problem("<file>", f"not a Parquet file ({exc})")]
@@ -366,8 +368,14 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
                 or pa.types.is_dictionary(col.type)):
             problems.append(Problem("source", f"must be a string, found {col.type}"))
         else:
-            vals = np.asarray(col.cast(pa.string()).fill_null(DEFAULT_SOURCE)
-                              .to_numpy(zero_copy_only=False), dtype=object)
+            names = col.cast(pa.string()).fill_null(DEFAULT_SOURCE)
+            vals = np.asarray(names.to_numpy(zero_copy_only=False), dtype=object)
+            control = pc.match_substring_regex(names, CONTROL).to_numpy(zero_copy_only=False)
+            if control.any():
+                problems.append(Problem(
+                    "source", f"the name {vals[np.flatnonzero(control)[0]]!r} holds a control "
+                              f"character (NUL, newline, escape...); names must be printable",
+                    _first_tid(tids, control)))
             source = per_traj("source", vals)
     transferable = None
     if "transferable" in table.column_names:

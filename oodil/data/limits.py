@@ -4,6 +4,10 @@ Each limit has a default no real pool or model meets (the largest pool we ship h
 states) and an environment variable that raises it, ``OODIL_LIMIT_<NAME>`` (for example
 ``OODIL_LIMIT_ROWS=5e7``). A file over a limit is refused in one line naming the file, the
 limit and that variable.
+
+Every file from others is opened through ``open_regular``: only a regular file (or a symlink
+to one) is opened, so a device, FIFO or socket can neither block the open nor be read without
+end, and what is read of it stops at its limit.
 """
 
 from __future__ import annotations
@@ -12,8 +16,8 @@ import itertools
 import json
 import math
 import os
-from pathlib import Path
-from typing import Any
+import stat
+from typing import Any, BinaryIO
 
 DEFAULTS: dict[str, float] = {
     "rows": 2e7,  # rows (states) of a Parquet file, or steps of a Minari dataset
@@ -30,6 +34,11 @@ DEFAULTS: dict[str, float] = {
 
 class LimitError(ValueError):
     """A file (or setting) over one of the size limits; the message names both."""
+
+
+class FileKindError(ValueError):
+    """A path where a regular file is expected that is something else (a FIFO, a device, a
+    socket, a directory); the message names the path and what it is."""
 
 
 def limit(name: str) -> float:
@@ -60,17 +69,66 @@ def mlp_parameters(sizes: list[int]) -> int:
     return sum(a * b + b for a, b in itertools.pairwise(sizes))
 
 
-def check_file_size(path: str | os.PathLike) -> None:
-    """Refuse a model or metadata file larger than the ``model_bytes`` limit."""
-    check_limit("model_bytes", Path(path).stat().st_size, str(path), "its size in bytes")
+KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"),
+         (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+         (stat.S_ISSOCK, "a socket"))
+CHUNK = 1 << 20  # bytes read at a time past a file's stated size
+
+
+def _check_regular(path: str | os.PathLike, mode: int, via: str = "") -> None:
+    if not stat.S_ISREG(mode):
+        kind = next((name for test, name in KINDS if test(mode)), "not a plain file")
+        raise FileKindError(f"{path}: is {via}{kind}, not a regular file")
+
+
+def regular_file(path: str | os.PathLike) -> os.stat_result:
+    """The status of ``path``, refused (``FileKindError``) unless it is a regular file or a
+    symlink to one; a missing path raises ``FileNotFoundError``."""
+    info = os.lstat(path)
+    if stat.S_ISLNK(info.st_mode):
+        info = os.stat(path)
+        _check_regular(path, info.st_mode, "a symlink to ")
+    _check_regular(path, info.st_mode)
+    return info
+
+
+def open_regular(path: str | os.PathLike, cap: str | None = None) -> BinaryIO:
+    """``path`` opened to read bytes, if ``regular_file`` allows it and, with ``cap``, its size
+    is within that limit. The open cannot block (``O_NONBLOCK``) and the opened descriptor
+    is checked again, so a FIFO or device swapped in after the check is refused too."""
+    regular_file(path)
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    try:
+        info = os.fstat(fd)
+        _check_regular(path, info.st_mode)
+        if cap is not None:
+            check_limit(cap, info.st_size, str(path), "its size in bytes")
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def read_regular(path: str | os.PathLike, cap: str = "model_bytes") -> bytes:
+    """The bytes of ``path`` (``open_regular``), never more than the limit ``cap``: a file
+    that grows past it while it is read is refused as one over it."""
+    with open_regular(path, cap) as f:
+        most = int(limit(cap))
+        parts = [f.read(min(os.fstat(f.fileno()).st_size, most) + 1)]
+        got = len(parts[0])
+        while parts[-1] and got <= most:
+            parts.append(f.read(min(CHUNK, most + 1 - got)))
+            got += len(parts[-1])
+    check_limit(cap, got, str(path), "its size in bytes")
+    return b"".join(parts)
 
 
 def read_json_file(path: str | os.PathLike) -> Any:
     """A small JSON file of a models folder or dataset (``config.json``, ``scorer.json``,
-    ``metadata.json``), within the ``model_bytes`` limit; one line naming it if it does not
-    parse."""
-    check_file_size(path)
+    ``metadata.json``), read by ``read_regular`` within the ``model_bytes`` limit; one line
+    naming it if it does not parse."""
+    blob = read_regular(path)
     try:
-        return json.loads(Path(path).read_text())
+        return json.loads(blob.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from exc

@@ -24,7 +24,7 @@ import numpy as np
 
 from oodil.data.demos import DataError, Demonstrations, Problem, validate_table
 from oodil.data.extras import import_extra
-from oodil.data.limits import check_limit, read_json_file
+from oodil.data.limits import check_limit, read_json_file, regular_file
 
 DATA_FORMAT = "arrow"  # the storage that fits our pyarrow stack (hdf5 would need h5py)
 DATASET_ID = re.compile(r"([\w.-]+/)*[\w.-]+-v\d+")
@@ -63,7 +63,25 @@ def open_dataset(dataset: str) -> Any:
                 f"local store ({', '.join(local) or 'which is empty'}); fetch public ones with "
                 f"`minari download {dataset}` on a machine with internet")
     check_metadata(data_path / "metadata.json")
+    check_files(data_path)
     return minari.MinariDataset(data_path)
+
+
+def check_files(folder: Path) -> None:
+    """Refuse a dataset folder holding anything but folders and regular files (symlinks are
+    followed): minari would block on a FIFO or read a device without end. Every
+    ``metadata.json`` in it is within the ``model_bytes`` limit."""
+    seen: set[tuple[int, int]] = set()
+    for where, folders, files in os.walk(folder, followlinks=True):
+        info = os.stat(where)
+        if (info.st_dev, info.st_ino) in seen:  # a symlink back up the tree
+            folders.clear()
+            continue
+        seen.add((info.st_dev, info.st_ino))
+        for name in files:
+            size = regular_file(Path(where) / name).st_size
+            if name == "metadata.json":
+                check_limit("model_bytes", size, str(Path(where) / name), "its size in bytes")
 
 
 def check_metadata(path: Path) -> None:

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from oodil.data.limits import check_file_size, check_limit, mlp_parameters
+from oodil.data.limits import check_limit, mlp_parameters, open_regular, read_regular
 
 SERIALIZED = ":serialized:"
 NEUTRAL = {"learning_rate": 0.0, "lr_schedule": None, "clip_range": 0.2, "clip_range_vf": None,
@@ -73,7 +73,7 @@ ZIP_MEMBER = re.compile(r"data|_stable_baselines3_version|system_info\.txt|[\w.]
 def _zip_members(path: Path) -> dict[str, bytes]:
     """The members of an SB3 zip, each within the ``model_bytes`` limit before it is inflated."""
     try:
-        with zipfile.ZipFile(path) as zf:
+        with open_regular(path) as f, zipfile.ZipFile(f) as zf:
             infos = zf.infolist()
             for info in infos:
                 if not ZIP_MEMBER.fullmatch(info.filename):
@@ -280,9 +280,9 @@ def load_vecnormalize(path: str | os.PathLike) -> Any:
     from stable_baselines3.common.vec_env import VecNormalize
 
     path = Path(path)
-    check_file_size(path)
+    blob = read_regular(path)
     try:
-        norm = _VecNormalizeUnpickler(io.BytesIO(path.read_bytes())).load()
+        norm = _VecNormalizeUnpickler(io.BytesIO(blob)).load()
     except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, TypeError,
             IndexError, OSError) as exc:
         raise ModelFileError(f"{path}: not a VecNormalize file that loads safely "
@@ -296,22 +296,23 @@ def load_tensors(path: str | os.PathLike) -> Any:
     """A ``torch.save`` file of tensors and plain containers (weights-only), its size and
     (for the zip format) every member's decompressed size within the ``model_bytes`` limit."""
     path = Path(path)
-    check_file_size(path)
-    if zipfile.is_zipfile(path):
-        try:
-            with zipfile.ZipFile(path) as zf:
-                infos = zf.infolist()
-        except (zipfile.BadZipFile, OSError) as exc:
-            raise ModelFileError(f"{path}: not a weights file ({exc})") from exc
-        check_limit("model_bytes", sum(i.file_size for i in infos), str(path),
-                    "its decompressed size")
-    import torch  # lazily: a stage that loads no model starts ~1.6 s sooner
+    with open_regular(path, "model_bytes") as f:
+        if zipfile.is_zipfile(f):
+            try:
+                with zipfile.ZipFile(f) as zf:
+                    infos = zf.infolist()
+            except (zipfile.BadZipFile, OSError) as exc:
+                raise ModelFileError(f"{path}: not a weights file ({exc})") from exc
+            check_limit("model_bytes", sum(i.file_size for i in infos), str(path),
+                        "its decompressed size")
+        import torch  # lazily: a stage that loads no model starts ~1.6 s sooner
 
-    try:
-        return torch.load(path, weights_only=True)
-    except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as exc:
-        raise ModelFileError(f"{path}: not a weights file that loads safely "
-                             f"({str(exc).splitlines()[0]})") from exc
+        f.seek(0)
+        try:
+            return torch.load(f, weights_only=True)
+        except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as exc:
+            raise ModelFileError(f"{path}: not a weights file that loads safely "
+                                 f"({str(exc).splitlines()[0]})") from exc
 
 
 def model_field(blob: Any, key: str, kind: Any, path: str | os.PathLike) -> Any:

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from oodil.config.settings import ExpertConfig, ParamsError, dotted
+from oodil.data.limits import read_json_file
 from oodil.scenarios.base import Scenario
 
 EXPERT_JSON = "expert.json"
@@ -54,7 +55,7 @@ def check_experts(folder: str | os.PathLike, scenario: Scenario, cfg: ExpertConf
             raise ExpertsFolderError(f"experts: {folder} has no expert for source "
                                      f"{source.name} (no {path})")
         try:
-            stored = json.loads(path.read_text())
+            stored = read_json_file(path)
         except (OSError, ValueError) as exc:
             raise ExpertsFolderError(f"experts: {path} is not readable JSON ({exc})") from exc
         if not isinstance(stored, dict):
