@@ -11,8 +11,9 @@ hopper:
                          # its entry only; `expert: {seed: .., <experts setting>: ..}` gives
                          # a source's expert its own seed or TRPO settings
     gravity_15: {gravity: 15.0}
-    gravity_9p8: {gravity: 9.8, expert: {seed: 1}}  # seed 0's TRPO expert stalled at 1,672 on
-                         # its own dynamics (measured); seed 1 is used
+    gravity_9p8: {gravity: 9.8, expert: {seed: 1, gamma: 0.995}}  # under gamma 0.99 every
+                         # seed's expert fell (350-700 steps); 0.995 runs 1000 steps at 3,434
+                         # (docs/experiments/experts.md)
     gravity_2: {gravity: 2.0}
     gravity_1: {gravity: 1.0}
   trajectories: {gravity_15: 10, gravity_9p8: 10, gravity_2: 250, gravity_1: 250}  # the paper's

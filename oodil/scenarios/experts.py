@@ -21,7 +21,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from sb3_contrib import TRPO
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.policies import BaseModel
 from stable_baselines3.common.vec_env import VecNormalize
@@ -49,9 +49,11 @@ class _Progress(BaseCallback):
 
 
 def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
-                 progress: Callable[[int], None] | None = None) -> tuple[TRPO, VecNormalize]:
+                 progress: Callable[[int], None] | None = None,
+                 callback: BaseCallback | None = None) -> tuple[TRPO, VecNormalize]:
     """TRPO on the source's true reward, in one torch thread: the same seed gives the same
-    expert whatever the machine's core count (two threads train another one)."""
+    expert whatever the machine's core count (two threads train another one). ``callback``
+    (an SB3 callback) sees the training as it goes."""
     with one_torch_thread():
         venv = make_vec_env(partial(make_mujoco_env, scenario, dynamics), n_envs=cfg.n_envs,
                             seed=seed)
@@ -63,8 +65,9 @@ def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                      target_kl=cfg.target_kl, seed=seed, device="cpu", verbose=0,
                      policy_kwargs={"net_arch": list(cfg.policy_hidden)})
         silence_sb3(model)
-        model.learn(total_timesteps=cfg.steps,
-                    callback=_Progress(progress) if progress is not None else None)
+        callbacks = [c for c in (_Progress(progress) if progress is not None else None,
+                                 callback) if c is not None]
+        model.learn(total_timesteps=cfg.steps, callback=CallbackList(callbacks))
     return model, venv
 
 
