@@ -26,7 +26,7 @@ from oodil.runtime.jobs import run_job
 from oodil.runtime.parallel import run_jobs
 from oodil.weighting.method import WeightSettings
 from oodil.weighting.scoring import Scored, Scorer, pad_short
-from oodil.weighting.transfer import clustered_gail_weights, transfer_jobs
+from oodil.weighting.transfer import clustered_gail_weights, jobs_under
 
 METHOD = "adapt"  # the name the new clusters' GAIL jobs run under
 
@@ -62,15 +62,12 @@ def adapt(scorer: Scorer, demos: Demonstrations, scored: Scored, env: TargetEnv,
     embedding = model.assign(pad_short(mine, model.config.sub_length)).embedding
     from sklearn.cluster import KMeans  # lazily: scikit-learn imports in ~1.8 s
 
-    seed = settings.seed
-    kmeans = KMeans(min(new_clusters, len(flagged)), n_init=4, random_state=seed)
+    kmeans = KMeans(min(new_clusters, len(flagged)), n_init=4, random_state=settings.seed)
     labels = kmeans.fit_predict(embedding.astype(np.float64))
     mine_cluster = int(max(len(model.centres), scored.cluster.max() + 1)) + labels
     cluster = scored.cluster.copy()
     cluster[flagged] = mine_cluster
-    jobs = transfer_jobs(mine, METHOD, mine_cluster, env, settings.imitator,
-                         settings.transfer_steps, seed, Path(out_dir), settings.transfer_starts,
-                         settings.transfer_scaling, settings.transfer_select, pool_scaling)
+    jobs = jobs_under(settings, mine, METHOD, mine_cluster, env, Path(out_dir), pool_scaling)
     results = list(run_jobs(run_job, jobs, executor))
     new_w = clustered_gail_weights(mine, mine_cluster, results, scorer.score_kind)
     _, traj = demos.transition_index()

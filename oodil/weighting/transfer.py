@@ -27,6 +27,7 @@ from oodil.imitators import Imitator
 from oodil.runtime.job_cache import cached_result
 from oodil.runtime.jobs import DeclaresFiles
 from oodil.runtime.progress import step_printer
+from oodil.weighting.method import WeightSettings
 from oodil.weighting.transferability import sigmoid, transferability
 
 
@@ -130,6 +131,17 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
                                 terminal[trans_cluster == k], own, disc_scaling, held,
                                 select if held is not None else KEEP_LAST))
     return jobs
+
+
+def jobs_under(settings: WeightSettings, demos: Demonstrations, method: str,
+               traj_cluster: np.ndarray, env: TargetEnv, out_dir: Path,
+               pool_scaling: tuple[np.ndarray, np.ndarray] | None = None) -> list[TransferJob]:
+    """``transfer_jobs`` under the ``transfer`` settings every per-cluster GAIL reads (the
+    transfer stage's methods and ``--adapt``'s new clusters alike)."""
+    return transfer_jobs(demos, method, traj_cluster, env, settings.imitator,
+                         settings.transfer_steps, settings.seed, out_dir,
+                         settings.transfer_starts, settings.transfer_scaling,
+                         settings.transfer_select, pool_scaling)
 
 
 def clustered_logits(demos: Demonstrations, traj_cluster: np.ndarray,

@@ -14,7 +14,7 @@ from oodil.data.demos import Demonstrations
 from oodil.data.weights import Weights
 from oodil.weighting.method import Role, WeightRun
 from oodil.weighting.scoring import CLUSTER_STAGE_MODEL, save_scorer_spec
-from oodil.weighting.transfer import clustered_gail_weights, transfer_jobs
+from oodil.weighting.transfer import clustered_gail_weights, jobs_under
 
 
 @dataclass(frozen=True)
@@ -47,10 +47,7 @@ class ClusteredGail:
             model.save(out / "clustering")
         save_scorer_spec(out, CLUSTER_STAGE_MODEL if model is None else "clustering",
                          s.transfer_score)
-        return transfer_jobs(run.demos, self.name, labels, run.target, s.imitator,
-                             s.transfer_steps,
-                             s.seed, out, s.transfer_starts, s.transfer_scaling,
-                             s.transfer_select)
+        return jobs_under(s, run.demos, self.name, labels, run.target, out)
 
     def assemble(self, run: WeightRun, results: list) -> Weights:
         return clustered_weights(run.demos, run.groups[self.name], results,
