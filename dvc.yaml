@@ -22,6 +22,7 @@ stages:
       - oodil/data/digest.py
       - oodil/data/extras.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/minari_datasets.py
       - oodil/data/standardise.py
       - oodil/data/weights.py
@@ -75,6 +76,7 @@ stages:
         - oodil/data/digest.py
         - oodil/data/extras.py
         - oodil/data/limits.py
+        - oodil/data/names.py
         - oodil/data/minari_datasets.py
         - oodil/data/weights.py
         - oodil/envs/__init__.py
@@ -118,6 +120,7 @@ stages:
       - oodil/data/digest.py
       - oodil/data/extras.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/minari_datasets.py
       - oodil/data/weights.py
       - oodil/envs/__init__.py
@@ -167,6 +170,7 @@ stages:
       - oodil/data/atomic.py
       - oodil/data/demos.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/standardise.py
       - oodil/data/weights.py
       - oodil/reporting/__init__.py
@@ -266,6 +270,7 @@ stages:
       - oodil/data/digest.py
       - oodil/data/extras.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/minari_datasets.py
       - oodil/data/standardise.py
       - oodil/data/weights.py
@@ -321,6 +326,7 @@ stages:
       - oodil/data/digest.py
       - oodil/data/extras.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/minari_datasets.py
       - oodil/data/standardise.py
       - oodil/data/weights.py
@@ -392,6 +398,7 @@ stages:
       - oodil/data/digest.py
       - oodil/data/extras.py
       - oodil/data/limits.py
+      - oodil/data/names.py
       - oodil/data/minari_datasets.py
       - oodil/data/standardise.py
       - oodil/data/weights.py

@@ -38,10 +38,10 @@ def main() -> None:
               disable=steps == 0) as bar:
         demos, info = scenarios.make_demos(params, on_steps=bar.update)
     experts = expert_report(settings, info)
+    scenarios.build(params).plot_demos(demos, paths.PLOTS / "demos.png")
     write_demos(paths.DEMOS, demos)
     write_json(paths.SOURCES, info)
     write_json(paths.METRICS / "experts.json", experts)
-    scenarios.build(params).plot_demos(demos, paths.PLOTS / "demos.png")
     print(f"demos: {info['trajectories']} trajectories, {info['steps']} steps "
           f"-> {paths.DEMOS}")
     for name, e in experts["experts"].items():

@@ -93,6 +93,15 @@ def test_returned_files_land_where_the_job_would_have_written_them(tmp_path):
     assert (tmp_path / "out/job/sub/more.txt").read_text() == "x"
 
 
+@pytest.mark.parametrize("name", ["../escaped.txt", "/tmp/abs.txt", "sub/../../x", "a//b",
+                                  "sub/.hidden"])
+def test_a_returned_file_named_outside_its_folder_lands_nothing(tmp_path, name):
+    job = FileJob(3, str(tmp_path / "out" / "job"))
+    with pytest.raises((ExecutorError, ValueError), match="output"):
+        land_outputs(job, {"square.txt": b"9", name: b"x"})
+    assert not (tmp_path / "out").exists() and not (tmp_path / "escaped.txt").exists()
+
+
 def test_ray_missing_is_a_clear_error(monkeypatch):
     import sys
 
@@ -211,3 +220,22 @@ def test_a_stopped_stage_leaves_no_worker_training(sig):
     while any(map(_alive, workers)):
         assert time.monotonic() < deadline, "a worker outlived its stopped stage"
         time.sleep(0.2)
+
+
+@pytest.mark.slow
+def test_a_local_ray_listens_on_the_loopback_address_only():
+    """Ray binds its GCS and raylet to the host's address unless told this node is alone."""
+    import subprocess
+    import sys
+
+    code = ("from oodil.runtime.parallel import start_ray\n"
+            "from oodil.config.settings import Executor\n"
+            "ray = start_ray(Executor(kind='ray', n_workers=1))\n"
+            "print(ray._private.worker.global_worker.node.node_ip_address)\n"
+            "print(ray.get_runtime_context().gcs_address)\n"
+            "ray.shutdown()\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300, cwd=Path(__file__).parents[1])
+    assert run.returncode == 0, run.stderr
+    node, gcs = run.stdout.split()[-2:]
+    assert node == "127.0.0.1" and gcs.startswith("127.0.0.1:")

@@ -145,3 +145,16 @@ def test_datasets_that_do_not_fit_are_refused_and_nothing_is_written(tmp_path):
     assert main(["import", "minari", "lab/lake-v0", "-o", str(out)]) == 2
     assert main(["import", "minari", "lab/missing-v0", "-o", str(out)]) == 2
     assert not out.exists()
+
+
+def test_steps_are_counted_as_read_whatever_the_metadata_says(local_store, monkeypatch):
+    make_dataset("lab/many-v0", pendulum_episodes(3))
+    metadata = local_store / "lab" / "many-v0" / "data" / "metadata.json"
+    stated = json.loads(metadata.read_text())
+    stated["total_steps"] = 1  # 39 states in fact
+    metadata.write_text(json.dumps(stated))
+    monkeypatch.setenv("OODIL_LIMIT_ROWS", "30")
+    with pytest.raises(ValueError, match=r"number of states \(counted as read\) is 39"):
+        read_minari("lab/many-v0")
+    monkeypatch.setenv("OODIL_LIMIT_ROWS", "39")
+    assert read_minari("lab/many-v0").n_trajectories == 3

@@ -14,6 +14,7 @@ from sb3_contrib import TRPO
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+from oodil.data.limits import LimitError
 from oodil.runtime.model_files import ModelFileError, load_sb3, load_tensors, load_vecnormalize
 from oodil.scenarios.experts import Expert
 
@@ -147,3 +148,19 @@ def test_pickled_policy_kwargs_are_rebuilt_from_json_and_unknown_classes_refused
             zf.writestr(n, blob)
     with pytest.raises(ModelFileError, match=r"policy_kwargs\.features_extractor_class"):
         load_sb3(PPO, path)
+
+
+def test_a_tensor_whose_strides_declare_more_than_its_file_holds_is_refused(tmp_path):
+    """A 4-byte storage viewed with stride 0 as a 10^6 x 10^6 (or a 1000 x 1000) tensor:
+    weights-only loading accepts the view; using it would allocate what the file never held."""
+    import torch
+
+    path = tmp_path / "discriminator.pt"
+    torch.save({"net": {"weight": torch.zeros(1).expand(10**6, 10**6)}}, path)
+    with pytest.raises(LimitError, match=r"discriminator\.pt.*'/net/weight'"):
+        load_tensors(path)
+    torch.save({"net": [torch.zeros(1).expand(1000, 1000)]}, path)
+    with pytest.raises(ModelFileError, match=r"'/net/0' of shape \(1000, 1000\) is a view"):
+        load_tensors(path)
+    torch.save({"net": {"weight": torch.ones(3, 4)}}, path)
+    assert load_tensors(path)["net"]["weight"].sum() == 12

@@ -34,7 +34,7 @@ from oodil.cli import main
 from oodil.cli.sweep import Grid
 from oodil.clustering import ClusterModel
 from oodil.config.compose import compose
-from oodil.config.settings import ClusterConfig, GAILConfig, ParamsError
+from oodil.config.settings import ClusterConfig, GAILConfig, ParamsError, load_params
 from oodil.data import DataError, read_demos, write_demos
 from oodil.data.demos import validate_table
 from oodil.imitators.ppo_gail import PPOGAIL
@@ -175,6 +175,21 @@ def test_a_parquet_claiming_more_rows_than_the_limit_is_refused_before_reading(t
                  "sys.exit(main(['inspect', 'demos', 'rows.parquet']))", tmp_path)
     err = refused_in_one_line(run, "rows.parquet", "row count", "OODIL_LIMIT_ROWS")
     assert "3.14573e+07" in err
+
+
+def test_a_parquet_whose_dictionary_decodes_beyond_the_limit_is_refused_while_decoding(
+        tmp_path):
+    """One 100 kB source name, dictionary-encoded, repeated on 100,000 rows: a file under
+    1 MB, within the footer's stated sizes, that decodes to 10 GB."""
+    n = 100_000
+    table = make_table(lengths=(n,), source=pa.DictionaryArray.from_arrays(
+        pa.array(np.zeros(n, np.int32)), pa.array(["s" * 100_000])),
+        obs=pa.FixedSizeListArray.from_arrays(pa.array(np.zeros(3 * n, np.float32)), 3))
+    pq.write_table(table, tmp_path / "dict.parquet", compression="zstd")
+    assert (tmp_path / "dict.parquet").stat().st_size < 1_000_000
+    run = capped("from oodil.cli import main",
+                 "sys.exit(main(['inspect', 'demos', 'dict.parquet']))", tmp_path)
+    refused_in_one_line(run, "dict.parquet", "decoded size", "OODIL_LIMIT_BYTES")
 
 
 def zip_bomb(path: Path, members: dict[str, bytes], bomb: str, inflated: int) -> None:
@@ -385,6 +400,48 @@ def test_overrides_reading_environment_variables_are_refused_unless_allowed(tmp_
     monkeypatch.setenv("POOL", str(tmp_path / "pool.parquet"))
     run, = Grid.load(grid).runs(tmp_path / "out")
     assert run.params["demos"]["path"] == str(tmp_path / "pool.parquet")
+
+
+def test_the_environment_rule_holds_for_resolved_values_and_hydra_is_not_overridden(
+        tmp_path, monkeypatch):
+    """A config file that reads the environment (a scenario someone sent, a search path) is
+    refused as an override is; Hydra's own settings (its search path, the environment it
+    sets) are never overridden."""
+    import shutil
+
+    monkeypatch.setenv("OODIL_SECRET", "hunter2")
+    conf = tmp_path / "conf"
+    shutil.copytree(REPO / "conf", conf)
+    with (conf / "scenario" / "pendulum.yaml").open("a") as f:
+        f.write("\nnotes: ${oc.env:OODIL_SECRET,none}\n")
+    with pytest.raises(ParamsError, match="read the environment variable 'OODIL_SECRET'"):
+        compose(["scenario=pendulum"], conf_dir=conf)
+    assert compose(["scenario=pendulum"], conf_dir=conf, allow_env=True)["notes"] == "hunter2"
+    assert compose(["demos.path=${oc.env:OODIL_SECRET}"],  # the resolver is back after
+                   allow_env=True)["demos"]["path"] == "hunter2"  # a refusal
+    for override in ("hydra.searchpath=[file:///tmp]", "+hydra.job.env_set.X=1",
+                     "hydra/job_logging=disabled", "~hydra"):
+        with pytest.raises(ParamsError, match="sets Hydra's own"):
+            compose([override], allow_env=True)
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("scenario: pendulum\nseeds: [0]\noverrides: ['hydra.searchpath=[x]']\n")
+    with pytest.raises(ParamsError, match="sets Hydra's own"):
+        Grid.load(grid).runs(tmp_path / "out")
+
+
+def test_a_sweep_file_of_aliases_is_refused_before_it_expands(tmp_path):
+    """Nine levels of ten aliases each: 500 bytes that safe_load would expand to 10^9
+    strings."""
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 9)]
+    grid = tmp_path / "laughs.yaml"
+    grid.write_text("\n".join(["scenario: driving", "seeds: [0]", *lines]) + "\n")
+    with pytest.raises(ParamsError, match=r"laughs\.yaml is not valid YAML.*line 4: a YAML "
+                                          r"alias"):
+        Grid.load(grid)
+    (tmp_path / "params.yaml").write_text("seed: &s 0\nother: *s\n")
+    with pytest.raises(ParamsError, match="alias"):
+        load_params(tmp_path / "params.yaml")
 
 
 def test_a_setting_that_does_not_parse_is_named(capsys):

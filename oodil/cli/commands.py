@@ -7,6 +7,7 @@ import sys
 from collections.abc import Sequence
 
 from oodil.data.demos import demo_summary, validate_file
+from oodil.data.limits import read_yaml_file
 from oodil.reporting.tables import format_table
 from oodil.reporting.text import escaped
 
@@ -215,8 +216,6 @@ def _report(args: argparse.Namespace) -> int:
 def _verdict(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import yaml
-
     from oodil.reporting.document import one_run_verdict
     from oodil.reporting.replicates import replicate_folders
     from oodil.reporting.tables import Comparison, runs_from_paths
@@ -229,7 +228,7 @@ def _verdict(args: argparse.Namespace) -> int:
     replicates = {}
     params = Path(args.params)
     if args.sweeps and params.is_file():
-        found = replicate_folders(yaml.safe_load(params.read_text()), Path(args.sweeps))
+        found = replicate_folders(read_yaml_file(params), Path(args.sweeps))
         replicates = {str(where): runs_from_paths(runs) for where, runs in found.items()}
     print("\n".join(one_run_verdict(run, Comparison(**comparison()), replicates)))
     return 0

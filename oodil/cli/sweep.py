@@ -40,6 +40,7 @@ from oodil.config.compose import CONF_DIR, check_no_env, compose, dump
 from oodil.config.settings import Executor, ExpertConfig, ParamsError
 from oodil.data.atomic import atomic_path
 from oodil.data.digest import content_sha256
+from oodil.data.limits import read_yaml_file
 from oodil.reporting.tables import PARTIAL, RUN
 from oodil.runtime.job_cache import code_digest
 from oodil.runtime.jobs import DeclaresFiles
@@ -85,7 +86,7 @@ class Grid:
         if not path.exists():
             raise FileNotFoundError(f"no sweep file {path}")
         try:
-            spec = yaml.safe_load(path.read_text()) or {}
+            spec = read_yaml_file(path) or {}
         except yaml.YAMLError as exc:
             raise ParamsError(f"{path} is not valid YAML: {exc}") from exc
         if not isinstance(spec, dict):
@@ -215,8 +216,12 @@ def claim(work: Path) -> None:
 
 def resume_or_start(run: SweepRun, work: Path, stamp: dict) -> dict:
     """The stages of ``work`` already done (name -> seconds) when its stamp is ``stamp``; else
-    the folder is emptied and nothing is done."""
+    the folder (a sweep's, by its owner or progress file; any other is refused) is emptied
+    and nothing is done."""
     if work.exists():
+        if not ((work / "owner").is_file() or (work / PROGRESS).is_file()):
+            raise RunFailed(f"{work} exists but no sweep made it (no owner or {PROGRESS} "
+                            f"file in it): it is left alone; move it away")
         claim(work)  # a live sweep's work is neither resumed nor removed under it
         try:
             kept = json.loads((work / PROGRESS).read_text())

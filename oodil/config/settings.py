@@ -15,6 +15,8 @@ from typing import Any, TypeVar
 
 import yaml
 
+from oodil.data.limits import read_yaml_file
+
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
 REWARD_FORMS = ("positive", "logit")  # the policy's reward read from D (discriminator.py)
@@ -38,7 +40,7 @@ def load_params(path: str | os.PathLike = "params.yaml") -> dict:
     if not path.exists():
         raise ParamsError(f"no {path} here: run the stage from the repository root")
     try:
-        params = yaml.safe_load(path.read_text())
+        params = read_yaml_file(path)
     except yaml.YAMLError as exc:
         raise ParamsError(f"{path} is not valid YAML: {exc}") from exc
     if not isinstance(params, dict):

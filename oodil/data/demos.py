@@ -243,6 +243,43 @@ def _first_tid(tids: np.ndarray, bad_rows: np.ndarray) -> int:
     return int(tids[np.flatnonzero(bad_rows)[0]])
 
 
+PARQUET_BATCH_ROWS = 8192  # rows decoded at a time while the limits are counted
+
+
+def read_parquet_within_limits(path: Path) -> pa.Table:
+    """The table, decoded a batch of rows at a time; its rows and decoded bytes are counted as
+    they arrive (the footer's figures only refuse early), so a file that declares few rows,
+    or compresses a large dictionary into a small one, is refused before it fills memory."""
+    schema = pq.read_schema(str(path))
+    text = [f.name for f in schema if pa.types.is_string(f.type)]
+    file = pq.ParquetFile(str(path), read_dictionary=text)  # text stays dictionary-encoded
+    meta = file.metadata
+    check_limit("rows", meta.num_rows, str(path), "its row count")
+    check_limit("bytes", sum(meta.row_group(i).total_byte_size
+                             for i in range(meta.num_row_groups)),
+                str(path), "its decompressed size in bytes")
+    batches, rows, size = [], 0, 0
+    for batch in file.iter_batches(batch_size=PARQUET_BATCH_ROWS):
+        rows += batch.num_rows
+        size += sum(_decoded_nbytes(column) for column in batch.columns)
+        check_limit("rows", rows, str(path), "its row count (counted as decoded)")
+        check_limit("bytes", size, str(path), "its decoded size in bytes")
+        batches.append(batch)
+    table = pa.Table.from_batches(batches, schema=file.schema_arrow)
+    for name in text:  # decoded to plain strings once their size is known to fit
+        i = table.schema.get_field_index(name)
+        table = table.set_column(i, schema.field(name), table[name].cast(pa.string()))
+    return table.replace_schema_metadata(schema.metadata)
+
+
+def _decoded_nbytes(column: pa.Array) -> int:
+    """Bytes ``column`` takes decoded: a dictionary column's values counted once per row."""
+    if pa.types.is_dictionary(column.type):
+        lengths = pc.take(pc.binary_length(column.dictionary), column.indices)
+        return int(pc.sum(lengths).as_py() or 0) + 4 * len(column)
+    return column.nbytes
+
+
 def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
     if not path.exists():
         return None, [Problem("<file>", f"no such file: {path}")]
@@ -250,12 +287,7 @@ def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
         return None, [Problem("<file>", f"{path} is a directory, expected a Parquet file")]
     try:
         regular_file(path)  # then read by path, with Arrow's own file
-        meta = pq.read_metadata(path)
-        check_limit("rows", meta.num_rows, str(path), "its row count")
-        check_limit("bytes", sum(meta.row_group(i).total_byte_size
-                                 for i in range(meta.num_row_groups)),
-                    str(path), "its decompressed size in bytes")
-        return pq.read_table(path), []
+        return read_parquet_within_limits(path), []
     except (LimitError, FileKindError) as exc:
         return None, [Problem("<file>", str(exc).removeprefix(f"{path}: "))]
     except (pa.ArrowInvalid, OSError) as exc:

@@ -132,3 +132,21 @@ def read_json_file(path: str | os.PathLike) -> Any:
         return json.loads(blob.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from exc
+
+
+def read_yaml_file(path: str | os.PathLike) -> Any:
+    """A YAML settings file (params.yaml, a sweep file), read by ``read_regular`` within the
+    ``model_bytes`` limit, without aliases (``*name``: a few hundred bytes of them expand to
+    gigabytes); ``yaml.YAMLError`` if it does not parse or holds one."""
+    import yaml
+
+    class NoAliases(yaml.SafeLoader):
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                mark = self.peek_event().start_mark
+                raise yaml.YAMLError(f"line {mark.line + 1}: a YAML alias (*name); write the "
+                                     f"value out instead")
+            return super().compose_node(parent, index)
+
+    return yaml.load(read_regular(path).decode("utf-8", errors="replace"), Loader=NoAliases)
+

@@ -25,6 +25,7 @@ import numpy as np
 from oodil.data.demos import DataError, Demonstrations, Problem, validate_table
 from oodil.data.extras import import_extra
 from oodil.data.limits import check_limit, read_json_file, regular_file
+from oodil.data.names import check_path_names
 
 DATA_FORMAT = "arrow"  # the storage that fits our pyarrow stack (hdf5 would need h5py)
 DATASET_ID = re.compile(r"([\w.-]+/)*[\w.-]+-v\d+")
@@ -121,7 +122,7 @@ def read_minari(dataset: str, source: str | None = None, obs_dim: int | None = N
     _flat_box_dim(data.observation_space, "observations", dataset_id)
     if data.total_episodes == 0:
         raise ValueError(f"Minari dataset {dataset_id} has no episodes")
-    episodes = list(data.iterate_episodes())
+    episodes = _episodes_within_limits(data, f"{PREFIX}{dataset_id}")
     metadata = list(data.storage.get_episode_metadata([e.id for e in episodes]))
     has_actions = _has_flat_actions(data.action_space)
     lengths = np.array([len(e.observations) for e in episodes], dtype=np.int64)
@@ -150,6 +151,20 @@ def read_minari(dataset: str, source: str | None = None, obs_dim: int | None = N
     return valid
 
 
+def _episodes_within_limits(data: Any, where: str) -> list[Any]:
+    """The dataset's episodes, read one at a time; their states and decoded bytes are counted
+    as they arrive (``total_steps`` in the metadata only refuses early)."""
+    episodes, steps, size = [], 0, 0
+    for episode in data.iterate_episodes():
+        steps += len(episode.observations)
+        size += sum(np.asarray(getattr(episode, field)).nbytes
+                    for field in ("observations", "actions", "rewards"))
+        check_limit("rows", steps, where, "its number of states (counted as read)")
+        check_limit("bytes", size, where, "its decoded size in bytes")
+        episodes.append(episode)
+    return episodes
+
+
 def _has_flat_actions(space: Any) -> bool:
     from gymnasium.spaces import Box, Discrete
 
@@ -171,6 +186,7 @@ def write_minari(demos: Demonstrations, dataset_id: str, description: str | None
     if not DATASET_ID.fullmatch(dataset_id):
         raise ValueError(f"dataset id {dataset_id!r} is not a Minari id: NAMESPACE/NAME-v0, "
                          f"e.g. oodil/pendulum-v0")
+    check_path_names(dataset_id.split("/"), "a part of the dataset id")
     if dataset_id in minari.list_local_datasets():
         raise ValueError(f"Minari dataset {dataset_id} exists already in the local store; "
                          f"choose another id or `minari delete {dataset_id}`")
@@ -194,6 +210,9 @@ def write_minari(demos: Demonstrations, dataset_id: str, description: str | None
             meta["transferable"] = bool(demos.transferable[i])
         episode_metadata.append(meta)
     root = Path(minari.storage.get_dataset_path(dataset_id))
+    if root.exists() or root.is_symlink():
+        raise ValueError(f"{root} exists already (not a dataset minari lists); choose another "
+                         f"id or remove it yourself")
     try:
         with warnings.catch_warnings():  # minari's nags about author, permalink, eval env
             warnings.simplefilter("ignore", UserWarning)
@@ -205,6 +224,6 @@ def write_minari(demos: Demonstrations, dataset_id: str, description: str | None
                 data_format=DATA_FORMAT)
         data.storage.update_episode_metadata(episode_metadata, range(demos.n_trajectories))
     except BaseException:
-        shutil.rmtree(root, ignore_errors=True)  # no half-written dataset under the id
+        shutil.rmtree(root, ignore_errors=True)  # no half-written dataset: this run made root
         raise
     return Path(data.storage.data_path)

@@ -12,6 +12,7 @@ import pkgutil
 from pathlib import Path
 from typing import Any
 
+from oodil.data.names import check_path_name
 from oodil.imitators.base import STAGES, Algorithm, Imitator
 
 __all__ = ["IMITATORS", "Algorithm", "Imitator", "check_algorithm", "imitator_for",
@@ -21,7 +22,9 @@ IMITATORS: dict[str, Algorithm] = {}
 
 
 def register(algorithm: Algorithm) -> Algorithm:
-    """Add an algorithm to ``IMITATORS``; a name taken is refused."""
+    """Add an algorithm to ``IMITATORS``; a name taken, or no safe path name (saved models
+    record it), is refused."""
+    check_path_name(algorithm.name, "imitation algorithm name")
     if algorithm.name in IMITATORS:
         raise ValueError(f"an imitation algorithm named {algorithm.name!r} is registered "
                          f"already")

@@ -13,6 +13,8 @@ import numpy as np
 
 from oodil.data.atomic import save_figure
 
+matplotlib.rcParams["text.parse_math"] = False  # text from data drawn as written
+
 
 def plot_clusters(embedding: np.ndarray, source: np.ndarray, cluster: np.ndarray,
                   path: str | os.PathLike) -> None:

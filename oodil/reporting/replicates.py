@@ -12,6 +12,8 @@ from pathlib import Path
 
 import yaml
 
+from oodil.data.limits import read_yaml_file
+
 PER_REPLICATE = ("seed", "n_workers", "executor", "methods")  # and imitate.seeds
 
 
@@ -33,8 +35,8 @@ def replicate_folders(params: dict, sweeps: Path) -> dict[Path, list[Path]]:
         if not (run / "metrics" / "evaluate.json").is_file():
             continue
         try:
-            theirs = yaml.safe_load(params_file.read_text())
-        except (OSError, yaml.YAMLError):
+            theirs = read_yaml_file(params_file)
+        except (OSError, ValueError, yaml.YAMLError):
             continue
         if (isinstance(theirs, dict) and setting(theirs) == want
                 and methods <= set(theirs.get("methods") or [])):

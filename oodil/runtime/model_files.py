@@ -309,10 +309,30 @@ def load_tensors(path: str | os.PathLike) -> Any:
 
         f.seek(0)
         try:
-            return torch.load(f, weights_only=True)
+            blob = torch.load(f, weights_only=True)
         except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as exc:
             raise ModelFileError(f"{path}: not a weights file that loads safely "
                                  f"({str(exc).splitlines()[0]})") from exc
+    _check_tensors(blob, path, torch.Tensor)
+    return blob
+
+
+def _check_tensors(blob: Any, path: Path, tensor_type: type, at: str = "") -> None:
+    """Every tensor in ``blob`` holds its elements in its own bytes (contiguous, its storage
+    as large as its shape says: a shape and strides cannot declare a tensor its file does not
+    hold) and has at most the ``parameters`` limit of them."""
+    if isinstance(blob, dict):
+        for key, value in blob.items():
+            _check_tensors(value, path, tensor_type, f"{at}/{key}")
+    elif isinstance(blob, list | tuple):
+        for i, value in enumerate(blob):
+            _check_tensors(value, path, tensor_type, f"{at}/{i}")
+    elif isinstance(blob, tensor_type):
+        check_limit("parameters", blob.numel(), str(path), f"the size of its tensor {at!r}")
+        held = blob.untyped_storage().nbytes() - blob.storage_offset() * blob.element_size()
+        if not blob.is_contiguous() or held < blob.numel() * blob.element_size():
+            raise ModelFileError(f"{path}: its tensor {at!r} of shape {tuple(blob.shape)} is "
+                                 f"a view its file does not hold ({held} bytes)")
 
 
 def model_field(blob: Any, key: str, kind: Any, path: str | os.PathLike) -> Any:

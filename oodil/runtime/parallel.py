@@ -123,6 +123,9 @@ def run_jobs_settled(fn: Callable[[T], R], jobs: Iterable[T], executor: Executor
 
 # --- Ray -------------------------------------------------------------------------------------
 
+RAY_CLUSTER_SWITCH = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"  # off: Ray binds to 127.0.0.1
+
+
 def import_ray() -> Any:
     return import_extra("ray", "executor 'ray' needs Ray: pip install 'oodil[ray]' (or "
                                "pip install ray==2.60.0) on this machine and every node",
@@ -130,11 +133,18 @@ def import_ray() -> Any:
 
 
 def start_ray(ex: Executor, code_root: Path | None = None) -> Any:
-    """Join ``ex.address``, or start a local Ray with ``ex.n_workers`` CPUs (once a process).
+    """Join ``ex.address``, or start a local Ray with ``ex.n_workers`` CPUs (once a process),
+    listening on the loopback address only.
 
     Joining a cluster ships this checkout's code (``code_root``) to the workers, so every node
     runs the same oodil as this one."""
+    if not ex.address:  # Ray's own switch (read at import) for a node no other can join
+        os.environ[RAY_CLUSTER_SWITCH] = "0"
     ray = import_ray()
+    if not ex.address:
+        from ray._private import ray_constants
+
+        ray_constants.ENABLE_RAY_CLUSTER = False  # where Ray was imported before
     if ray.is_initialized():
         return ray
     quiet = {"include_dashboard": False, "configure_logging": False, "log_to_driver": True}
@@ -189,12 +199,22 @@ def _on_worker(fn: Callable[[Any], Any], job: Any, inputs: dict, threads: int
 
 
 def land_outputs(job: Any, files: dict[str, bytes]) -> None:
-    """Write a job's returned files where it would have written them itself, each atomically."""
+    """Write a job's returned files where it would have written them itself, each atomically;
+    every name a worker returns must be a relative path of safe names under the job's output
+    folder (``oodil.data.names``), or nothing is written."""
     from oodil.data.atomic import atomic_path
+    from oodil.data.names import check_path_names
 
     root = output_root(job)
     if root is None:
+        if files:
+            raise ExecutorError(f"a {type(job).__name__} declares no output folder, but its "
+                                f"worker returned {len(files)} files")
         return
+    for rel in files:
+        if not isinstance(rel, str) or rel.startswith("/"):
+            raise ExecutorError(f"a worker returned the output {rel!r}: not a relative path")
+        check_path_names(rel.split("/"), "a worker's output path part")
     for rel, data in files.items():
         with atomic_path(root / rel) as tmp:
             tmp.write_bytes(data)

@@ -16,6 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from oodil.data.demos import Demonstrations
+from oodil.data.names import check_path_names
 from oodil.runtime import paths
 from oodil.scenarios.base import Scenario, TargetEnv
 
@@ -50,12 +51,14 @@ def check_scenario(name: str) -> None:
 
 def build(params: dict, fraction: float | None = None) -> Scenario:
     """The configured scenario; its sources scaled by ``demos.fraction`` unless ``fraction``
-    is given."""
+    is given. Source names become expert folders, so each must be a safe path name."""
     name = params["scenario"]
     check_scenario(name)
     if fraction is None:
         fraction = float(params["demos"]["fraction"])
-    return REGISTRY[name](params[name], fraction)
+    scenario = REGISTRY[name](params[name], fraction)
+    check_path_names([s.name for s in scenario.sources], f"{name}: source name")
+    return scenario
 
 
 def obs_dim(params: dict) -> int:

@@ -1,6 +1,7 @@
 """Figures of a demonstration pool and of its weights, drawn by the scenarios'
 ``plot_demos`` and ``plot_weights`` (matplotlib, Agg backend, atomic saves): paths over the
-Driving map or the Panda table, and per-source returns and weights for any scenario."""
+Driving map or the Panda table, and per-source returns and weights for any scenario. Text
+is drawn as written (no mathtext: source names come from data)."""
 
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from oodil.data.atomic import save_figure
 from oodil.data.demos import Demonstrations
 from oodil.envs import driving_world as world
 from oodil.envs.driving_world import DrivingDynamics
+
+matplotlib.rcParams["text.parse_math"] = False  # text from data drawn as written
 
 MAX_PATHS_PER_GROUP = 80
 

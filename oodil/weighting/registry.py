@@ -19,6 +19,7 @@ import numpy as np
 
 from oodil.config.settings import Executor, Settings
 from oodil.data.demos import Demonstrations
+from oodil.data.names import check_path_name
 from oodil.data.weights import Weights
 from oodil.envs.target import TargetEnv
 from oodil.runtime.job_cache import JobCache
@@ -34,8 +35,10 @@ WEIGHT_METHODS: dict[str, WeightMethod] = {}
 
 
 def register(method: WeightMethod) -> WeightMethod:
-    """Add a method to ``WEIGHT_METHODS``; a name taken, a need unknown or a role held by
-    another method is refused."""
+    """Add a method to ``WEIGHT_METHODS``; a name that is no safe path name (its weights and
+    models are files named after it), a name taken, a need unknown or a role held by another
+    method is refused."""
+    check_path_name(method.name, "weighting method name")
     if method.name in WEIGHT_METHODS:
         raise ValueError(f"a weighting method named {method.name!r} is registered already")
     unknown = [n for n in method.needs if n not in WEIGHT_METHODS]

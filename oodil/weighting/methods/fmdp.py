@@ -144,11 +144,13 @@ def run_fmdp_job(job: FmdpJob) -> FmdpResult:
 def fmdp_jobs(method: str, demos: Demonstrations, groups: np.ndarray, scale: np.ndarray,
               target: TargetEnv, gail: GAILConfig, cfg: BaselineConfig, seed: int,
               out_dir: Path) -> list[FmdpJob]:
-    """One job per demonstrator group (``groups``: one label per trajectory)."""
+    """One job per demonstrator group (``groups``: one label per trajectory), its folder
+    numbered in order of first appearance (a label read from data never becomes a path;
+    ``job.json`` records it)."""
     jobs = []
     for i, g in enumerate(dict.fromkeys(groups.tolist())):
         jobs.append(FmdpJob(method, str(g), np.flatnonzero(groups == g), demos, scale, target,
-                            gail, cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{g}")))
+                            gail, cfg, seed * 1000 + 500 + i, str(out_dir / f"group_{i}")))
     return jobs
 
 
