@@ -98,9 +98,11 @@ def test_contrastive_clusters_recover_generators_of_ragged_sequences():
     _, a = fit_clusters(demos, cfg, seed=0)
     assert purity(a.cluster, labels) >= 0.9
     # k-means on the raw sub-trajectories cannot see that phase-shifted circles are one mode.
+    # Over seeds 0-9 (experiments/test_margins.py): contrastive 0.967-1.0, k-means 0.72-0.82,
+    # the gap at least 0.145, so these thresholds hold under another CPU's rounding too.
     _, km = fit_clusters(demos, ClusterConfig(**{**TINY, "n_clusters": 5, "method": "kmeans"}),
                          seed=0)
-    assert purity(km.cluster, labels) < purity(a.cluster, labels) - 0.2
+    assert purity(km.cluster, labels) < purity(a.cluster, labels) - 0.1
 
 
 def test_same_seed_same_assignments():
