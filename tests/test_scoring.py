@@ -42,7 +42,7 @@ def test_ours_weights_rank_a_tiny_pool_end_to_end(trained):
     demos = read_demos(trained / "data/demos/demos.parquet")
     quality = weight_quality(demos, read_weights(trained / "data/weights/ours.parquet"))
     assert 0 < demos.transferable.mean() < 1
-    assert quality["roc_auc"] >= 0.8
+    assert quality["roc_auc"] >= 0.7  # seeds 0-9: 0.77-1.0, chance 0.5 (test_margins.md)
 
 
 @pytest.mark.slow
