@@ -26,10 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from oodil.adversarial.selection import selection_rule
 from oodil.config.compose import compose
 from oodil.config.settings import Settings
 from oodil.data import read_demos
 from oodil.imitators import imitator_for
+from oodil.policy.evaluation import evaluate_policy
 from oodil.policy.imitation import ImitateJob, run_imitate_job
 from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
@@ -40,6 +42,8 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
     "ppo_gail": ["imitate.algorithm=ppo_gail"],
     "ppo_gail_dac_recipe": ["imitate.algorithm=ppo_gail", "gail.disc_grad_penalty=10",
                             "gail.terminal=absorbing", "gail.disc_updates=8"],
+    "ppo_gail_select": ["imitate.algorithm=ppo_gail", "imitate.select=least_distinguishable",
+                        "imitate.checkpoint_every=375000"],
     "dac": ["imitate.algorithm=dac"],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                 "dac.discriminator.hidden=[128,128]"],
@@ -59,17 +63,23 @@ def arm_job(args: tuple) -> dict:
     _, traj = demos.transition_index()
     w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
          else np.ones(len(s)))
+    p = settings.imitate
+    rule = selection_rule(p.select, p.checkpoint_every, p.holdout)
     with tempfile.TemporaryDirectory() as scratch:
         start = time.perf_counter()
+        out = Path(scratch) / "policy.zip"
         result = run_imitate_job(ImitateJob(
             method=weighting, seed=seed, s=s, s_next=s_next, weights=w, env=env,
             imitator=imitator_for(settings, "imitate"), steps=steps,
             eval_every=steps // points, eval_episodes=episodes, eval_seed=10_000,
-            out_path=str(Path(scratch) / "policy.zip"),
-            terminal=demos.terminal_transitions(env.max_episode_steps)))
+            out_path=str(out), terminal=demos.terminal_transitions(env.max_episode_steps),
+            holdout=rule.held_out(traj, seed), selection=rule))
         wall = time.perf_counter() - start
+        kept = evaluate_policy(out, env.make, episodes, 10_000).summary()  # what it keeps
     return {"arm": arm, "weights": weighting, "seed": seed, "env_steps": result.env_steps,
             "train_seconds": round(result.seconds, 1), "wall_seconds": round(wall, 1),
+            "kept": {"return_mean": kept["return_mean"], "success_rate": kept["success_rate"],
+                     "selection": result.selection},
             "curve": [{k: row[k] for k in ("step", "seconds", "return_mean", "success_rate")}
                       for row in result.curve]}
 
@@ -114,6 +124,8 @@ def main() -> None:
     parser.add_argument("--weights", nargs="+", default=["oracle"],
                         choices=["oracle", "naive_gail"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--runs", nargs="+", default=None, metavar="ARM:WEIGHTS:SEED",
+                        help="these runs instead of every arm x weights x seed")
     parser.add_argument("--steps", type=int, nargs="+", default=[1_000_000],
                         help="env steps per arm (one, or one per arm)")
     parser.add_argument("--points", type=int, default=10)
@@ -129,15 +141,19 @@ def main() -> None:
         parser.error("--demos is required to run arms")
     steps = dict(zip(args.arms, args.steps * len(args.arms) if len(args.steps) == 1
                      else args.steps, strict=True))
+    runs = ([(arm, weighting, int(seed)) for arm, weighting, seed in
+             (r.split(":") for r in args.runs)] if args.runs else
+            [(arm, weighting, seed) for seed in args.seeds for weighting in args.weights
+             for arm in args.arms])
     jobs = [(args.scenario, arm, weighting, args.demos, steps[arm], seed, args.points,
-             args.episodes, args.set)
-            for seed in args.seeds for weighting in args.weights for arm in args.arms]
+             args.episodes, args.set) for arm, weighting, seed in runs]
     results = []
     for res in run_jobs(arm_job, jobs, 2):
         results.append(res)
         last = res["curve"][-1]
         print(f"{res['arm']} {res['weights']} seed {res['seed']}: return "
-              f"{last['return_mean']:.0f} after {res['env_steps']} steps, "
+              f"{last['return_mean']:.0f} after {res['env_steps']} steps (kept policy "
+              f"{res['kept']['return_mean']:.0f}), "
               f"{res['train_seconds']:.0f} s", flush=True)
         if args.out is not None:
             args.out.write_text(json.dumps({"scenario": args.scenario, "demos": args.demos,
@@ -145,6 +161,7 @@ def main() -> None:
                                            indent=1) + "\n")
     rows = [{"arm": r["arm"], "weights": r["weights"], "seed": r["seed"],
              **{f"{p['step'] // 1000}k": round(p["return_mean"]) for p in r["curve"][1:]},
+             "kept": round(r["kept"]["return_mean"]) if "kept" in r else None,
              "train s": r["train_seconds"]}
             for r in sorted(results, key=lambda r: (r["arm"], r["weights"], r["seed"]))]
     print(format_table(rows))
