@@ -27,6 +27,7 @@ experts:
   - 64
   - 64
   eval_episodes: 10
+  keep_best_every: 0
 cluster:
   method: contrastive
   n_clusters: 10

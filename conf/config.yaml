@@ -40,6 +40,8 @@ experts:                 # one demonstrator per source (stage experts@<source>)
   target_kl: 0.01
   policy_hidden: [64, 64]
   eval_episodes: 10      # episodes on the source's own dynamics, reported in experts.json
+  keep_best_every: 0     # > 0: a checkpoint every this many steps, judged on the source's own
+                         # dynamics (episodes to the time limit, then return); the best is kept
 
 cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)
   method: contrastive    # contrastive (paper) | kmeans (Appendix C.6) | none (w/o Cluster)

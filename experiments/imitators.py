@@ -11,7 +11,9 @@ validation pool, with ``oracle`` weights (the ``transferable`` label) or ``naive
 (all 1), at the scenario's composed settings with the arm's overrides on top. Its learning
 curve is the true return (and success) of the deterministic policy on fixed evaluation seeds
 at ``--points`` points, each with the training seconds so far (evaluations excluded): score
-against env steps and against wall-clock. Jobs run two side by side, one core each, so a
+against env steps and against wall-clock; ``kept`` is the return of the policy the final
+stage keeps under the arm's ``imitate.select``. ``--runs ARM:WEIGHTS:SEED ...`` runs a list
+instead of every arm x weights x seed. Jobs run two side by side, one core each, so a
 PPO-GAIL arm and a DAC arm are timed under the same sharing. Run it on a validation pool
 (docs/protocol.md), never on a pool that is reported.
 """

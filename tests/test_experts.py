@@ -266,3 +266,44 @@ def test_the_rollouts_close_their_envs_also_when_the_expert_fails(tiny_expert, m
     with pytest.raises(RuntimeError, match="a policy that fails"):
         rollout_demos(fails, "hopper", {"gravity": 9.8}, n=2, seed=0, source="g", steps=20)
     assert len(made) == 1 and made[0].closed
+
+
+def test_keep_best_judges_checkpoints_without_touching_the_training(tmp_path):
+    """Every crossing of ``every`` steps is judged; the best (share of full-length episodes,
+    then return) is kept; the final policy is the one trained without the callback."""
+    from oodil.scenarios.experts import KeepBest
+
+    scores = iter([(0.5, 10.0), (1.0, 5.0), (1.0, 3.0), (0.9, 100.0)])
+    judged = []
+
+    def judge(folder):
+        judged.append(Expert(folder).model.policy.state_dict()["action_net.weight"].clone())
+        return next(scores)
+
+    keep = KeepBest(128, tmp_path / "checkpoints", judge)
+    cfg = ExpertConfig(**{**TINY.__dict__, "n_steps": 32})  # a rollout of 64 steps
+    model, _ = train_expert("hopper", {"gravity": 9.8}, cfg, seed=0, callback=keep)
+    plain, _ = train_expert("hopper", {"gravity": 9.8}, cfg, seed=0)
+    for key, value in plain.policy.state_dict().items():
+        assert (model.policy.state_dict()[key] == value).all(), key
+    assert [row["step"] for row in keep.table] == [128, 256, 384, 512]
+    assert keep.kept_step == 256 and keep.best == (1.0, 5.0)
+    kept = Expert(tmp_path / "checkpoints" / "best").model.policy.state_dict()
+    assert (kept["action_net.weight"] == judged[1]).all()
+    assert not (judged[1] == judged[3]).all()  # the checkpoints are other policies
+
+
+def test_an_expert_kept_by_its_best_checkpoint_says_so_and_is_evaluated_afresh(tmp_path):
+    from oodil import scenarios
+    from oodil.config.compose import compose
+
+    params = compose([*TINY_HOPPER, "experts.steps=1024", "experts.keep_best_every=256",
+                      "experts.eval_episodes=2"])
+    scenario = scenarios.build(params)
+    cfg = ExpertConfig.from_params(params["experts"])
+    info = scenario.train_demonstrator("gravity_2", cfg, 0, tmp_path)
+    assert info["trpo"]["keep_best_every"] == 256
+    steps = [row["step"] for row in info["kept"]["checkpoints"]]
+    assert steps[:-1] == list(range(256, cfg.steps + 1, 256)) and info["kept"]["step"] in steps
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["policy.zip", "vecnormalize.pkl"]
+    assert "keep_best_every" not in ExpertConfig().recipe()  # the experts trained before it

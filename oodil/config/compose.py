@@ -104,8 +104,9 @@ def compose(overrides: list[str] | None = None, conf_dir: str | os.PathLike = CO
         except (HydraException, OmegaConfBaseException) as exc:
             if refused:
                 raise refused[-1] from None
-            what = "compose" if isinstance(exc, HydraException) else "resolve"
-            raise ParamsError(f"cannot {what} the settings: {str(exc).splitlines()[0]}"
+            if isinstance(exc, HydraException):
+                raise ParamsError(f"cannot compose the settings: {exc}") from exc
+            raise ParamsError(f"cannot resolve the settings: {str(exc).splitlines()[0]}"
                               ) from exc
 
 

@@ -403,15 +403,24 @@ class ExpertConfig:
     target_kl: float = 0.01
     policy_hidden: tuple[int, ...] = (64, 64)
     eval_episodes: int = 10  # deterministic episodes on the source's own dynamics
+    keep_best_every: int = 0  # > 0: every this many steps a checkpoint is judged on the
+    # source's own dynamics and the best kept (most episodes to the time limit, then return);
+    # 0: the policy at the end of training
+
+    def __post_init__(self) -> None:
+        if self.keep_best_every < 0:
+            raise ValueError(f"experts.keep_best_every must be >= 0, got {self.keep_best_every}")
 
     @classmethod
     def from_params(cls, p: dict) -> ExpertConfig:
         return dataclass_from_section(cls, "experts", p)
 
     def recipe(self) -> dict:
-        """The settings that shape a trained expert besides its steps (not its evaluation)."""
+        """The settings that shape a trained expert besides its steps (not its evaluation);
+        ``keep_best_every`` only where it is on (the experts trained before it keep theirs)."""
         return {f.name: getattr(self, f.name) for f in fields(self)
-                if f.name not in ("steps", "eval_episodes")}
+                if f.name not in ("steps", "eval_episodes")
+                and not (f.name == "keep_best_every" and self.keep_best_every == 0)}
 
 
 @dataclass(frozen=True)

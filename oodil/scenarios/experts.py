@@ -12,6 +12,8 @@ Every demonstrator is evaluated on its own dynamics, so the pool's quality is on
 from __future__ import annotations
 
 import os
+import random
+import shutil
 from collections.abc import Callable
 from contextlib import closing
 from functools import partial
@@ -69,6 +71,49 @@ def train_expert(scenario: str, dynamics: dict, cfg: ExpertConfig, seed: int,
                                  callback) if c is not None]
         model.learn(total_timesteps=cfg.steps, callback=CallbackList(callbacks))
     return model, venv
+
+
+SELECT_SEED = 20_000  # the checkpoints' episodes: other seeds than the final evaluation's
+
+
+class KeepBest(BaseCallback):
+    """Every ``every`` env steps (at the end of the rollout that crosses it), the policy and
+    its normaliser are saved under ``folder`` and judged by ``judge(folder) -> (share of
+    episodes that ran to the time limit, mean return)`` on the source's own dynamics; the
+    best is kept in ``folder / "best"`` (ties: the later one). The training is untouched: the
+    random states the judging draws from are put back."""
+
+    def __init__(self, every: int, folder: Path, judge: Callable[[Path], tuple[float, float]]
+                 ) -> None:
+        super().__init__()
+        self.every, self.folder, self.judge = every, folder, judge
+        self.kept_step = 0
+        self.best: tuple[float, float] | None = None
+        self.table: list[dict] = []
+
+    def consider(self, step: int) -> None:
+        candidate = self.folder / "candidate"
+        save_expert(candidate, self.model, self.model.get_vec_normalize_env())
+        state = random.getstate(), np.random.get_state()
+        with torch.random.fork_rng(devices=[]):  # loading a policy draws its initial weights
+            full, ret = self.judge(candidate)
+        random.setstate(state[0])
+        np.random.set_state(state[1])
+        self.table.append({"step": step, "full_length_share": round(full, 3),
+                           "return_mean": round(ret, 2)})
+        if self.best is None or (full, ret) >= self.best:
+            self.best = (full, ret)
+            self.kept_step = step
+            shutil.rmtree(self.folder / "best", ignore_errors=True)
+            candidate.rename(self.folder / "best")
+
+    def _on_rollout_end(self) -> None:
+        step = int(self.num_timesteps)
+        if step // self.every > (step - self.model.n_steps * self.model.n_envs) // self.every:
+            self.consider(step)
+
+    def _on_step(self) -> bool:
+        return True
 
 
 def save_expert(path: str | os.PathLike, model: TRPO, norm: VecNormalize) -> None:

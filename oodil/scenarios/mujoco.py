@@ -10,6 +10,7 @@ put no paper figure beside it.
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import partial
@@ -217,7 +218,9 @@ class MujocoScenario:
         its own dynamics (under the source's ``expert`` block where it has one)."""
         from oodil.runtime.progress import step_printer
         from oodil.scenarios.experts import (
+            SELECT_SEED,
             Expert,
+            KeepBest,
             return_summary,
             rollout_demos,
             save_expert,
@@ -228,13 +231,32 @@ class MujocoScenario:
         record = self.demonstrator_record(name, cfg, seed)
         cfg, seed = source.expert_settings(cfg, seed)
         report = step_printer(f"experts {name}", cfg.steps, every=0.1)
+
+        def episodes(folder: Path, first_seed: int) -> tuple[np.ndarray, np.ndarray]:
+            demos, returns, _ = rollout_demos(Expert(folder), self.scenario, source.dynamics,
+                                              cfg.eval_episodes, first_seed, name,
+                                              steps=self.max_episode_steps)
+            return returns, demos.lengths - 1
+
+        def judge(folder: Path) -> tuple[float, float]:
+            returns, lengths = episodes(folder, SELECT_SEED + seed)
+            return float(np.mean(lengths >= self.max_episode_steps)), float(np.mean(returns))
+
+        checkpoints = out / ".checkpoints"
+        keep = (KeepBest(cfg.keep_best_every, checkpoints, judge) if cfg.keep_best_every
+                else None)
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
-                                   progress=lambda n: report(n, {}))
+                                   progress=lambda n: report(n, {}), callback=keep)
         save_expert(out, model, norm)
-        demos, returns, _ = rollout_demos(Expert(out), self.scenario, source.dynamics,
-                                          cfg.eval_episodes, EVAL_SEED + seed, name,
-                                          steps=self.max_episode_steps)
-        return {**record, "evaluation": return_summary(returns, demos.lengths - 1)}
+        if keep is not None:
+            keep.consider(int(model.num_timesteps))  # the last policy is a candidate too
+            for file in self.expert_files:
+                (checkpoints / "best" / file).replace(out / file)
+            shutil.rmtree(checkpoints)
+            record["kept"] = {"rule": "keep_best_every", "step": keep.kept_step,
+                              "checkpoints": keep.table}
+        returns, lengths = episodes(out, EVAL_SEED + seed)
+        return {**record, "evaluation": return_summary(returns, lengths)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
         """Each source's demonstration returns."""
