@@ -247,8 +247,9 @@ class MujocoScenario:
                 else None)
         model, norm = train_expert(self.scenario, source.dynamics, cfg, seed,
                                    progress=lambda n: report(n, {}), callback=keep)
-        save_expert(out, model, norm)
-        if keep is not None:
+        if keep is None:
+            save_expert(out, model, norm)
+        else:
             keep.consider(int(model.num_timesteps))  # the last policy is a candidate too
             for file in self.expert_files:
                 (checkpoints / "best" / file).replace(out / file)
