@@ -429,6 +429,31 @@ def test_the_environment_rule_holds_for_resolved_values_and_hydra_is_not_overrid
         Grid.load(grid).runs(tmp_path / "out")
 
 
+def test_dvc_exp_run_composes_under_the_environment_rule(tmp_path):
+    """``dvc exp run -S`` composes params.yaml in DVC's own process, loading the Hydra
+    plugins that .dvc/config names: there ``${oc.env:...}`` refuses, and nothing is written,
+    unless OODIL_ALLOW_ENV=1."""
+    import configparser
+
+    dvc_config = configparser.ConfigParser()
+    dvc_config.read(REPO / ".dvc" / "config")
+    plugins = REPO / dvc_config["hydra"]["plugins_path"]
+    out = tmp_path / "params.yaml"
+    script = ("import sys; from dvc.utils.hydra import compose_and_dump; "
+              "compose_and_dump(sys.argv[1], sys.argv[2], None, 'config', sys.argv[3], "
+              "['seed=${oc.env:OODIL_SECRET}'])")
+    command = [sys.executable, "-c", script, str(out), str(REPO / "conf"), str(plugins)]
+    env = {"PATH": "/usr/bin:/bin", "OODIL_SECRET": "7"}
+    refused = subprocess.run(command, capture_output=True, text=True, env=env)
+    assert refused.returncode != 0
+    assert "read the environment variable 'OODIL_SECRET'" in refused.stderr
+    assert not out.exists()
+    allowed = subprocess.run(command, capture_output=True, text=True,
+                             env={**env, "OODIL_ALLOW_ENV": "1"})
+    assert allowed.returncode == 0, allowed.stderr
+    assert "seed: '7'" in out.read_text()
+
+
 def test_a_sweep_file_of_aliases_is_refused_before_it_expands(tmp_path):
     """Nine levels of ten aliases each: 500 bytes that safe_load would expand to 10^9
     strings."""
