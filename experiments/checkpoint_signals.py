@@ -32,7 +32,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from oodil.adversarial.selection import features, selection_rule, two_sample_auc
+from oodil.adversarial.selection import (
+    Checkpoints,
+    features,
+    selection_rule,
+    two_sample_auc,
+)
 from oodil.config.compose import compose
 from oodil.config.settings import Settings
 from oodil.data import read_demos
@@ -81,7 +86,7 @@ def linear_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
 
 
 def signals_job(args: tuple) -> dict:
-    scenario, weighting, demos_path, steps, seed, n_checkpoints, episodes, extra = args
+    scenario, weighting, demos_path, steps, seed, n_checkpoints, episodes, holdout, extra = args
     params = compose([f"scenario={scenario}", "imitate.algorithm=ppo_gail", *extra])
     settings = Settings.from_params(params)
     env = target_env(params)
@@ -90,11 +95,16 @@ def signals_job(args: tuple) -> dict:
     _, traj = demos.transition_index()
     w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
          else np.ones(len(s)))
-    rule = selection_rule("least_distinguishable", steps // n_checkpoints,
-                          settings.imitate.holdout)
-    held = rule.held_out(traj, seed)
-    train_w, checkpoints = rule.checkpoints(s, s_next, w, held, steps, seed,
-                                            keep_discriminator=True)
+    if holdout:
+        rule = selection_rule("least_distinguishable", steps // n_checkpoints,
+                              settings.imitate.holdout)
+        held = rule.held_out(traj, seed)
+        train_w, checkpoints = rule.checkpoints(s, s_next, w, held, steps, seed,
+                                                keep_discriminator=True)
+    else:  # train on every trajectory; the two-sample tests then judge against them all
+        held, train_w = np.ones(len(s), dtype=bool), w
+        checkpoints = Checkpoints.from_holdout(s, s_next, w, steps // n_checkpoints, steps,
+                                               seed, keep_discriminator=True)
     held_traj = np.unique(traj[held])
     lengths = np.bincount(traj, minlength=len(demos.offsets))[held_traj]
     traj_w = np.array([w[traj == t][0] for t in held_traj])
@@ -133,8 +143,8 @@ def signals_job(args: tuple) -> dict:
             "auc_linear_det": round(linear_auc(checkpoints.demo, det_features, seed), 4),
             "logit_final_det": round(float(logit.mean()), 3),
             "log_std_mean": None if log_std is None else round(float(log_std.mean()), 3)})
-    return {"weights": weighting, "seed": seed, "train_seconds": round(seconds, 1),
-            "demo_length": demo_length, "points": points}
+    return {"weights": weighting, "seed": seed, "holdout": holdout,
+            "train_seconds": round(seconds, 1), "demo_length": demo_length, "points": points}
 
 
 def main() -> None:
@@ -147,11 +157,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3_000_000)
     parser.add_argument("--checkpoints", type=int, default=16)
     parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--no-holdout", action="store_true",
+                        help="train on every trajectory (the lengths compare against all)")
     parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
     jobs = [(args.scenario, weighting, args.demos, args.steps, seed, args.checkpoints,
-             args.episodes, args.set) for seed in args.seeds for weighting in args.weights]
+             args.episodes, not args.no_holdout, args.set)
+            for seed in args.seeds for weighting in args.weights]
     results = []
     for res in run_jobs(signals_job, jobs, 2):
         results.append(res)
