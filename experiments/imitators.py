@@ -46,6 +46,8 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
                             "gail.terminal=absorbing", "gail.disc_updates=8"],
     "ppo_gail_select": ["imitate.algorithm=ppo_gail", "imitate.select=least_distinguishable",
                         "imitate.checkpoint_every=375000"],
+    "ppo_gail_length": ["imitate.algorithm=ppo_gail", "imitate.select=closest_length",
+                        "imitate.checkpoint_every=187500"],
     "dac": ["imitate.algorithm=dac"],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                 "dac.discriminator.hidden=[128,128]"],
@@ -75,7 +77,7 @@ def arm_job(args: tuple) -> dict:
             imitator=imitator_for(settings, "imitate"), steps=steps,
             eval_every=steps // points, eval_episodes=episodes, eval_seed=10_000,
             out_path=str(out), terminal=demos.terminal_transitions(env.max_episode_steps),
-            holdout=rule.held_out(traj, seed), selection=rule))
+            holdout=rule.held_out(traj, seed), selection=rule, traj=traj))
         wall = time.perf_counter() - start
         kept = evaluate_policy(out, env.make, episodes, 10_000).summary()  # what it keeps
     return {"arm": arm, "weights": weighting, "seed": seed, "env_steps": result.env_steps,

@@ -81,7 +81,8 @@ def main() -> None:
                            out_path=str(paths.policy_file(method, seed, out / "policy")),
                            init_policy=trained(seed),
                            init_discriminator=str(discriminator_path(trained(seed))),
-                           terminal=terminal, holdout=rule.held_out(traj, seed), selection=rule)
+                           terminal=terminal, holdout=rule.held_out(traj, seed), selection=rule,
+                           traj=traj)
                 for seed in seeds]
         print(f"finetune: {new.n_trajectories} new trajectories scored in {score_s:.2f} s; "
               f"fine-tuning {len(jobs)} policies x {p.steps} steps", flush=True)

@@ -48,7 +48,8 @@ def main() -> None:
                                        eval_every=p.eval_every, eval_episodes=p.eval_episodes,
                                        eval_seed=p.eval_seed,
                                        out_path=str(paths.policy_file(method, seed, models)),
-                                       terminal=terminal, holdout=held, selection=rule))
+                                       terminal=terminal, holdout=held, selection=rule,
+                                       traj=traj))
         executor = settings.executor
         print(f"imitate: {len(jobs)} jobs ({len(methods)} methods x {len(p.seeds)} seeds) x "
               f"{p.steps} steps on {executor.describe()}", flush=True)

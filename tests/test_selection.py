@@ -173,3 +173,102 @@ def test_each_select_name_is_one_rule_class_chosen_once():
     w, checkpoints = rule.checkpoints(s, s + 1, None, rule.held_out(traj, 3), 100, 3)
     assert checkpoints.rule == "least_distinguishable" and checkpoints.every == 8
     assert (w[rule.held_out(traj, 3)] == 0).all()
+
+
+class _LengthEnv:
+    """n copies of a toy task whose episode ends after ``action`` steps and pays 1000 per
+    step to episodes of 5 steps: a rule that read the reward would keep the 5-step policy."""
+
+    def __init__(self, n: int, seeds: list) -> None:
+        self.n, self.seeds = n, seeds
+
+    def reset(self, seed=None):
+        self.seeds.append(seed)
+        self.t = np.zeros(self.n)
+        return np.zeros((self.n, 1), np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        ends = self.t >= np.asarray(action).reshape(-1)
+        reward = np.where(np.asarray(action).reshape(-1) == 5, 1000.0, 0.0)
+        return np.zeros((self.n, 1), np.float32), reward, ends, np.zeros(self.n, bool), {}
+
+    def close(self) -> None:
+        pass
+
+
+class _ConstantPolicy(torch.nn.Module):
+    """Acts ``length`` whatever it sees, deterministic or not."""
+
+    def __init__(self, length: float) -> None:
+        super().__init__()
+        self.length = torch.nn.Parameter(torch.tensor(float(length)))
+
+    def predict(self, obs, deterministic=False):
+        assert deterministic  # the probes play the deterministic policy
+        return np.full((len(obs), 1), float(self.length.detach())), None
+
+
+def test_demonstration_length_weighs_each_trajectory_by_its_mean_weight():
+    from oodil.adversarial.selection import demonstration_length
+
+    traj = np.repeat([0, 1, 2], [10, 30, 20])
+    assert demonstration_length(traj, None) == (20.0, 30)
+    w = np.concatenate([np.ones(10), np.zeros(30), np.full(20, 3.0)])
+    assert demonstration_length(traj, w) == ((10 * 1 + 20 * 3) / 4, 20)  # 30 weighs 0
+    with pytest.raises(ValueError, match="weighs 0"):
+        demonstration_length(traj, np.zeros(60))
+
+
+def test_closest_length_keeps_the_checkpoint_whose_episodes_last_as_the_demos_do():
+    """Demonstrations of 12 transitions; checkpoints whose episodes last 5 (paid most), 20
+    (counted as 12, the longest demonstration: a tie, the later wins), 12 and 8 steps."""
+    from oodil.adversarial.selection import SELECT_SEED, ClosestLength
+
+    seeds: list = []
+    traj = np.repeat(np.arange(4), 12)
+    s = np.zeros((48, 1), np.float32)
+    rule = ClosestLength(checkpoint_every=10)
+    assert rule.held_out(traj, 0) is None  # nothing held out
+    w, ckpt = rule.checkpoints(s, s, None, None, total=40, seed=3, traj=traj,
+                               make_env=lambda n: _LengthEnv(n, seeds))
+    assert w is None and ckpt.reference_length == 12.0 and ckpt.length_cap == 12
+    for step, length in ((10, 5), (20, 20), (30, 12), (40, 8)):
+        ckpt.record(step, _ConstantPolicy(length), s, s)
+    kept, scores = ckpt.choose()
+    assert ckpt.steps[kept] == 30
+    assert [row["episode_length"] for row in scores] == [5.0, 12.0, 12.0, 8.0]
+    assert float(ckpt.states[kept]["length"]) == 12.0
+    assert ckpt.probe_steps == 10 * (5 + 20 + 12 + 8)  # every probe's env steps counted
+    assert set(seeds) == {SELECT_SEED + 3000}  # selection seeds, never evaluation's
+    with pytest.raises(ValueError, match="trajectory and the target"):
+        rule.checkpoints(s, s, None, None, total=40, seed=3)
+
+
+def test_an_imitate_job_under_closest_length_records_its_probes(tmp_path):
+    """A tiny Driving run through run_imitate_job: every checkpoint probed, the env steps
+    of the probes recorded beside the choice."""
+    from oodil.adversarial.selection import ClosestLength
+    from oodil.imitators.ppo_gail import PPOGAIL
+
+    rng = np.random.default_rng(0)
+    s = rng.normal(size=(200, 6)).astype(np.float32)
+    traj = np.repeat(np.arange(4), 50)
+
+    class Target:
+        max_episode_steps = 30
+
+        def make(self, n):
+            return DrivingVectorEnv(n, max_episode_steps=30)
+
+    cfg = GAILConfig(n_envs=4, n_steps=16, batch_size=32, disc_updates=1, disc_batch=32)
+    job = ImitateJob(method="ours", seed=0, s=s, s_next=s + 0.1, weights=np.ones(200),
+                     env=Target(), imitator=PPOGAIL(cfg), steps=192, eval_every=0,
+                     eval_episodes=1, eval_seed=0, out_path=str(tmp_path / "p.zip"),
+                     selection=ClosestLength(64), traj=traj)
+    result = run_imitate_job(job)
+    selection = result.selection
+    assert selection["rule"] == "closest_length"
+    assert [c["step"] for c in selection["checkpoints"]] == [64, 128, 192]
+    assert all(1 <= c["episode_length"] <= 30 for c in selection["checkpoints"])
+    assert selection["probe_env_steps"] >= 3 * 10  # 10 episodes of >= 1 step per checkpoint

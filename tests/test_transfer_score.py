@@ -88,6 +88,26 @@ def test_each_cluster_job_knows_which_of_its_transitions_end_by_termination(tmp_
     assert len(by_cluster[1].s) == 9
 
 
+def test_closest_length_judges_every_cluster_even_one_of_a_single_trajectory(tmp_path):
+    """Unlike least_distinguishable (which needs two trajectories to hold one out), the
+    length rule holds nothing out, so a one-trajectory cluster keeps its closest checkpoint
+    too, and each job carries its transitions' trajectories for the probes."""
+    from oodil.adversarial.selection import ClosestLength
+
+    _, demos = validate_table(make_table(lengths=(5, 4, 6)))  # 4, 3, 5 transitions
+    rule = ClosestLength(4)
+    jobs = {j.cluster: j for j in transfer_jobs(demos, "ours", np.array([1, 0, 1]),
+                                                _driving(), PPO_GAIL, 10, 0, tmp_path,
+                                                select=rule)}
+    assert jobs[0].selection == rule and jobs[0].holdout is None
+    assert jobs[0].traj.tolist() == [1, 1, 1]
+    assert jobs[1].traj.tolist() == [0] * 4 + [2] * 5
+    least = {j.cluster: j for j in transfer_jobs(demos, "ours", np.array([1, 0, 1]),
+                                                 _driving(), PPO_GAIL, 10, 0, tmp_path,
+                                                 select=LeastDistinguishable(4))}
+    assert least[0].selection.name == "last"  # one trajectory: nothing to hold out
+
+
 def _with_sim_state(lengths: tuple[int, ...], first_x: list[float]):
     n = sum(lengths)
     state = np.zeros((n, 3))

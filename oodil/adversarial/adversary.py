@@ -113,8 +113,9 @@ def keep_chosen(checkpoints: Checkpoints | None, policy: torch.nn.Module,
     policy.load_state_dict(checkpoints.states[kept])
     if checkpoints.keep_discriminator:
         disc.load_state_dict(checkpoints.discriminators[kept])
+    probes = {"probe_env_steps": checkpoints.probe_steps} if checkpoints.probe else {}
     return {"rule": checkpoints.rule, "kept_step": checkpoints.steps[kept],
-            "checkpoints": scores}
+            "checkpoints": scores, **probes}
 
 
 def learn_and_keep(model: BaseAlgorithm, callback: ImitationCallback, env: Any,

@@ -1,8 +1,18 @@
 """Which policy of a GAIL run is kept, without the true reward or any label.
 
-``imitate.select: last`` keeps the policy at the end of training. ``least_distinguishable``
-keeps the checkpoint whose own rollouts a fresh classifier tells apart least well from
-held-out demonstrations (a classifier two-sample test):
+``imitate.select: last`` keeps the policy at the end of training. ``closest_length`` keeps
+the checkpoint whose deterministic episodes last as long as the demonstrations do:
+
+- every ``checkpoint_every`` env steps (and at the last rollout) the deterministic policy plays
+  ``LENGTH_EPISODES`` episodes in the target on selection seeds that no evaluation uses, and
+  their mean length (each capped at the longest demonstration's) is recorded, with the env
+  steps it cost; the reward is never read;
+- the kept checkpoint is the one whose mean length is closest to the demonstrations' mean
+  trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
+  Nothing is held out: the discriminator never learns from lengths.
+
+``least_distinguishable`` keeps the checkpoint whose own rollouts a fresh classifier tells
+apart least well from held-out demonstrations (a classifier two-sample test):
 
 - a share ``holdout`` of the demonstration trajectories is held out of the GAIL's batches;
 - every ``checkpoint_every`` env steps (and at the last rollout) the policy's parameters and a
@@ -22,6 +32,7 @@ checkpoint, which needs the reward).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -29,6 +40,9 @@ import numpy as np
 import torch
 
 SAMPLE = 4096  # transitions per side of each two-sample test
+LENGTH_EPISODES = 10  # deterministic episodes per checkpoint under closest_length
+SELECT_SEED = 2_000_000_000  # their first seed, + 1000 per run seed: no evaluation's seeds
+MakeEnv = Callable[[int], object]  # n -> a vector env of n copies of the target
 
 
 def holdout_mask(traj: np.ndarray, share: float, seed: int) -> np.ndarray:
@@ -45,6 +59,36 @@ def holdout_mask(traj: np.ndarray, share: float, seed: int) -> np.ndarray:
 
 def features(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
     return np.concatenate([s, s_next - s], axis=1).astype(np.float64)
+
+
+def episode_lengths(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
+                    episodes: int, seed: int) -> np.ndarray:
+    """Steps until each of ``episodes`` episodes (one per copy of a vector env seeded with
+    ``seed``) ends, terminated or truncated, driven by ``act``; the reward is never read."""
+    from contextlib import closing
+
+    env = make_env(episodes)
+    with closing(env):
+        obs, _ = env.reset(seed=seed)
+        lengths = np.zeros(episodes, dtype=np.int64)
+        running = np.ones(episodes, dtype=bool)
+        while running.any():
+            obs, _, terminated, truncated, _ = env.step(act(obs))
+            lengths[running] += 1
+            running &= ~(np.asarray(terminated) | np.asarray(truncated))
+    return lengths
+
+
+def demonstration_length(traj: np.ndarray, weights: np.ndarray | None) -> tuple[float, int]:
+    """(mean trajectory length in transitions, each trajectory weighed by its mean transition
+    weight; the longest weighed trajectory's length), from one trajectory index per
+    transition."""
+    _, index, lengths = np.unique(traj, return_inverse=True, return_counts=True)
+    w = np.ones(len(traj)) if weights is None else np.asarray(weights, dtype=np.float64)
+    traj_w = np.bincount(index, weights=w) / lengths
+    if not traj_w.sum() > 0:
+        raise ValueError("closest_length: every demonstration weighs 0")
+    return float((lengths * traj_w).sum() / traj_w.sum()), int(lengths[traj_w > 0].max())
 
 
 def two_sample_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
@@ -64,9 +108,10 @@ def two_sample_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
 
 @dataclass
 class Checkpoints:
-    """The checkpoints of one GAIL run and the held-out demonstrations that judge them."""
+    """The checkpoints of one GAIL run and what judges them: held-out demonstrations
+    (``demo``), or the demonstrations' length (``probe``, ``reference_length``)."""
 
-    demo: np.ndarray  # held-out demonstration features, drawn ∝ weight (SAMPLE rows at most)
+    demo: np.ndarray | None  # held-out demonstration features, drawn ∝ weight (SAMPLE rows)
     every: int  # env steps between checkpoints
     total: int  # the run's env steps: the rollout reaching them is the last checkpoint
     seed: int
@@ -77,6 +122,12 @@ class Checkpoints:
     keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
     discriminators: list[dict] = field(default_factory=list)
     rule: str = "least_distinguishable"  # the selection rule's name, for the record
+    probe: Callable[[Callable[[np.ndarray], np.ndarray]], np.ndarray] | None = None  # act ->
+    # episode lengths (closest_length)
+    reference_length: float = 0.0  # the demonstrations' weighted mean length
+    length_cap: int = 0  # the longest demonstration's length: longer episodes count as it
+    lengths: list[float] = field(default_factory=list)  # per checkpoint: mean capped length
+    probe_steps: int = 0  # env steps the probes cost
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
@@ -114,8 +165,8 @@ class Checkpoints:
     def record(self, step: int, policy: torch.nn.Module, s: np.ndarray,
                s_next: np.ndarray, discriminator: torch.nn.Module | None = None) -> None:
         """Keep the policy's parameters (and, with ``keep_discriminator``, the
-        discriminator's as it judged that rollout) and a sample of the rollout they
-        collected."""
+        discriminator's as it judged that rollout), a sample of the rollout they collected
+        and, with a ``probe``, the mean length of the policy's deterministic episodes."""
         rng = np.random.default_rng(self.seed + len(self.steps) + 1)
         idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
         self.steps.append(int(step))
@@ -126,13 +177,25 @@ class Checkpoints:
             self.discriminators.append({k: v.detach().clone()
                                         for k, v in discriminator.state_dict().items()})
         self.samples.append(features(s[idx], s_next[idx]))
+        if self.probe is not None:
+            lengths = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
+            self.lengths.append(float(np.minimum(lengths, self.length_cap).mean()))
+            self.probe_steps += int(lengths.sum())
         while self.next_step <= step:
             self.next_step += self.every
 
     def choose(self) -> tuple[int, list[dict]]:
-        """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint)."""
+        """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint;
+        with a ``probe``: [{step, episode_length, length_gap}])."""
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
+        if self.probe is not None:
+            gaps = [abs(n - self.reference_length) / self.reference_length
+                    for n in self.lengths]
+            best = min(range(len(gaps)), key=lambda i: (gaps[i], -i))
+            return best, [{"step": step, "episode_length": round(n, 1),
+                           "length_gap": round(gap, 4)}
+                          for step, n, gap in zip(self.steps, self.lengths, gaps, strict=True)]
         scores = [two_sample_auc(self.demo, sample, self.seed) for sample in self.samples]
         best = min(range(len(scores)), key=lambda i: (scores[i], -i))
         return best, [{"step": step, "distinguishability": round(score, 4)}
@@ -155,7 +218,8 @@ class KeepLast:
 
     def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
                     held: np.ndarray | None, total: int, seed: int,
-                    keep_discriminator: bool = False) -> tuple[np.ndarray | None, None]:
+                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
+                    make_env: MakeEnv | None = None) -> tuple[np.ndarray | None, None]:
         return weights, None
 
 
@@ -177,7 +241,8 @@ class LeastDistinguishable:
 
     def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
                     held: np.ndarray | None, total: int, seed: int,
-                    keep_discriminator: bool = False) -> tuple[np.ndarray, Checkpoints]:
+                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
+                    make_env: MakeEnv | None = None) -> tuple[np.ndarray, Checkpoints]:
         """The GAIL's training weights (0 on the held-out transitions) and the checkpoints
         handed to ``train_gail``."""
         if held is None:
@@ -189,10 +254,43 @@ class LeastDistinguishable:
         return w, checkpoints
 
 
-Selection = KeepLast | LeastDistinguishable
+@dataclass(frozen=True)
+class ClosestLength:
+    """``select: closest_length``: a checkpoint every ``checkpoint_every`` env steps, the one
+    whose deterministic episodes' mean length is closest to the demonstrations' kept; its
+    probes need the trajectory of each transition (``traj``) and the target (``make_env``)."""
+
+    checkpoint_every: int
+    name: ClassVar[str] = "closest_length"
+
+    @classmethod
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestLength:
+        return cls(checkpoint_every)
+
+    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
+        return None
+
+    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
+                    held: np.ndarray | None, total: int, seed: int,
+                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
+                    make_env: MakeEnv | None = None
+                    ) -> tuple[np.ndarray | None, Checkpoints]:
+        if traj is None or make_env is None:
+            raise ValueError("closest_length needs each transition's trajectory and the target")
+        reference, cap = demonstration_length(traj, weights)
+
+        def probe(act: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+            return episode_lengths(act, make_env, LENGTH_EPISODES, SELECT_SEED + 1000 * seed)
+
+        return weights, Checkpoints(None, self.checkpoint_every, total, seed,
+                                    keep_discriminator=keep_discriminator, rule=self.name,
+                                    probe=probe, reference_length=reference, length_cap=cap)
+
+
+Selection = KeepLast | LeastDistinguishable | ClosestLength
 KEEP_LAST = KeepLast()  # the default rule
-RULES: dict[str, type[KeepLast] | type[LeastDistinguishable]] = {
-    rule.name: rule for rule in (KeepLast, LeastDistinguishable)}
+RULES: dict[str, type[KeepLast] | type[LeastDistinguishable] | type[ClosestLength]] = {
+    rule.name: rule for rule in (KeepLast, LeastDistinguishable, ClosestLength)}
 
 
 def selection_rule(name: str, checkpoint_every: int = 0, holdout: float = 0.1) -> Selection:

@@ -463,7 +463,7 @@ class TransferSettings:
         check_selection("transfer", self.select, self.checkpoint_every, self.holdout)
 
 
-SELECT_RULES = ("last", "least_distinguishable")  # imitate.select: adversarial/selection.py
+SELECT_RULES = ("last", "least_distinguishable", "closest_length")  # adversarial/selection.py
 
 
 @dataclass(frozen=True)

@@ -3,9 +3,8 @@ batches follow p_w ∝ w.
 
 One job per (method, seed). The learning curve evaluates the deterministic policy on the
 target's true reward at fixed steps and fixed seeds: for plotting only, never for choosing what
-is kept. The policy saved is the one at the end of training, or with ``imitate.select:
-least_distinguishable`` the checkpoint chosen from held-out demonstrations alone
-(``oodil.adversarial.selection``).
+is kept. The policy saved is the one at the end of training, or the checkpoint that
+``imitate.select`` chooses without the reward (``oodil.adversarial.selection``).
 """
 
 from __future__ import annotations
@@ -49,6 +48,7 @@ class ImitateJob(DeclaresFiles):
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
     holdout: np.ndarray | None = None  # per transition: held out to choose the checkpoint kept
     selection: Selection = KEEP_LAST  # which checkpoint is kept (with holdout)
+    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's probes)
 
     def run(self) -> ImitateResult:
         return run_imitate_job(self)
@@ -106,7 +106,8 @@ def run_imitate_job(job: ImitateJob) -> ImitateResult:
         return {"return_mean": s["return_mean"], "success_rate": s["success_rate"]}
 
     weights, checkpoints = job.selection.checkpoints(job.s, job.s_next, job.weights,
-                                                     job.holdout, job.steps, job.seed)
+                                                     job.holdout, job.steps, job.seed,
+                                                     traj=job.traj, make_env=job.env.make)
     if checkpoints is not None and not weights.sum() > 0:
         raise ValueError(f"{job.method}: every demonstration it weighs is held out")
     init = initial_policy(job.init_policy, job.imitator) if job.init_policy else None

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from oodil.adversarial.adversary import save_adversarial
-from oodil.adversarial.selection import KEEP_LAST, Selection
+from oodil.adversarial.selection import KEEP_LAST, LeastDistinguishable, Selection
 from oodil.data.demos import Demonstrations
 from oodil.data.standardise import mean_and_std
 from oodil.envs.starts import StartingFrom
@@ -48,6 +48,7 @@ class TransferJob(DeclaresFiles):
     disc_scaling: tuple[np.ndarray, np.ndarray] | None = None  # D_k's input mean, std
     holdout: np.ndarray | None = None  # per transition: held out to choose the D_k kept
     selection: Selection = KEEP_LAST  # which checkpoint's D_k is kept (with holdout)
+    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's probes)
 
     def run(self) -> TransferResult:
         return run_transfer_job(self)
@@ -78,7 +79,8 @@ def run_transfer_job(job: TransferJob) -> TransferResult:
     env = job.env if job.starts is None else StartingFrom(job.env, job.starts)
     weights, checkpoints = job.selection.checkpoints(job.s, job.s_next, None, job.holdout,
                                                      job.steps, job.seed,
-                                                     keep_discriminator=True)
+                                                     keep_discriminator=True, traj=job.traj,
+                                                     make_env=env.make)
     result = job.imitator.train(
         env.make, job.s, job.s_next, weights, job.steps, job.seed, demo_terminal=job.terminal,
         disc_scaling=job.disc_scaling, checkpoints=checkpoints,
@@ -108,7 +110,9 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     other discriminators were trained on), for every discriminator; ``select``
     (``selection_rule``): with
     least_distinguishable, a cluster of 2 or more trajectories holds a share out and keeps the
-    D_k of its least distinguishable checkpoint (a cluster of one keeps its last)."""
+    D_k of its least distinguishable checkpoint (a cluster of one keeps its last); with
+    closest_length, every cluster keeps the D_k of its checkpoint whose episodes last as long
+    as its demonstrations."""
     traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
     trans_cluster = traj_cluster[traj]
@@ -126,10 +130,12 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
         job_seed = seed * 1000 + int(k)
         member = traj[trans_cluster == k]
         held = select.held_out(member, job_seed) if len(np.unique(member)) > 1 else None
+        rule = (KEEP_LAST if held is None and isinstance(select, LeastDistinguishable)
+                else select)
         jobs.append(TransferJob(method, int(k), s, s_next, env, imitator,
                                 steps, job_seed, str(out_dir / f"cluster_{k}"),
                                 terminal[trans_cluster == k], own, disc_scaling, held,
-                                select if held is not None else KEEP_LAST))
+                                rule, member))
     return jobs
 
 
