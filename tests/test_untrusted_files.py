@@ -555,3 +555,26 @@ def test_a_permission_error_is_one_line_naming_the_file(tmp_path, monkeypatch, c
     monkeypatch.setattr(oodil.data.atomic, "atomic_path", denied)
     assert main(["params", "-o", str(tmp_path / "params.yaml")]) == 2
     assert one_line_error(capsys) == f"error: {tmp_path / 'params.yaml'}: Permission denied"
+
+
+def test_a_parquet_row_whose_list_declares_more_values_than_the_limit_is_refused_unread(
+        tmp_path, monkeypatch):
+    """One row holding 10^6 doubles, run-length encoded: a file of a few hundred bytes whose
+    single batch would decode to 8 MB; refused from the footer's value counts, before any
+    batch is decoded."""
+    from oodil.data.demos import read_parquet_within_limits
+    from oodil.data.limits import LimitError
+
+    n = 1_000_000
+    table = pa.table({"obs": pa.ListArray.from_arrays(pa.array([0, n], pa.int32()),
+                                                      pa.array(np.zeros(n)))})
+    pq.write_table(table, tmp_path / "row.parquet", compression="zstd")
+    assert (tmp_path / "row.parquet").stat().st_size < 2000
+    monkeypatch.setenv("OODIL_LIMIT_BYTES", "1000000")
+
+    def no_decoding(*args, **kwargs):
+        raise AssertionError("a batch was decoded")
+
+    monkeypatch.setattr(pq.ParquetFile, "iter_batches", no_decoding)
+    with pytest.raises(LimitError, match="the decoded size its values declare is 8e"):
+        read_parquet_within_limits(tmp_path / "row.parquet")

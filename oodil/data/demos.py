@@ -258,6 +258,8 @@ def read_parquet_within_limits(path: Path) -> pa.Table:
     check_limit("bytes", sum(meta.row_group(i).total_byte_size
                              for i in range(meta.num_row_groups)),
                 str(path), "its decompressed size in bytes")
+    check_limit("bytes", _declared_value_bytes(meta), str(path),
+                "the decoded size its values declare")
     batches, rows, size = [], 0, 0
     for batch in file.iter_batches(batch_size=PARQUET_BATCH_ROWS):
         rows += batch.num_rows
@@ -270,6 +272,16 @@ def read_parquet_within_limits(path: Path) -> pa.Table:
         i = table.schema.get_field_index(name)
         table = table.set_column(i, schema.field(name), table[name].cast(pa.string()))
     return table.replace_schema_metadata(schema.metadata)
+
+
+def _declared_value_bytes(meta: pq.FileMetaData) -> int:
+    """Bytes the leaf values decode to by the footer's value counts (at least a byte each):
+    a row whose list holds 10^9 values run-length encoded is refused before its batch
+    decodes; the counts are declared, so the batches are still counted as they decode."""
+    widths = {"BOOLEAN": 1, "INT32": 4, "FLOAT": 4, "INT64": 8, "DOUBLE": 8, "INT96": 12}
+    return sum(column.num_values * widths.get(column.physical_type, 1)
+               for g in range(meta.num_row_groups)
+               for column in (meta.row_group(g).column(c) for c in range(meta.num_columns)))
 
 
 def _decoded_nbytes(column: pa.Array) -> int:
