@@ -39,21 +39,22 @@ from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
 
+LAST = "imitate.select=last"  # the arms that keep the last policy say so, whatever the scenario
 ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_recipe: PPO-GAIL
     # with what the anchors report matters (gradient penalty, absorbing ends, 8 D steps)
-    "ppo_gail": ["imitate.algorithm=ppo_gail"],
+    "ppo_gail": ["imitate.algorithm=ppo_gail", LAST],
     "ppo_gail_dac_recipe": ["imitate.algorithm=ppo_gail", "gail.disc_grad_penalty=10",
-                            "gail.terminal=absorbing", "gail.disc_updates=8"],
+                            "gail.terminal=absorbing", "gail.disc_updates=8", LAST],
     "ppo_gail_select": ["imitate.algorithm=ppo_gail", "imitate.select=least_distinguishable",
                         "imitate.checkpoint_every=375000"],
     "ppo_gail_length": ["imitate.algorithm=ppo_gail", "imitate.select=closest_length",
                         "imitate.checkpoint_every=187500"],
-    "dac": ["imitate.algorithm=dac"],
+    "dac": ["imitate.algorithm=dac", LAST],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
-                "dac.discriminator.hidden=[128,128]"],
+                "dac.discriminator.hidden=[128,128]", LAST],
     "dac_128_positive": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                          "dac.discriminator.hidden=[128,128]",
-                         "dac.discriminator.reward=positive"],
+                         "dac.discriminator.reward=positive", LAST],
 }
 
 
@@ -108,9 +109,14 @@ def plot(sources: list[Path], figure: Path) -> None:
                                         and q["weights"] == r["weights"]) else None
         axes[0].plot(steps, score, color=colour, label=label)
         axes[1].plot(seconds, score, color=colour)
+        selection = (r.get("kept") or {}).get("selection")
+        if selection:  # the policy imitate.select kept, at its step, scored as evaluated
+            axes[0].plot(selection["kept_step"], r["kept"]["return_mean"], "o", color=colour,
+                         markerfacecolor="none")
     axes[0].set_xlabel("env steps")
     axes[1].set_xlabel("training minutes on one core")
-    axes[0].set_ylabel("true return (5 episodes)")
+    axes[0].set_ylabel("true return (deterministic, evaluation seeds)")
+    axes[0].plot([], [], "o", color="grey", markerfacecolor="none", label="kept by select")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     figure.parent.mkdir(parents=True, exist_ok=True)

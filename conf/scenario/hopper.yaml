@@ -32,5 +32,8 @@ gail: {n_envs: 32, n_steps: 128, batch_size: 1024, n_epochs: 4, normalise_obs: t
 transfer: {steps: 1000000, score: trajectory}  # per trajectory: on a validation pool
                          # (seed 1) the transferable transitions get 72 % of the sampling mass,
                          # not 22 %, and the final return is 3383, not 1989 (docs/protocol.md)
-imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
+imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5,
+          select: closest_length, checkpoint_every: 187500}  # frozen 2026-12-24 on the
+                         # validation pool: `oracle` kept 0.93-0.98 of the experts on 4 of 4
+                         # seeds, std 0.017 (docs/protocol.md, "The imitator")
 evaluate: {episodes: 20}
