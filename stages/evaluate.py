@@ -21,7 +21,8 @@ def read_json(path: Path) -> dict:
 
 def kept_checkpoint(policy: Path) -> dict:
     """Where imitate kept a checkpoint, not the last policy: the step kept and every
-    checkpoint's score (``{"step", "distinguishability"}``), so a summary says why."""
+    checkpoint's score under the rule (``distinguishability``, or ``episode_length`` and
+    ``length_gap``), so a summary says why."""
     description = policy.with_suffix(".json")
     selection = read_json(description).get("selection") if description.exists() else None
     return ({"kept_step": selection["kept_step"], "checkpoints": selection["checkpoints"]}
