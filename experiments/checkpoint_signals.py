@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from imitators import validation_run  # experiments/imitators.py: the same pools and weights
 
 from oodil.adversarial.selection import (
     Checkpoints,
@@ -38,13 +39,9 @@ from oodil.adversarial.selection import (
     selection_rule,
     two_sample_auc,
 )
-from oodil.config.compose import compose
-from oodil.config.settings import Settings
-from oodil.data import read_demos
 from oodil.imitators import imitator_for
 from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
-from oodil.scenarios import target_env
 
 EVAL_SEED, SELECT_SEED = 10_000, 20_000
 
@@ -87,14 +84,10 @@ def linear_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
 
 def signals_job(args: tuple) -> dict:
     scenario, weighting, demos_path, steps, seed, n_checkpoints, episodes, holdout, extra = args
-    params = compose([f"scenario={scenario}", "imitate.algorithm=ppo_gail", *extra])
-    settings = Settings.from_params(params)
-    env = target_env(params)
-    demos = read_demos(demos_path)
-    s, s_next = demos.transitions()
-    _, traj = demos.transition_index()
-    w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
-         else np.ones(len(s)))
+    run = validation_run(scenario, ["imitate.algorithm=ppo_gail", *extra], weighting,
+                         demos_path)
+    settings, env, demos, s, s_next, traj, w = (run.settings, run.env, run.demos, run.s,
+                                                run.s_next, run.traj, run.weights)
     if holdout:
         rule = selection_rule("least_distinguishable", steps // n_checkpoints,
                               settings.imitate.holdout)

@@ -24,6 +24,7 @@ import argparse
 import json
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -58,16 +59,37 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
 }
 
 
-def arm_job(args: tuple) -> dict:
-    scenario, arm, weighting, demos_path, steps, seed, points, episodes, extra = args
-    params = compose([f"scenario={scenario}", *ARMS[arm], *extra])
-    settings = Settings.from_params(params)
-    env = target_env(params)
+@dataclass(frozen=True)
+class ValidationRun:
+    """A scenario's composed settings and target, and a validation pool's transitions with
+    one method's weights: ``oracle`` (the ``transferable`` label) or ``naive_gail`` (all 1)."""
+
+    settings: Settings
+    env: object
+    demos: object
+    s: np.ndarray
+    s_next: np.ndarray
+    traj: np.ndarray  # per transition: its trajectory
+    weights: np.ndarray
+
+
+def validation_run(scenario: str, overrides: list[str], weighting: str,
+                   demos_path: str) -> ValidationRun:
+    params = compose([f"scenario={scenario}", *overrides])
     demos = read_demos(demos_path)
     s, s_next = demos.transitions()
     _, traj = demos.transition_index()
     w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
          else np.ones(len(s)))
+    return ValidationRun(Settings.from_params(params), target_env(params), demos, s, s_next,
+                         traj, w)
+
+
+def arm_job(args: tuple) -> dict:
+    scenario, arm, weighting, demos_path, steps, seed, points, episodes, extra = args
+    run = validation_run(scenario, [*ARMS[arm], *extra], weighting, demos_path)
+    settings, env, demos, s, s_next, traj, w = (run.settings, run.env, run.demos, run.s,
+                                                run.s_next, run.traj, run.weights)
     p = settings.imitate
     rule = selection_rule(p.select, p.checkpoint_every, p.holdout)
     with tempfile.TemporaryDirectory() as scratch:

@@ -166,9 +166,8 @@ class Checkpoints:
                s_next: np.ndarray, discriminator: torch.nn.Module | None = None) -> None:
         """Keep the policy's parameters (and, with ``keep_discriminator``, the
         discriminator's as it judged that rollout), a sample of the rollout they collected
-        and, with a ``probe``, the mean length of the policy's deterministic episodes."""
-        rng = np.random.default_rng(self.seed + len(self.steps) + 1)
-        idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
+        (with held-out demonstrations to test it against) and, with a ``probe``, the mean
+        length of the policy's deterministic episodes."""
         self.steps.append(int(step))
         self.states.append({k: v.detach().clone() for k, v in policy.state_dict().items()})
         if self.keep_discriminator:
@@ -176,7 +175,10 @@ class Checkpoints:
                 raise ValueError("keep_discriminator: record() needs the discriminator")
             self.discriminators.append({k: v.detach().clone()
                                         for k, v in discriminator.state_dict().items()})
-        self.samples.append(features(s[idx], s_next[idx]))
+        if self.demo is not None:  # the two-sample test's side of this checkpoint
+            rng = np.random.default_rng(self.seed + len(self.steps))
+            idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
+            self.samples.append(features(s[idx], s_next[idx]))
         if self.probe is not None:
             lengths = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
             self.lengths.append(float(np.minimum(lengths, self.length_cap).mean()))
