@@ -28,6 +28,7 @@ experts:
   - 64
   eval_episodes: 10
   keep_best_every: 0
+  keep_best_episodes: 10
 cluster:
   method: contrastive
   n_clusters: 10

@@ -42,6 +42,7 @@ experts:                 # one demonstrator per source (stage experts@<source>)
   eval_episodes: 10      # episodes on the source's own dynamics, reported in experts.json
   keep_best_every: 0     # > 0: a checkpoint every this many steps, judged on the source's own
                          # dynamics (episodes to the time limit, then return); the best is kept
+  keep_best_episodes: 10 # judging episodes per checkpoint (seeds 20000+), with keep_best_every
 
 cluster:                 # sequence-based contrastive clustering (§4.1, Appendix B)
   method: contrastive    # contrastive (paper) | kmeans (Appendix C.6) | none (w/o Cluster)

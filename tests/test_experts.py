@@ -293,17 +293,30 @@ def test_keep_best_judges_checkpoints_without_touching_the_training(tmp_path):
     assert not (judged[1] == judged[3]).all()  # the checkpoints are other policies
 
 
-def test_an_expert_kept_by_its_best_checkpoint_says_so_and_is_evaluated_afresh(tmp_path):
+def test_an_expert_kept_by_its_best_checkpoint_says_so_and_is_evaluated_afresh(tmp_path,
+                                                                             monkeypatch):
     from oodil import scenarios
     from oodil.config.compose import compose
+    from oodil.scenarios import experts
 
     params = compose([*TINY_HOPPER, "experts.steps=1024", "experts.keep_best_every=256",
-                      "experts.eval_episodes=2"])
+                      "experts.eval_episodes=2", "experts.keep_best_episodes=3"])
     scenario = scenarios.build(params)
     cfg = ExpertConfig.from_params(params["experts"])
+    played = []
+
+    def counted(expert, scenario, dynamics, n, seed, *args, **kwargs):
+        played.append((n, seed))
+        return rollout_demos(expert, scenario, dynamics, n, seed, *args, **kwargs)
+
+    monkeypatch.setattr(experts, "rollout_demos", counted)
     info = scenario.train_demonstrator("gravity_2", cfg, 0, tmp_path)
-    assert info["trpo"]["keep_best_every"] == 256
+    assert info["trpo"]["keep_best_every"] == 256 and info["trpo"]["keep_best_episodes"] == 3
+    judging, evaluation = played[:-1], played[-1]
+    assert {n for n, _ in judging} == {3} and len(judging) == len(info["kept"]["checkpoints"])
+    assert evaluation[0] == 2 == info["evaluation"]["episodes"]
+    assert evaluation[1] not in {seed for _, seed in judging}  # other seeds than the judging
     steps = [row["step"] for row in info["kept"]["checkpoints"]]
     assert steps[:-1] == list(range(256, cfg.steps + 1, 256)) and info["kept"]["step"] in steps
     assert sorted(p.name for p in tmp_path.iterdir()) == ["policy.zip", "vecnormalize.pkl"]
-    assert "keep_best_every" not in ExpertConfig().recipe()  # the experts trained before it
+    assert not {"keep_best_every", "keep_best_episodes"} & set(ExpertConfig().recipe())

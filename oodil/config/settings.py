@@ -406,10 +406,14 @@ class ExpertConfig:
     keep_best_every: int = 0  # > 0: every this many steps a checkpoint is judged on the
     # source's own dynamics and the best kept (most episodes to the time limit, then return);
     # 0: the policy at the end of training
+    keep_best_episodes: int = 10  # judging episodes per checkpoint (with keep_best_every)
 
     def __post_init__(self) -> None:
         if self.keep_best_every < 0:
             raise ValueError(f"experts.keep_best_every must be >= 0, got {self.keep_best_every}")
+        if self.keep_best_episodes < 1:
+            raise ValueError("experts.keep_best_episodes must be >= 1, got "
+                             f"{self.keep_best_episodes}")
 
     @classmethod
     def from_params(cls, p: dict) -> ExpertConfig:
@@ -417,10 +421,12 @@ class ExpertConfig:
 
     def recipe(self) -> dict:
         """The settings that shape a trained expert besides its steps (not its evaluation);
-        ``keep_best_every`` only where it is on (the experts trained before it keep theirs)."""
+        the checkpoint rule (``keep_best_every``, ``keep_best_episodes``) only where it is on
+        (the experts trained before it keep theirs)."""
+        rule = ("keep_best_every", "keep_best_episodes")
         return {f.name: getattr(self, f.name) for f in fields(self)
                 if f.name not in ("steps", "eval_episodes")
-                and not (f.name == "keep_best_every" and self.keep_best_every == 0)}
+                and not (f.name in rule and self.keep_best_every == 0)}
 
 
 @dataclass(frozen=True)

@@ -232,14 +232,13 @@ class MujocoScenario:
         cfg, seed = source.expert_settings(cfg, seed)
         report = step_printer(f"experts {name}", cfg.steps, every=0.1)
 
-        def episodes(folder: Path, first_seed: int) -> tuple[np.ndarray, np.ndarray]:
+        def episodes(folder: Path, n: int, first_seed: int) -> tuple[np.ndarray, np.ndarray]:
             demos, returns, _ = rollout_demos(Expert(folder), self.scenario, source.dynamics,
-                                              cfg.eval_episodes, first_seed, name,
-                                              steps=self.max_episode_steps)
+                                              n, first_seed, name, steps=self.max_episode_steps)
             return returns, demos.lengths - 1
 
         def judge(folder: Path) -> tuple[float, float]:
-            returns, lengths = episodes(folder, SELECT_SEED + seed)
+            returns, lengths = episodes(folder, cfg.keep_best_episodes, SELECT_SEED + seed)
             return float(np.mean(lengths >= self.max_episode_steps)), float(np.mean(returns))
 
         checkpoints = out / ".checkpoints"
@@ -256,7 +255,7 @@ class MujocoScenario:
             shutil.rmtree(checkpoints)
             record["kept"] = {"rule": "keep_best_every", "step": keep.kept_step,
                               "checkpoints": keep.table}
-        returns, lengths = episodes(out, EVAL_SEED + seed)
+        returns, lengths = episodes(out, cfg.eval_episodes, EVAL_SEED + seed)
         return {**record, "evaluation": return_summary(returns, lengths)}
 
     def plot_demos(self, demos: Demonstrations, path: Path) -> None:
