@@ -557,6 +557,70 @@ def test_a_permission_error_is_one_line_naming_the_file(tmp_path, monkeypatch, c
     assert one_line_error(capsys) == f"error: {tmp_path / 'params.yaml'}: Permission denied"
 
 
+def footer_lying_about_values(path: Path, values: int) -> None:
+    """Rewrite ``path``'s footer so its one column chunk declares 1 value where its pages hold
+    ``values``: the count's varint (thrift compact, field 5, i64) becomes a 1 of the same
+    width, so no other offset moves."""
+    raw = path.read_bytes()
+    size = struct.unpack("<i", raw[-8:-4])[0]
+    footer = raw[-8 - size:-8]
+    count, z = bytearray(), 2 * values  # zigzag
+    while True:
+        count.append((z & 0x7F) | (0x80 if z >> 7 else 0))
+        z >>= 7
+        if not z:
+            break
+    field = bytes([0x16]) + bytes(count)
+    assert footer.count(field) == 1
+    one = bytes([0x82]) + b"\x80" * (len(count) - 2) + b"\x00"  # 1, zigzagged, padded
+    path.write_bytes(raw[:-8 - size] + footer.replace(field, bytes([0x16]) + one) + raw[-8:])
+
+
+def test_a_parquet_whose_pages_hold_more_values_than_its_footer_says_is_refused_as_it_decodes(
+        tmp_path):
+    """One row of 10^7 floats, dictionary- and run-length encoded, its footer declaring one
+    value: 600 bytes that pass every declared figure and decode to 40 MB in one batch. The
+    decode runs under the memory cap (here 2 MB and 4 MiB), so it stops there, not after."""
+    n = 10_000_000
+    table = pa.table({"obs": pa.ListArray.from_arrays(pa.array([0, n], pa.int32()),
+                                                      pa.array(np.zeros(n, np.float32)))})
+    path = tmp_path / "liar.parquet"
+    pq.write_table(table, path, compression="zstd", data_page_size=1 << 30)
+    footer_lying_about_values(path, n)
+    assert path.stat().st_size < 1000 and pq.ParquetFile(path).metadata.row_group(0).column(
+        0).num_values == 1
+    run = capped("import os\nos.environ['OODIL_LIMIT_BYTES'] = '1e6'\n"
+                 "import oodil.data.demos as demos\ndemos.DECODE_HEADROOM = 1 << 22",
+                 REFUSED.format(call="demos.read_parquet_within_limits("
+                                     "demos.Path('liar.parquet'))"), tmp_path)
+    refused_in_one_line(run, "liar.parquet", "decoding it needed more than 6.1943e+06 bytes",
+                        "OODIL_LIMIT_BYTES")
+
+
+def test_parquet_decodes_on_the_system_allocator_under_a_cap_that_is_put_back(tmp_path,
+                                                                             monkeypatch):
+    """mimalloc maps its arenas ahead, so allocations inside them pass an address-space cap
+    unseen; the decode runs on the system allocator and the process's limit is restored."""
+    import resource
+
+    from oodil.data.demos import read_parquet_within_limits
+
+    pq.write_table(make_table(), tmp_path / "demos.parquet")
+    seen, decode = [], pq.ParquetFile.iter_batches
+
+    def watched(self, *args, **kwargs):
+        seen.append((pa.default_memory_pool().backend_name,
+                     resource.getrlimit(resource.RLIMIT_AS)[0]))
+        return decode(self, *args, **kwargs)
+
+    monkeypatch.setattr(pq.ParquetFile, "iter_batches", watched)
+    before = resource.getrlimit(resource.RLIMIT_AS)
+    read_parquet_within_limits(tmp_path / "demos.parquet")
+    assert seen[0][0] == "system" and seen[0][1] != resource.RLIM_INFINITY
+    assert resource.getrlimit(resource.RLIMIT_AS) == before
+    assert pa.default_memory_pool().backend_name != "system"
+
+
 def test_a_parquet_row_whose_list_declares_more_values_than_the_limit_is_refused_unread(
         tmp_path, monkeypatch):
     """One row holding 10^6 doubles, run-length encoded: a file of a few hundred bytes whose

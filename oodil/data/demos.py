@@ -19,7 +19,14 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from oodil.data.atomic import atomic_path
-from oodil.data.limits import FileKindError, LimitError, check_limit, limit, regular_file
+from oodil.data.limits import (
+    FileKindError,
+    LimitError,
+    address_space_cap,
+    check_limit,
+    limit,
+    regular_file,
+)
 
 FORMAT_VERSION = "1"
 REQUIRED = ("traj_id", "t", "obs")
@@ -252,7 +259,8 @@ def read_parquet_within_limits(path: Path) -> pa.Table:
     or compresses a large dictionary into a small one, is refused before it fills memory."""
     schema = pq.read_schema(str(path))
     text = [f.name for f in schema if pa.types.is_string(f.type)]
-    file = pq.ParquetFile(str(path), read_dictionary=text)  # text stays dictionary-encoded
+    file = pq.ParquetFile(str(path), read_dictionary=text,  # text stays dictionary-encoded
+                          pre_buffer=False)  # no I/O threads to start under the memory cap
     meta = file.metadata
     check_limit("rows", meta.num_rows, str(path), "its row count")
     check_limit("bytes", sum(meta.row_group(i).total_byte_size
@@ -260,18 +268,40 @@ def read_parquet_within_limits(path: Path) -> pa.Table:
                 str(path), "its decompressed size in bytes")
     check_limit("bytes", _declared_value_bytes(meta), str(path),
                 "the decoded size its values declare")
-    batches, rows, size = [], 0, 0
-    for batch in file.iter_batches(batch_size=PARQUET_BATCH_ROWS):
-        rows += batch.num_rows
-        size += sum(_decoded_nbytes(column) for column in batch.columns)
-        check_limit("rows", rows, str(path), "its row count (counted as decoded)")
-        check_limit("bytes", size, str(path), "its decoded size in bytes")
-        batches.append(batch)
+    batches = _decode_batches(file, str(path))
     table = pa.Table.from_batches(batches, schema=file.schema_arrow)
     for name in text:  # decoded to plain strings once their size is known to fit
         i = table.schema.get_field_index(name)
         table = table.set_column(i, schema.field(name), table[name].cast(pa.string()))
     return table.replace_schema_metadata(schema.metadata)
+
+
+DECODE_HEADROOM = 1 << 28  # bytes of memory a decode may take beyond twice the bytes limit
+
+
+def _decode_batches(file: pq.ParquetFile, where: str) -> list[pa.RecordBatch]:
+    """Every batch of ``file``, its rows and decoded bytes counted as they arrive, the decoding
+    under a memory cap (``address_space_cap``: twice the bytes limit, for Arrow's buffers
+    that double as they grow, and ``DECODE_HEADROOM``) with Arrow on the system allocator,
+    whose every allocation the cap sees: one batch whose pages hold more values than the
+    footer says is refused as it decodes, not after."""
+    batches, rows, size = [], 0, 0
+    pool = pa.default_memory_pool()
+    pa.set_memory_pool(pa.system_memory_pool())
+    try:
+        with address_space_cap(2 * limit("bytes") + DECODE_HEADROOM, where, "decoding it"):
+            try:
+                for batch in file.iter_batches(batch_size=PARQUET_BATCH_ROWS, use_threads=False):
+                    rows += batch.num_rows
+                    size += sum(_decoded_nbytes(column) for column in batch.columns)
+                    check_limit("rows", rows, where, "its row count (counted as decoded)")
+                    check_limit("bytes", size, where, "its decoded size in bytes")
+                    batches.append(batch)
+            except pa.ArrowMemoryError as exc:
+                raise MemoryError(str(exc)) from exc
+    finally:
+        pa.set_memory_pool(pool)
+    return batches
 
 
 def _declared_value_bytes(meta: pq.FileMetaData) -> int:

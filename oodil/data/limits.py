@@ -17,7 +17,14 @@ import json
 import math
 import os
 import stat
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any, BinaryIO
+
+try:
+    import resource
+except ImportError:  # not on Windows: no address-space cap there
+    resource = None  # type: ignore[assignment]
 
 DEFAULTS: dict[str, float] = {
     "rows": 2e7,  # rows (states) of a Parquet file, or steps of a Minari dataset
@@ -62,6 +69,44 @@ def check_limit(name: str, value: float, where: str, what: str) -> None:
     if not value <= cap:  # NaN is refused too
         raise LimitError(f"{where}: {what} is {value:g}, above the limit of {cap:g} "
                          f"(raise it with OODIL_LIMIT_{name.upper()}=<n> if the file is yours)")
+
+
+def _address_space() -> int | None:
+    """Bytes of address space this process maps now (Linux's VmSize), None where unknown."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmSize:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+@contextmanager
+def address_space_cap(extra_bytes: float, where: str, what: str) -> Iterator[None]:
+    """Inside, the process may map at most ``extra_bytes`` more than it maps on entry
+    (``RLIMIT_AS``, put back on exit); an allocation past that raises ``MemoryError``, which
+    leaves as ``LimitError`` naming ``where`` and ``what`` was done. Where the platform has no such limit the block
+    runs uncapped."""
+    now = _address_space()
+    if resource is None or now is None:
+        yield
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    cap = now + int(extra_bytes)
+    for bound in (soft, hard):
+        if bound != resource.RLIM_INFINITY:
+            cap = min(cap, bound)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    try:
+        yield
+    except MemoryError as exc:
+        raise LimitError(f"{where}: {what} needed more than {extra_bytes:g} bytes, above "
+                         "what the bytes limit allows (twice it and some; raise it with "
+                         "OODIL_LIMIT_BYTES=<n> if the file is yours)") from exc
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
 def mlp_parameters(sizes: list[int]) -> int:
