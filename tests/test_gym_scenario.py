@@ -170,6 +170,9 @@ def test_a_source_algorithm_that_fails_leaves_its_env_closed(tmp_path, monkeypat
             close = env.close
             env.close = lambda: (close(), closed.append(env))
 
+        def set_logger(self, logger):
+            pass
+
         def learn(self, total_timesteps):
             raise RuntimeError("an algorithm that fails")
 

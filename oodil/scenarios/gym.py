@@ -26,6 +26,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from oodil.data.demos import Demonstrations
 from oodil.envs.gym_state import get_sim_state, set_sim_state, sim_state_size
 from oodil.runtime.model_files import load_sb3, save_sb3
+from oodil.runtime.progress import silence_sb3
 from oodil.scenarios.base import (
     EVAL_SEED,
     Rollouts,
@@ -240,6 +241,7 @@ class GymScenario:
         with closing(source.env.make(self.max_episode_steps)) as env:
             model = algorithm(source.algo)("MlpPolicy", env, seed=seed, verbose=0,
                                            device="cpu", **dict(source.expert_kwargs))
+            silence_sb3(model)  # no SB3 log folder left in the temp directory
             model.learn(total_timesteps=source.expert_steps)
         save_sb3(model, out / MODEL_FILE)
         part, returns, _ = self._rollouts(source, model, cfg.eval_episodes, EVAL_SEED + seed,
