@@ -87,8 +87,8 @@ def _address_space() -> int | None:
 def address_space_cap(extra_bytes: float, where: str, what: str) -> Iterator[None]:
     """Inside, the process may map at most ``extra_bytes`` more than it maps on entry
     (``RLIMIT_AS``, put back on exit); an allocation past that raises ``MemoryError``, which
-    leaves as ``LimitError`` naming ``where`` and ``what`` was done. Where the platform has no such limit the block
-    runs uncapped."""
+    leaves as ``LimitError`` naming ``where`` and ``what`` was done. Where the platform has
+    no such limit the block runs uncapped."""
     now = _address_space()
     if resource is None or now is None:
         yield
