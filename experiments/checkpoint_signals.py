@@ -16,7 +16,11 @@ checkpoint every ``steps / checkpoints`` env steps. At the end every checkpoint 
   trajectory length, relative to it; ``auc_train`` (today's rule: gradient-boosted two-sample
   ROC-AUC on the training rollout), ``auc_det`` (the same on the deterministic rollouts),
   ``auc_linear_det`` (a logistic regression on them: a weaker test); ``logit_final_det``: the
-  final discriminator's mean logit on them (lower: more demonstration-like).
+  final discriminator's mean logit on them (lower: more demonstration-like);
+  ``state_gap_det``: the deterministic rollouts' mean state against the weighted
+  demonstrations', in the demonstrations' standard deviations, averaged over dimensions;
+  ``state_w1_det``: the per-dimension 1-Wasserstein distance between the two, likewise scaled
+  and averaged (neither saturates where a classifier tells every rollout apart).
 
 Run it on a validation pool only. The figures go to docs/experiments/imitators.md.
 """
@@ -82,6 +86,19 @@ def linear_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
     return float(roc_auc_score(y_test, clf.predict_proba(x_test)[:, 1]))
 
 
+def state_gaps(demo: np.ndarray, weight: np.ndarray, policy: np.ndarray) -> tuple[float, float]:
+    """(mean gap, 1-Wasserstein gap) of ``policy``'s states against the ``weight``-weighted
+    ``demo`` states, per dimension in the demonstrations' standard deviations, averaged."""
+    from scipy.stats import wasserstein_distance
+
+    mean = np.average(demo, axis=0, weights=weight)
+    std = np.sqrt(np.average((demo - mean) ** 2, axis=0, weights=weight)) + 1e-8
+    gap = float(np.mean(np.abs(policy.mean(axis=0) - mean) / std))
+    w1 = float(np.mean([wasserstein_distance(policy[:, j], demo[:, j], v_weights=weight)
+                        / std[j] for j in range(demo.shape[1])]))
+    return gap, w1
+
+
 def signals_job(args: tuple) -> dict:
     scenario, weighting, demos_path, steps, seed, n_checkpoints, episodes, holdout, extra = args
     run = validation_run(scenario, ["imitate.algorithm=ppo_gail", *extra], weighting,
@@ -122,6 +139,7 @@ def signals_job(args: tuple) -> dict:
             logit = disc.logits(torch.as_tensor(sel["s"], dtype=torch.float32),
                                 torch.as_tensor(sel["s_next"], dtype=torch.float32))
         log_std = state.get("log_std")
+        gap, w1 = state_gaps(s[w > 0], w[w > 0], sel["s"])
         points.append({
             "step": checkpoints.steps[i],
             "true_return": round(float(true["returns"].mean()), 1),
@@ -135,6 +153,7 @@ def signals_job(args: tuple) -> dict:
             "auc_det": round(two_sample_auc(checkpoints.demo, det_features, seed), 4),
             "auc_linear_det": round(linear_auc(checkpoints.demo, det_features, seed), 4),
             "logit_final_det": round(float(logit.mean()), 3),
+            "state_gap_det": round(gap, 4), "state_w1_det": round(w1, 4),
             "log_std_mean": None if log_std is None else round(float(log_std.mean()), 3)})
     return {"weights": weighting, "seed": seed, "holdout": holdout,
             "train_seconds": round(seconds, 1), "demo_length": demo_length, "points": points}
