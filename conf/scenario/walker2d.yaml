@@ -10,9 +10,10 @@ walker2d:
                          # entry only
     foot_friction_24p8: {foot_friction: 24.8,  # under gamma 0.99 it fell at 1M and 2M;
                          expert: {seed: 1, gamma: 0.995, keep_best_every: 100000}}  # runs 1000
-    foot_friction_9p9: {foot_friction: 9.9, expert: {seed: 1, steps: 2000000}}  # falls (835
-                         # steps); gamma 0.995's best checkpoint fell too (864 on fresh seeds)
-                         # (docs/experiments/experts.md)
+    foot_friction_9p9: {foot_friction: 9.9,  # under gamma 0.99 it fell (835 steps, 2M)
+                        expert: {seed: 1, gamma: 0.995, keep_best_every: 100000,
+                                 keep_best_episodes: 30}}  # judged on 10 episodes, the best
+                         # fell on fresh seeds; on 30 it runs 1000 (docs/experiments/experts.md)
     foot_friction_3p9: {foot_friction: 3.9}
     foot_friction_1p1: {foot_friction: 1.1}
   trajectories: {foot_friction_24p8: 25, foot_friction_9p9: 50, foot_friction_3p9: 50,
