@@ -35,10 +35,17 @@ def main() -> None:
     parser.add_argument("--eval-seed", type=int, default=12345)
     args = parser.parse_args()
     params = compose(["scenario=driving", f"driving_pool={args.pool}", f"seed={args.seed}"])
-    n = args.episodes
-    env = target_env(params).make(n)
-    model = load_policy(args.policy)
-    obs, _ = env.reset(seed=args.eval_seed)
+    for row in band_success(load_policy(args.policy), target_env(params).make, args.episodes,
+                            args.eval_seed):
+        print(f"{row['band']}: {row['episodes']} episodes, success {row['success']:.2f}, "
+              f"length {row['length']:.0f}, ended at y {row['end_y']:.1f}")
+
+
+def band_success(model, make_env, n: int, seed: int) -> list[dict]:
+    """Per start band: episodes, success rate, mean length and mean y where they ended, of
+    ``n`` deterministic episodes of ``model`` from seeded starts."""
+    env = make_env(n)
+    obs, _ = env.reset(seed=seed)
     band = start_band(env.sim_states()[:, 0])
     running = np.ones(n, bool)
     length, success, end_y = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
@@ -51,11 +58,12 @@ def main() -> None:
             success[done] = info["success"][done]
         length[running] += 1
         running &= ~done
-    for b, name in enumerate(START_BAND_NAMES):
-        m = band == b
-        print(f"{name}: {m.sum()} episodes, success {success[m].mean():.2f}, "
-              f"length {length[m].mean():.0f}, ended at y {end_y[m].mean():.1f}")
-
+    env.close()
+    return [{"band": name, "episodes": int((band == b).sum()),
+             "success": round(float(success[band == b].mean()), 3),
+             "length": round(float(length[band == b].mean()), 1),
+             "end_y": round(float(end_y[band == b].mean()), 2)}
+            for b, name in enumerate(START_BAND_NAMES)]
 
 if __name__ == "__main__":
     main()

@@ -12,7 +12,8 @@ validation pool, with ``oracle`` weights (the ``transferable`` label) or ``naive
 curve is the true return (and success) of the deterministic policy on fixed evaluation seeds
 at ``--points`` points, each with the training seconds so far (evaluations excluded): score
 against env steps and against wall-clock; ``kept`` is the return of the policy the final
-stage keeps under the arm's ``imitate.select``. ``--runs ARM:WEIGHTS:SEED ...`` runs a list
+stage keeps under the arm's ``imitate.select`` (on Driving also its success per start band,
+``experiments/driving_bands.py``, 150 episodes). ``--runs ARM:WEIGHTS:SEED ...`` runs a list
 instead of every arm x weights x seed. Jobs run two side by side, one core each, so a
 PPO-GAIL arm and a DAC arm are timed under the same sharing. Run it on a validation pool
 (docs/protocol.md), never on a pool that is reported.
@@ -28,18 +29,20 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from driving_bands import band_success  # experiments/driving_bands.py
 
 from oodil.adversarial.selection import selection_rule
 from oodil.config.compose import compose
 from oodil.config.settings import Settings
 from oodil.data import read_demos
-from oodil.imitators import imitator_for
+from oodil.imitators import imitator_for, load_policy
 from oodil.policy.evaluation import evaluate_policy
 from oodil.policy.imitation import ImitateJob, run_imitate_job
 from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
 
+BAND_EPISODES, BAND_SEED = 150, 12345  # Driving's kept policy, per start band (driving_bands)
 LAST = "imitate.select=last"  # the arms that keep the last policy say so, whatever the scenario
 ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_recipe: PPO-GAIL
     # with what the anchors report matters (gradient penalty, absorbing ends, 8 D steps)
@@ -103,10 +106,13 @@ def arm_job(args: tuple) -> dict:
             holdout=rule.held_out(traj, seed), selection=rule, traj=traj))
         wall = time.perf_counter() - start
         kept = evaluate_policy(out, env.make, episodes, 10_000).summary()  # what it keeps
+        bands = (band_success(load_policy(out), env.make, BAND_EPISODES, BAND_SEED)
+                 if scenario == "driving" else None)
     return {"arm": arm, "weights": weighting, "seed": seed, "env_steps": result.env_steps,
             "train_seconds": round(result.seconds, 1), "wall_seconds": round(wall, 1),
             "kept": {"return_mean": kept["return_mean"], "success_rate": kept["success_rate"],
-                     "selection": result.selection},
+                     "selection": result.selection,
+                     **({} if bands is None else {"bands": bands})},
             "curve": [{k: row[k] for k in ("step", "seconds", "return_mean", "success_rate")}
                       for row in result.curve]}
 
