@@ -8,8 +8,8 @@ One PPO-GAIL run per (weights, seed) at the scenario's composed settings, holdin
 the demonstration trajectories as ``imitate.select: least_distinguishable`` does, with a
 checkpoint every ``steps / checkpoints`` env steps. At the end every checkpoint is measured:
 
-- ``true_return``, ``true_length``: the deterministic policy on the evaluation seeds (10,000+),
-  true reward, for judging the signals only;
+- ``true_return``, ``true_length``, ``true_success``: the deterministic policy on the
+  evaluation seeds (10,000+), true reward, for judging the signals only;
 - label-free candidates, on selection seeds (20,000+) that evaluation never uses:
   ``length_det`` / ``length_stoch``: mean episode length of deterministic / stochastic
   rollouts, and ``length_gap``: its distance to the weighted held-out demonstrations' mean
@@ -56,18 +56,21 @@ def rollouts(act, make_env, episodes: int, seed: int) -> dict:
     with closing(env):
         obs, _ = env.reset(seed=seed)
         returns, lengths = np.zeros(episodes), np.zeros(episodes, dtype=np.int64)
-        running = np.ones(episodes, dtype=bool)
+        running, success = np.ones(episodes, dtype=bool), np.zeros(episodes, dtype=bool)
         s, s_next = [], []
         while running.any():
-            new_obs, reward, terminated, truncated, _ = env.step(act(obs))
+            new_obs, reward, terminated, truncated, info = env.step(act(obs))
             s.append(obs[running])
             s_next.append(new_obs[running])
             returns[running] += reward[running]
             lengths[running] += 1
-            running &= ~(terminated | truncated)
+            done = (terminated | truncated) & running
+            if "success" in info:
+                success[done] = np.asarray(info["success"], dtype=bool)[done]
+            running &= ~done
             obs = new_obs
-    return {"returns": returns, "lengths": lengths, "s": np.concatenate(s),
-            "s_next": np.concatenate(s_next)}
+    return {"returns": returns, "lengths": lengths, "success": success,
+            "s": np.concatenate(s), "s_next": np.concatenate(s_next)}
 
 
 def linear_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:
@@ -144,6 +147,7 @@ def signals_job(args: tuple) -> dict:
             "step": checkpoints.steps[i],
             "true_return": round(float(true["returns"].mean()), 1),
             "true_length": float(true["lengths"].mean()),
+            "true_success": round(float(true["success"].mean()), 3),
             "length_det": float(sel["lengths"].mean()),
             "length_stoch": float(sel_stoch["lengths"].mean()),
             "length_gap": round(abs(float(sel["lengths"].mean()) - demo_length) / demo_length,
