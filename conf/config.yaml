@@ -134,8 +134,9 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
                          # | pool: by the whole pool's, one scaling for all (the authors' code)
   select: last           # the D_k read: last | least_distinguishable (that of the checkpoint
                          # whose rollouts a fresh classifier tells apart least well from the
-                         # cluster's held-out demonstrations) | closest_length (as
-                         # imitate.select: the cluster's demonstrations' length; the authors
+                         # cluster's held-out demonstrations) | closest_length |
+                         # closest_states (as imitate.select, on the cluster's demonstrations;
+                         # the authors
   checkpoint_every: 0    # keep the best-true-return one, which needs the reward)
   holdout: 0.1
 
@@ -166,8 +167,9 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
   select: last           # the policy kept: last | least_distinguishable (the checkpoint whose
                          # own rollouts a fresh classifier tells apart least well from held-out
                          # demonstrations) | closest_length (whose 10 deterministic episodes
-                         # last as long as the weighted demonstrations on average); no reward,
-                         # no labels: oodil/adversarial/selection.py
+                         # last as long as the weighted demonstrations on average) |
+                         # closest_states (whose 10 visit states closest to theirs, per-dim
+                         # 1-Wasserstein); no reward, no labels: oodil/adversarial/selection.py
   checkpoint_every: 0    # env steps between the checkpoints judged (select other than last)
   holdout: 0.1           # least_distinguishable: share of demonstration trajectories held out
 

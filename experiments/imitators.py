@@ -53,6 +53,8 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
                         "imitate.checkpoint_every=375000"],
     "ppo_gail_length": ["imitate.algorithm=ppo_gail", "imitate.select=closest_length",
                         "imitate.checkpoint_every=187500"],
+    "ppo_gail_states": ["imitate.algorithm=ppo_gail", "imitate.select=closest_states",
+                        "imitate.checkpoint_every=187500"],
     "dac": ["imitate.algorithm=dac", LAST],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                 "dac.discriminator.hidden=[128,128]", LAST],

@@ -245,10 +245,11 @@ def test_closest_length_keeps_the_checkpoint_whose_episodes_last_as_the_demos_do
         rule.checkpoints(s, s, None, None, total=40, seed=3)
 
 
-def test_an_imitate_job_under_closest_length_records_its_probes(tmp_path):
+@pytest.mark.parametrize("rule", ["closest_length", "closest_states"])
+def test_an_imitate_job_under_a_probing_rule_records_its_probes(tmp_path, rule):
     """A tiny Driving run through run_imitate_job: every checkpoint probed, the env steps
     of the probes recorded beside the choice."""
-    from oodil.adversarial.selection import ClosestLength
+    from oodil.adversarial.selection import selection_rule
     from oodil.imitators.ppo_gail import PPOGAIL
 
     rng = np.random.default_rng(0)
@@ -265,10 +266,77 @@ def test_an_imitate_job_under_closest_length_records_its_probes(tmp_path):
     job = ImitateJob(method="ours", seed=0, s=s, s_next=s + 0.1, weights=np.ones(200),
                      env=Target(), imitator=PPOGAIL(cfg), steps=192, eval_every=0,
                      eval_episodes=1, eval_seed=0, out_path=str(tmp_path / "p.zip"),
-                     selection=ClosestLength(64), traj=traj)
+                     selection=selection_rule(rule, 64), traj=traj)
     result = run_imitate_job(job)
     selection = result.selection
-    assert selection["rule"] == "closest_length"
+    assert selection["rule"] == rule
+    if rule == "closest_states":
+        gaps = [c["state_gap"] for c in selection["checkpoints"]]
+        assert all(g > 0 for g in gaps) and min(gaps) == gaps[[c["step"] for c in selection[
+            "checkpoints"]].index(selection["kept_step"])]
     assert [c["step"] for c in selection["checkpoints"]] == [64, 128, 192]
     assert all(1 <= c["episode_length"] <= 30 for c in selection["checkpoints"])
     assert selection["probe_env_steps"] >= 3 * 10  # 10 episodes of >= 1 step per checkpoint
+
+
+class _StateEnv:
+    """n copies of a toy task whose state is the last action and that ends after 6 steps,
+    paying 1000 per step to action 0: a rule that read the reward would keep that policy."""
+
+    def __init__(self, n: int, seeds: list) -> None:
+        self.n, self.seeds = n, seeds
+
+    def reset(self, seed=None):
+        self.seeds.append(seed)
+        self.t = 0
+        return np.full((self.n, 1), -1.0, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        a = np.asarray(action, np.float32).reshape(-1, 1)
+        ends = np.full(self.n, self.t >= 6)
+        return a, np.where(a[:, 0] == 0, 1000.0, 0.0), ends, np.zeros(self.n, bool), {}
+
+    def close(self) -> None:
+        pass
+
+
+def test_the_state_gap_is_zero_on_the_demonstrations_own_states_and_follows_their_weights():
+    from oodil.adversarial.selection import StateGap
+
+    rng = np.random.default_rng(0)
+    near, far = rng.normal(0, 1, (2000, 3)), rng.normal(10, 1, (2000, 3))
+    s = np.concatenate([near, far])
+    gap = StateGap.of(s, np.concatenate([np.ones(2000), np.zeros(2000)]), seed=0)
+    assert gap(rng.normal(0, 1, (3000, 3))) < 0.1 < 1.0 < gap(rng.normal(10, 1, (3000, 3)))
+    assert gap(rng.normal(2, 1, (3000, 3))) == pytest.approx(2.0, abs=0.15)  # in their stds
+    flipped = StateGap.of(s, np.concatenate([np.zeros(2000), np.ones(2000)]), seed=0)
+    assert flipped(far) < 0.1 < 1.0 < flipped(near)
+    with pytest.raises(ValueError, match="weighs 0"):
+        StateGap.of(s, np.zeros(4000), seed=0)
+
+
+def test_closest_states_keeps_the_checkpoint_whose_states_match_the_demos():
+    """Demonstration states at 3 (weight 1) and at 7 (weight 0); checkpoints acting 0 (paid
+    most), 7, 3 and 5: the one at 3 is kept, probed on selection seeds only."""
+    from oodil.adversarial.selection import SELECT_SEED, ClosestStates, selection_rule
+
+    seeds: list = []
+    rng = np.random.default_rng(1)
+    s = np.concatenate([3 + 0.1 * rng.normal(size=(60, 1)), np.full((60, 1), 7.0)])
+    w = np.concatenate([np.ones(60), np.zeros(60)])
+    rule = selection_rule("closest_states", 10)
+    assert rule == ClosestStates(10) and rule.held_out(np.zeros(120, int), 0) is None
+    kept_w, ckpt = rule.checkpoints(s, s, w, None, total=40, seed=2,
+                                    make_env=lambda n: _StateEnv(n, seeds))
+    assert kept_w is w
+    for step, action in ((10, 0), (20, 7), (30, 3), (40, 5)):
+        ckpt.record(step, _ConstantPolicy(action), s, s)
+    kept, scores = ckpt.choose()
+    assert ckpt.steps[kept] == 30 and float(ckpt.states[kept]["length"]) == 3.0
+    assert [row["episode_length"] for row in scores] == [6.0] * 4
+    assert scores[2]["state_gap"] < min(scores[i]["state_gap"] for i in (0, 1, 3))
+    assert ckpt.probe_steps == 4 * 10 * 6
+    assert set(seeds) == {SELECT_SEED + 2000}
+    with pytest.raises(ValueError, match="needs the target"):
+        rule.checkpoints(s, s, w, None, total=40, seed=2)

@@ -11,6 +11,13 @@ the checkpoint whose deterministic episodes last as long as the demonstrations d
   trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
   Nothing is held out: the discriminator never learns from lengths.
 
+``closest_states`` probes the same way and keeps the checkpoint whose episodes visit states
+closest to the demonstrations': per state dimension, the 1-Wasserstein distance between the
+probes' states and ``STATE_SAMPLE`` demonstration states drawn ∝ weight, in the
+demonstrations' standard deviations, averaged over dimensions (ties: the later checkpoint).
+It does not saturate where every rollout can be told apart, and it tells a policy that lasts
+the demonstrations' length standing still from one that moves as they do.
+
 ``least_distinguishable`` keeps the checkpoint whose own rollouts a fresh classifier tells
 apart least well from held-out demonstrations (a classifier two-sample test):
 
@@ -40,7 +47,8 @@ import numpy as np
 import torch
 
 SAMPLE = 4096  # transitions per side of each two-sample test
-LENGTH_EPISODES = 10  # deterministic episodes per checkpoint under closest_length
+LENGTH_EPISODES = 10  # deterministic episodes per checkpoint under closest_length / _states
+STATE_SAMPLE = 16384  # demonstration states drawn ∝ weight for closest_states' distances
 SELECT_SEED = 2_000_000_000  # their first seed, + 1000 per run seed: no evaluation's seeds
 MakeEnv = Callable[[int], object]  # n -> a vector env of n copies of the target
 
@@ -61,10 +69,11 @@ def features(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
     return np.concatenate([s, s_next - s], axis=1).astype(np.float64)
 
 
-def episode_lengths(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
-                    episodes: int, seed: int) -> np.ndarray:
-    """Steps until each of ``episodes`` episodes (one per copy of a vector env seeded with
-    ``seed``) ends, terminated or truncated, driven by ``act``; the reward is never read."""
+def probe_episodes(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
+                   episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(steps until each of ``episodes`` episodes ends, terminated or truncated; every state
+    they visited before their last step) of one copy of a vector env each, seeded with
+    ``seed``, driven by ``act``; the reward is never read."""
     from contextlib import closing
 
     env = make_env(episodes)
@@ -72,11 +81,40 @@ def episode_lengths(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
         obs, _ = env.reset(seed=seed)
         lengths = np.zeros(episodes, dtype=np.int64)
         running = np.ones(episodes, dtype=bool)
+        visited = []
         while running.any():
+            visited.append(np.asarray(obs)[running])
             obs, _, terminated, truncated, _ = env.step(act(obs))
             lengths[running] += 1
             running &= ~(np.asarray(terminated) | np.asarray(truncated))
-    return lengths
+    return lengths, np.concatenate(visited)
+
+
+@dataclass(frozen=True)
+class StateGap:
+    """How far a policy's visited states lie from the demonstrations': per dimension, the
+    1-Wasserstein distance to ``demo`` (states drawn ∝ weight), over ``std`` (theirs, with
+    a floor), averaged over dimensions."""
+
+    demo: np.ndarray  # (n, d) demonstration states drawn ∝ weight
+    std: np.ndarray  # (d,)
+
+    @classmethod
+    def of(cls, s: np.ndarray, weights: np.ndarray | None, seed: int) -> StateGap:
+        w = np.ones(len(s)) if weights is None else np.asarray(weights, dtype=np.float64)
+        if not w.sum() > 0:
+            raise ValueError("closest_states: every demonstration weighs 0")
+        rng = np.random.default_rng(seed)
+        demo = np.asarray(s, dtype=np.float64)[rng.choice(len(w), size=STATE_SAMPLE,
+                                                          p=w / w.sum())]
+        return cls(demo, np.maximum(demo.std(axis=0), 1e-6))
+
+    def __call__(self, states: np.ndarray) -> float:
+        from scipy.stats import wasserstein_distance
+
+        states = np.asarray(states, dtype=np.float64)
+        return float(np.mean([wasserstein_distance(states[:, j], self.demo[:, j])
+                              / self.std[j] for j in range(self.demo.shape[1])]))
 
 
 def demonstration_length(traj: np.ndarray, weights: np.ndarray | None) -> tuple[float, int]:
@@ -122,12 +160,15 @@ class Checkpoints:
     keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
     discriminators: list[dict] = field(default_factory=list)
     rule: str = "least_distinguishable"  # the selection rule's name, for the record
-    probe: Callable[[Callable[[np.ndarray], np.ndarray]], np.ndarray] | None = None  # act ->
-    # episode lengths (closest_length)
+    probe: Callable[[Callable[[np.ndarray], np.ndarray]], tuple[np.ndarray, np.ndarray]
+                    ] | None = None  # act -> (episode lengths, visited states): closest_*
     reference_length: float = 0.0  # the demonstrations' weighted mean length
     length_cap: int = 0  # the longest demonstration's length: longer episodes count as it
+    # (0: uncapped)
     lengths: list[float] = field(default_factory=list)  # per checkpoint: mean capped length
     probe_steps: int = 0  # env steps the probes cost
+    state_gap: StateGap | None = None  # closest_states: the probes' states are judged by it
+    gaps: list[float] = field(default_factory=list)  # per checkpoint: its state gap
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
@@ -180,17 +221,27 @@ class Checkpoints:
             idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
             self.samples.append(features(s[idx], s_next[idx]))
         if self.probe is not None:
-            lengths = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
-            self.lengths.append(float(np.minimum(lengths, self.length_cap).mean()))
+            lengths, states = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
+            capped = np.minimum(lengths, self.length_cap) if self.length_cap else lengths
+            self.lengths.append(float(capped.mean()))
             self.probe_steps += int(lengths.sum())
+            if self.state_gap is not None:
+                self.gaps.append(self.state_gap(states))
         while self.next_step <= step:
             self.next_step += self.every
 
     def choose(self) -> tuple[int, list[dict]]:
         """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint;
-        with a ``probe``: [{step, episode_length, length_gap}])."""
+        with a ``probe``: [{step, episode_length, length_gap}]; with a ``state_gap``:
+        [{step, episode_length, state_gap}])."""
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
+        if self.state_gap is not None:
+            best = min(range(len(self.gaps)), key=lambda i: (self.gaps[i], -i))
+            return best, [{"step": step, "episode_length": round(n, 1),
+                           "state_gap": round(gap, 4)}
+                          for step, n, gap in zip(self.steps, self.lengths, self.gaps,
+                                                  strict=True)]
         if self.probe is not None:
             gaps = [abs(n - self.reference_length) / self.reference_length
                     for n in self.lengths]
@@ -281,18 +332,52 @@ class ClosestLength:
             raise ValueError("closest_length needs each transition's trajectory and the target")
         reference, cap = demonstration_length(traj, weights)
 
-        def probe(act: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-            return episode_lengths(act, make_env, LENGTH_EPISODES, SELECT_SEED + 1000 * seed)
-
         return weights, Checkpoints(None, self.checkpoint_every, total, seed,
                                     keep_discriminator=keep_discriminator, rule=self.name,
-                                    probe=probe, reference_length=reference, length_cap=cap)
+                                    probe=_probe(make_env, seed), reference_length=reference,
+                                    length_cap=cap)
 
 
-Selection = KeepLast | LeastDistinguishable | ClosestLength
+def _probe(make_env: MakeEnv, seed: int
+           ) -> Callable[[Callable[[np.ndarray], np.ndarray]], tuple[np.ndarray, np.ndarray]]:
+    """The closest_* rules' probe of one run: ``LENGTH_EPISODES`` deterministic episodes on
+    the run's selection seeds."""
+    return lambda act: probe_episodes(act, make_env, LENGTH_EPISODES, SELECT_SEED + 1000 * seed)
+
+
+@dataclass(frozen=True)
+class ClosestStates:
+    """``select: closest_states``: a checkpoint every ``checkpoint_every`` env steps, the one
+    whose deterministic episodes' states lie closest to the demonstrations' (``StateGap``)
+    kept; the probes need the target (``make_env``)."""
+
+    checkpoint_every: int
+    name: ClassVar[str] = "closest_states"
+
+    @classmethod
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestStates:
+        return cls(checkpoint_every)
+
+    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
+        return None
+
+    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
+                    held: np.ndarray | None, total: int, seed: int,
+                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
+                    make_env: MakeEnv | None = None
+                    ) -> tuple[np.ndarray | None, Checkpoints]:
+        if make_env is None:
+            raise ValueError("closest_states needs the target")
+        return weights, Checkpoints(None, self.checkpoint_every, total, seed,
+                                    keep_discriminator=keep_discriminator, rule=self.name,
+                                    probe=_probe(make_env, seed),
+                                    state_gap=StateGap.of(s, weights, seed))
+
+
+Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates
 KEEP_LAST = KeepLast()  # the default rule
-RULES: dict[str, type[KeepLast] | type[LeastDistinguishable] | type[ClosestLength]] = {
-    rule.name: rule for rule in (KeepLast, LeastDistinguishable, ClosestLength)}
+RULES: dict[str, type[Selection]] = {
+    rule.name: rule for rule in (KeepLast, LeastDistinguishable, ClosestLength, ClosestStates)}
 
 
 def selection_rule(name: str, checkpoint_every: int = 0, holdout: float = 0.1) -> Selection:

@@ -469,7 +469,8 @@ class TransferSettings:
         check_selection("transfer", self.select, self.checkpoint_every, self.holdout)
 
 
-SELECT_RULES = ("last", "least_distinguishable", "closest_length")  # adversarial/selection.py
+SELECT_RULES = ("last", "least_distinguishable", "closest_length",  # adversarial/selection.py
+                "closest_states")
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ class ImitateJob(DeclaresFiles):
     terminal: np.ndarray | None = None  # per transition: s' ended its trajectory by termination
     holdout: np.ndarray | None = None  # per transition: held out to choose the checkpoint kept
     selection: Selection = KEEP_LAST  # which checkpoint is kept (with holdout)
-    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's probes)
+    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's reference)
 
     def run(self) -> ImitateResult:
         return run_imitate_job(self)

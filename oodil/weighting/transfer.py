@@ -48,7 +48,7 @@ class TransferJob(DeclaresFiles):
     disc_scaling: tuple[np.ndarray, np.ndarray] | None = None  # D_k's input mean, std
     holdout: np.ndarray | None = None  # per transition: held out to choose the D_k kept
     selection: Selection = KEEP_LAST  # which checkpoint's D_k is kept (with holdout)
-    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's probes)
+    traj: np.ndarray | None = None  # per transition: its trajectory (closest_length's reference)
 
     def run(self) -> TransferResult:
         return run_transfer_job(self)
@@ -111,8 +111,8 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     (``selection_rule``): with
     least_distinguishable, a cluster of 2 or more trajectories holds a share out and keeps the
     D_k of its least distinguishable checkpoint (a cluster of one keeps its last); with
-    closest_length, every cluster keeps the D_k of its checkpoint whose episodes last as long
-    as its demonstrations."""
+    closest_length (closest_states), every cluster keeps the D_k of its checkpoint whose
+    episodes last as long as (visit states closest to) its demonstrations'."""
     traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
     trans_cluster = traj_cluster[traj]
