@@ -41,6 +41,7 @@ stages:
       - oodil/runtime/__init__.py
       - oodil/runtime/job_cache.py
       - oodil/runtime/jobs.py
+      - oodil/runtime/machine.py
       - oodil/runtime/model_files.py
       - oodil/runtime/parallel.py
       - oodil/runtime/paths.py
@@ -91,6 +92,7 @@ stages:
         - oodil/envs/seeding.py
         - oodil/envs/target.py
         - oodil/runtime/__init__.py
+        - oodil/runtime/machine.py
         - oodil/runtime/model_files.py
         - oodil/runtime/paths.py
         - oodil/runtime/progress.py
@@ -135,6 +137,7 @@ stages:
       - oodil/envs/seeding.py
       - oodil/envs/target.py
       - oodil/runtime/__init__.py
+      - oodil/runtime/machine.py
       - oodil/runtime/model_files.py
       - oodil/runtime/paths.py
       - oodil/runtime/progress.py
@@ -177,6 +180,7 @@ stages:
       - oodil/reporting/plots.py
       - oodil/reporting/statistics.py
       - oodil/runtime/__init__.py
+      - oodil/runtime/machine.py
       - oodil/runtime/model_files.py
       - oodil/runtime/paths.py
       - oodil/runtime/stage.py
@@ -347,6 +351,7 @@ stages:
       - oodil/reporting/plots.py
       - oodil/reporting/statistics.py
       - oodil/runtime/__init__.py
+      - oodil/runtime/machine.py
       - oodil/runtime/model_files.py
       - oodil/runtime/paths.py
       - oodil/runtime/progress.py

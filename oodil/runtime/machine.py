@@ -1,14 +1,29 @@
-"""What a run was computed on: the CPU, where it changes the bits.
+"""What a run was computed on: the CPU, and the math libraries' code paths pinned on it.
 
-The demonstration pools are the same bytes on every CPU, but torch's kernels are not: the
-clustering fit gives another clustering on an AVX-512 CPU than on an AVX2 one
-(docs/benchmarks.md#determinism), so each sweep run records its CPU.
+The demonstration pools are the same bytes on every CPU; torch's kernels are not unless their
+dispatch is pinned (``pin_math``): ATen's vector kernels, MKL's conditional numerical
+reproducibility branch and oneDNN's instruction set, each at AVX2. So pinned, an AMD EPYC with
+AVX-512 writes the clustering an AVX2 EPYC writes; an Intel Xeon still rounds otherwise
+(docs/benchmarks.md#pinning-the-math-libraries). Each sweep run records its CPU and pins.
 """
 
 from __future__ import annotations
 
+import os
 import platform
+from collections.abc import MutableMapping
 from pathlib import Path
+
+# read by ATen, MKL and oneDNN when each first computes, so set before any torch math
+MATH_PINS = {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2", "ONEDNN_MAX_CPU_ISA": "AVX2"}
+
+
+def pin_math(environ: MutableMapping[str, str] = os.environ) -> None:
+    """Set every ``MATH_PINS`` variable the environment does not set already (a user's own
+    value stands), on x86-64 only: the values name x86 instruction sets."""
+    if platform.machine().lower() in ("x86_64", "amd64"):
+        for name, value in MATH_PINS.items():
+            environ.setdefault(name, value)
 
 
 def cpu_model() -> str:
@@ -23,7 +38,8 @@ def cpu_model() -> str:
 
 
 def cpu_description() -> dict:
-    """The CPU's model and the vector kernels torch runs on it (e.g. AVX2, AVX512)."""
+    """The CPU's model, the vector kernels torch runs on it (e.g. AVX2, AVX512) and the pins."""
     import torch
 
-    return {"model": cpu_model(), "torch_kernels": torch.backends.cpu.get_cpu_capability()}
+    return {"model": cpu_model(), "torch_kernels": torch.backends.cpu.get_cpu_capability(),
+            "math_pins": {name: os.environ.get(name) for name in MATH_PINS}}
