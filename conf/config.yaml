@@ -168,8 +168,9 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
                          # own rollouts a fresh classifier tells apart least well from held-out
                          # demonstrations) | closest_length (whose 10 deterministic episodes
                          # last as long as the weighted demonstrations on average) |
-                         # closest_states (whose 10 visit states closest to theirs, per-dim
-                         # 1-Wasserstein); no reward, no labels: oodil/adversarial/selection.py
+                         # closest_states (of those as long as theirs, within 1 %, whose 10
+                         # visit states closest to theirs, per-dim 1-Wasserstein); no reward,
+                         # no labels: oodil/adversarial/selection.py
   checkpoint_every: 0    # env steps between the checkpoints judged (select other than last)
   holdout: 0.1           # least_distinguishable: share of demonstration trajectories held out
 

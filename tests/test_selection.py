@@ -280,11 +280,12 @@ def test_an_imitate_job_under_a_probing_rule_records_its_probes(tmp_path, rule):
 
 
 class _StateEnv:
-    """n copies of a toy task whose state is the last action and that ends after 6 steps,
-    paying 1000 per step to action 0: a rule that read the reward would keep that policy."""
+    """n copies of a toy task whose state is the last action and that ends after 6 steps (3
+    under ``short_action``), paying 1000 per step to action 0: a rule that read the reward
+    would keep that policy."""
 
-    def __init__(self, n: int, seeds: list) -> None:
-        self.n, self.seeds = n, seeds
+    def __init__(self, n: int, seeds: list, short_action: float | None = None) -> None:
+        self.n, self.seeds, self.short_action = n, seeds, short_action
 
     def reset(self, seed=None):
         self.seeds.append(seed)
@@ -294,7 +295,7 @@ class _StateEnv:
     def step(self, action):
         self.t += 1
         a = np.asarray(action, np.float32).reshape(-1, 1)
-        ends = np.full(self.n, self.t >= 6)
+        ends = np.full(self.n, self.t >= (3 if a[0, 0] == self.short_action else 6))
         return a, np.where(a[:, 0] == 0, 1000.0, 0.0), ends, np.zeros(self.n, bool), {}
 
     def close(self) -> None:
@@ -325,9 +326,10 @@ def test_closest_states_keeps_the_checkpoint_whose_states_match_the_demos():
     rng = np.random.default_rng(1)
     s = np.concatenate([3 + 0.1 * rng.normal(size=(60, 1)), np.full((60, 1), 7.0)])
     w = np.concatenate([np.ones(60), np.zeros(60)])
+    traj = np.repeat(np.arange(20), 6)  # trajectories of 6 transitions, as the episodes
     rule = selection_rule("closest_states", 10)
     assert rule == ClosestStates(10) and rule.held_out(np.zeros(120, int), 0) is None
-    kept_w, ckpt = rule.checkpoints(s, s, w, None, total=40, seed=2,
+    kept_w, ckpt = rule.checkpoints(s, s, w, None, total=40, seed=2, traj=traj,
                                     make_env=lambda n: _StateEnv(n, seeds))
     assert kept_w is w
     for step, action in ((10, 0), (20, 7), (30, 3), (40, 5)):
@@ -338,5 +340,23 @@ def test_closest_states_keeps_the_checkpoint_whose_states_match_the_demos():
     assert scores[2]["state_gap"] < min(scores[i]["state_gap"] for i in (0, 1, 3))
     assert ckpt.probe_steps == 4 * 10 * 6
     assert set(seeds) == {SELECT_SEED + 2000}
-    with pytest.raises(ValueError, match="needs the target"):
-        rule.checkpoints(s, s, w, None, total=40, seed=2)
+    with pytest.raises(ValueError, match="trajectory and the target"):
+        rule.checkpoints(s, s, w, None, total=40, seed=2, traj=traj)
+
+
+def test_closest_states_keeps_only_checkpoints_as_long_as_the_demos():
+    """The checkpoint acting 3 visits the demonstrations' states but its episodes end after 3
+    of their 6 steps: the one acting 5, as long as they are and next closest, is kept."""
+    from oodil.adversarial.selection import selection_rule
+
+    rng = np.random.default_rng(1)
+    s = 3 + 0.1 * rng.normal(size=(120, 1))
+    _, ckpt = selection_rule("closest_states", 10).checkpoints(
+        s, s, np.ones(120), None, total=30, seed=0, traj=np.repeat(np.arange(20), 6),
+        make_env=lambda n: _StateEnv(n, [], short_action=3.0))
+    for step, action in ((10, 7), (20, 3), (30, 5)):
+        ckpt.record(step, _ConstantPolicy(action), s, s)
+    kept, scores = ckpt.choose()
+    assert [row["episode_length"] for row in scores] == [6.0, 3.0, 6.0]
+    assert scores[1]["state_gap"] < scores[2]["state_gap"] < scores[0]["state_gap"]
+    assert ckpt.steps[kept] == 30 and [row["length_gap"] for row in scores] == [0, 0.5, 0]

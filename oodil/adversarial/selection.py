@@ -11,12 +11,14 @@ the checkpoint whose deterministic episodes last as long as the demonstrations d
   trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
   Nothing is held out: the discriminator never learns from lengths.
 
-``closest_states`` probes the same way and keeps the checkpoint whose episodes visit states
-closest to the demonstrations': per state dimension, the 1-Wasserstein distance between the
-probes' states and ``STATE_SAMPLE`` demonstration states drawn ∝ weight, in the
-demonstrations' standard deviations, averaged over dimensions (ties: the later checkpoint).
-It does not saturate where every rollout can be told apart, and it tells a policy that lasts
-the demonstrations' length standing still from one that moves as they do.
+``closest_states`` probes the same way and, among the checkpoints whose mean length is within
+``LENGTH_TIE`` of the closest one's (as a share of the demonstrations' length), keeps the one
+whose episodes visit states closest to the demonstrations': per state dimension, the
+1-Wasserstein distance between the probes' states and ``STATE_SAMPLE`` demonstration states
+drawn ∝ weight, in the demonstrations' standard deviations, averaged over dimensions (ties:
+the later checkpoint). Where every checkpoint lasts the time limit it decides what length
+cannot, and it tells a policy that stands still for the demonstrations' length from one that
+moves as they do.
 
 ``least_distinguishable`` keeps the checkpoint whose own rollouts a fresh classifier tells
 apart least well from held-out demonstrations (a classifier two-sample test):
@@ -49,6 +51,7 @@ import torch
 SAMPLE = 4096  # transitions per side of each two-sample test
 LENGTH_EPISODES = 10  # deterministic episodes per checkpoint under closest_length / _states
 STATE_SAMPLE = 16384  # demonstration states drawn ∝ weight for closest_states' distances
+LENGTH_TIE = 0.01  # closest_states: length gaps within this of the smallest count as a tie
 SELECT_SEED = 2_000_000_000  # their first seed, + 1000 per run seed: no evaluation's seeds
 MakeEnv = Callable[[int], object]  # n -> a vector env of n copies of the target
 
@@ -233,18 +236,20 @@ class Checkpoints:
     def choose(self) -> tuple[int, list[dict]]:
         """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint;
         with a ``probe``: [{step, episode_length, length_gap}]; with a ``state_gap``:
-        [{step, episode_length, state_gap}])."""
+        [{step, episode_length, length_gap, state_gap}])."""
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
-        if self.state_gap is not None:
-            best = min(range(len(self.gaps)), key=lambda i: (self.gaps[i], -i))
-            return best, [{"step": step, "episode_length": round(n, 1),
-                           "state_gap": round(gap, 4)}
-                          for step, n, gap in zip(self.steps, self.lengths, self.gaps,
-                                                  strict=True)]
         if self.probe is not None:
             gaps = [abs(n - self.reference_length) / self.reference_length
                     for n in self.lengths]
+        if self.state_gap is not None:
+            tied = [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE]
+            best = min(tied, key=lambda i: (self.gaps[i], -i))
+            return best, [{"step": step, "episode_length": round(n, 1),
+                           "length_gap": round(length_gap, 4), "state_gap": round(gap, 4)}
+                          for step, n, length_gap, gap in zip(self.steps, self.lengths, gaps,
+                                                              self.gaps, strict=True)]
+        if self.probe is not None:
             best = min(range(len(gaps)), key=lambda i: (gaps[i], -i))
             return best, [{"step": step, "episode_length": round(n, 1),
                            "length_gap": round(gap, 4)}
@@ -347,9 +352,10 @@ def _probe(make_env: MakeEnv, seed: int
 
 @dataclass(frozen=True)
 class ClosestStates:
-    """``select: closest_states``: a checkpoint every ``checkpoint_every`` env steps, the one
-    whose deterministic episodes' states lie closest to the demonstrations' (``StateGap``)
-    kept; the probes need the target (``make_env``)."""
+    """``select: closest_states``: a checkpoint every ``checkpoint_every`` env steps; of those
+    whose deterministic episodes last as long as the demonstrations (within ``LENGTH_TIE``),
+    the one whose states lie closest to theirs (``StateGap``) kept; the probes need each
+    transition's trajectory (``traj``) and the target (``make_env``)."""
 
     checkpoint_every: int
     name: ClassVar[str] = "closest_states"
@@ -366,12 +372,13 @@ class ClosestStates:
                     keep_discriminator: bool = False, traj: np.ndarray | None = None,
                     make_env: MakeEnv | None = None
                     ) -> tuple[np.ndarray | None, Checkpoints]:
-        if make_env is None:
-            raise ValueError("closest_states needs the target")
+        if traj is None or make_env is None:
+            raise ValueError("closest_states needs each transition's trajectory and the target")
+        reference, cap = demonstration_length(traj, weights)
         return weights, Checkpoints(None, self.checkpoint_every, total, seed,
                                     keep_discriminator=keep_discriminator, rule=self.name,
-                                    probe=_probe(make_env, seed),
-                                    state_gap=StateGap.of(s, weights, seed))
+                                    probe=_probe(make_env, seed), reference_length=reference,
+                                    length_cap=cap, state_gap=StateGap.of(s, weights, seed))
 
 
 Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates
