@@ -31,5 +31,8 @@ gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: t
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
        disc_updates: 2}  # Hopper's measured recipe, carried over (not tuned here)
 transfer: {steps: 1000000, score: trajectory}  # Hopper's, carried over (not measured here)
-imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
+imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5,
+          select: closest_states, checkpoint_every: 187500}  # frozen 2026-12-24 on the
+                         # validation pool: `oracle` kept 0.83-0.87 of the experts on 4 of 4
+                         # seeds (target 0.9 missed), std 0.014 (docs/protocol.md)
 evaluate: {episodes: 20}
