@@ -242,14 +242,13 @@ class Checkpoints:
         if self.probe is not None:
             gaps = [abs(n - self.reference_length) / self.reference_length
                     for n in self.lengths]
-        if self.state_gap is not None:
-            tied = [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE]
-            best = min(tied, key=lambda i: (self.gaps[i], -i))
-            return best, [{"step": step, "episode_length": round(n, 1),
-                           "length_gap": round(length_gap, 4), "state_gap": round(gap, 4)}
-                          for step, n, length_gap, gap in zip(self.steps, self.lengths, gaps,
-                                                              self.gaps, strict=True)]
-        if self.probe is not None:
+            if self.state_gap is not None:
+                tied = [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE]
+                best = min(tied, key=lambda i: (self.gaps[i], -i))
+                return best, [{"step": step, "episode_length": round(n, 1),
+                               "length_gap": round(length_gap, 4), "state_gap": round(gap, 4)}
+                              for step, n, length_gap, gap in zip(self.steps, self.lengths,
+                                                                  gaps, self.gaps, strict=True)]
             best = min(range(len(gaps)), key=lambda i: (gaps[i], -i))
             return best, [{"step": step, "episode_length": round(n, 1),
                            "length_gap": round(gap, 4)}
@@ -333,14 +332,23 @@ class ClosestLength:
                     keep_discriminator: bool = False, traj: np.ndarray | None = None,
                     make_env: MakeEnv | None = None
                     ) -> tuple[np.ndarray | None, Checkpoints]:
-        if traj is None or make_env is None:
-            raise ValueError("closest_length needs each transition's trajectory and the target")
-        reference, cap = demonstration_length(traj, weights)
+        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
+                                             keep_discriminator, weights, traj, make_env)
 
-        return weights, Checkpoints(None, self.checkpoint_every, total, seed,
-                                    keep_discriminator=keep_discriminator, rule=self.name,
-                                    probe=_probe(make_env, seed), reference_length=reference,
-                                    length_cap=cap)
+
+def _probing_checkpoints(rule: str, every: int, total: int, seed: int,
+                         keep_discriminator: bool, weights: np.ndarray | None,
+                         traj: np.ndarray | None, make_env: MakeEnv | None,
+                         states: np.ndarray | None = None) -> Checkpoints:
+    """The closest_* rules' checkpoints: probed on the target, judged against the weighted
+    demonstrations' mean length (and, given their ``states``, against those)."""
+    if traj is None or make_env is None:
+        raise ValueError(f"{rule} needs each transition's trajectory and the target")
+    reference, cap = demonstration_length(traj, weights)
+    return Checkpoints(None, every, total, seed, keep_discriminator=keep_discriminator,
+                       rule=rule, probe=_probe(make_env, seed), reference_length=reference,
+                       length_cap=cap,
+                       state_gap=None if states is None else StateGap.of(states, weights, seed))
 
 
 def _probe(make_env: MakeEnv, seed: int
@@ -372,13 +380,8 @@ class ClosestStates:
                     keep_discriminator: bool = False, traj: np.ndarray | None = None,
                     make_env: MakeEnv | None = None
                     ) -> tuple[np.ndarray | None, Checkpoints]:
-        if traj is None or make_env is None:
-            raise ValueError("closest_states needs each transition's trajectory and the target")
-        reference, cap = demonstration_length(traj, weights)
-        return weights, Checkpoints(None, self.checkpoint_every, total, seed,
-                                    keep_discriminator=keep_discriminator, rule=self.name,
-                                    probe=_probe(make_env, seed), reference_length=reference,
-                                    length_cap=cap, state_gap=StateGap.of(s, weights, seed))
+        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
+                                             keep_discriminator, weights, traj, make_env, s)
 
 
 Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates

@@ -4,7 +4,7 @@ The demonstration pools are the same bytes on every CPU; torch's kernels are not
 dispatch is pinned (``pin_math``): ATen's vector kernels, MKL's conditional numerical
 reproducibility branch and oneDNN's instruction set, each at AVX2. So pinned, an AMD EPYC with
 AVX-512 writes the clustering an AVX2 EPYC writes; an Intel Xeon still rounds otherwise
-(docs/benchmarks.md#pinning-the-math-libraries). Each sweep run records its CPU and pins.
+(docs/benchmarks.md#the-math-pinned-by-default). Each sweep run records its CPU and pins.
 """
 
 from __future__ import annotations
