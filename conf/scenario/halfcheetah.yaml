@@ -27,5 +27,8 @@ gail: {n_envs: 16, n_steps: 256, batch_size: 512, n_epochs: 10, normalise_obs: t
        log_std_init: -0.5, policy_hidden: [256, 256], gamma: 0.995, gae_lambda: 0.98,
        disc_updates: 2}  # Hopper's measured recipe, carried over (not tuned here)
 transfer: {steps: 1000000, score: trajectory}  # Hopper's, carried over (not measured here)
-imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5}
+imitate: {steps: 3000000, seeds: [0, 1], eval_every: 250000, eval_episodes: 5,
+          select: last}  # frozen 2026-12-24 on the validation pool: `oracle`'s last policies
+                         # 0.98 / 0.88 / 0.85 of the experts (target 0.95 missed), closest_states
+                         # 0.85-0.87 (docs/protocol.md)
 evaluate: {episodes: 20}
