@@ -13,8 +13,9 @@ curve is the true return (and success) of the deterministic policy on fixed eval
 at ``--points`` points, each with the training seconds so far (evaluations excluded): score
 against env steps and against wall-clock; ``kept`` is the return of the policy the final
 stage keeps under the arm's ``imitate.select`` (on Driving also its success per start band,
-``experiments/driving_bands.py``, 150 episodes). ``--runs ARM:WEIGHTS:SEED ...`` runs a list
-instead of every arm x weights x seed. Jobs run two side by side, one core each, so a
+``experiments/driving_bands.py``, 150 episodes). ``--runs ARM:WEIGHTS:SEED[:STEPS] ...`` runs
+a list instead of every arm x weights x seed (STEPS: that run's budget, so two budgets of one
+arm run side by side in one invocation). Jobs run two side by side, one core each, so a
 PPO-GAIL arm and a DAC arm are timed under the same sharing. Run it on a validation pool
 (docs/protocol.md), never on a pool that is reported.
 """
@@ -42,6 +43,7 @@ from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
 
+WEIGHTS = ("oracle", "naive_gail")
 BAND_EPISODES, BAND_SEED = 150, 12345  # Driving's kept policy, per start band (driving_bands)
 LAST = "imitate.select=last"  # the arms that keep the last policy say so, whatever the scenario
 ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_recipe: PPO-GAIL
@@ -154,6 +156,23 @@ def plot(sources: list[Path], figure: Path) -> None:
     print(f"-> {figure}")
 
 
+def parse_run(text: str, steps: dict[str, int], parser: argparse.ArgumentParser
+              ) -> tuple[str, str, int, int]:
+    """``ARM:WEIGHTS:SEED[:STEPS]`` as (arm, weights, seed, steps); without STEPS, the arm's
+    ``--steps``."""
+    parts = text.split(":")
+    if len(parts) not in (3, 4) or parts[0] not in ARMS or parts[1] not in WEIGHTS:
+        parser.error(f"--runs {text!r}: expected ARM:WEIGHTS:SEED[:STEPS] with ARM one of "
+                     f"{', '.join(ARMS)} and WEIGHTS one of {', '.join(WEIGHTS)}")
+    if len(parts) == 3 and parts[0] not in steps:
+        parser.error(f"--runs {text!r}: no STEPS and {parts[0]} is not among --arms")
+    try:
+        seed, budget = int(parts[2]), int(parts[3]) if len(parts) == 4 else steps[parts[0]]
+    except ValueError:
+        parser.error(f"--runs {text!r}: SEED and STEPS are whole numbers")
+    return parts[0], parts[1], seed, budget
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--plot", nargs="+", type=Path, default=None, metavar="PATH",
@@ -162,9 +181,9 @@ def main() -> None:
     parser.add_argument("--demos", help="a validation pool with `transferable`")
     parser.add_argument("--arms", nargs="+", default=["ppo_gail", "dac"], choices=list(ARMS))
     parser.add_argument("--weights", nargs="+", default=["oracle"],
-                        choices=["oracle", "naive_gail"])
+                        choices=WEIGHTS)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--runs", nargs="+", default=None, metavar="ARM:WEIGHTS:SEED",
+    parser.add_argument("--runs", nargs="+", default=None, metavar="ARM:WEIGHTS:SEED[:STEPS]",
                         help="these runs instead of every arm x weights x seed")
     parser.add_argument("--steps", type=int, nargs="+", default=[1_000_000],
                         help="env steps per arm (one, or one per arm)")
@@ -181,12 +200,11 @@ def main() -> None:
         parser.error("--demos is required to run arms")
     steps = dict(zip(args.arms, args.steps * len(args.arms) if len(args.steps) == 1
                      else args.steps, strict=True))
-    runs = ([(arm, weighting, int(seed)) for arm, weighting, seed in
-             (r.split(":") for r in args.runs)] if args.runs else
-            [(arm, weighting, seed) for seed in args.seeds for weighting in args.weights
-             for arm in args.arms])
-    jobs = [(args.scenario, arm, weighting, args.demos, steps[arm], seed, args.points,
-             args.episodes, args.set) for arm, weighting, seed in runs]
+    runs = ([parse_run(r, steps, parser) for r in args.runs] if args.runs else
+            [(arm, weighting, seed, steps[arm]) for seed in args.seeds
+             for weighting in args.weights for arm in args.arms])
+    jobs = [(args.scenario, arm, weighting, args.demos, budget, seed, args.points,
+             args.episodes, args.set) for arm, weighting, seed, budget in runs]
     results = []
     for res in run_jobs(arm_job, jobs, 2):
         results.append(res)
@@ -204,7 +222,8 @@ def main() -> None:
              "kept": round(r["kept"]["return_mean"]) if "kept" in r else None,
              "train s": r["train_seconds"]}
             for r in sorted(results, key=lambda r: (r["arm"], r["weights"], r["seed"]))]
-    print(format_table(rows))
+    columns = list(dict.fromkeys(k for row in rows for k in row))  # budgets may differ
+    print(format_table(rows, columns))
 
 
 if __name__ == "__main__":
