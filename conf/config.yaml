@@ -135,8 +135,8 @@ transfer:                # one GAIL per cluster in the target env (§4.2)
   select: last           # the D_k read: last | least_distinguishable (that of the checkpoint
                          # whose rollouts a fresh classifier tells apart least well from the
                          # cluster's held-out demonstrations) | closest_length |
-                         # closest_states (as imitate.select, on the cluster's demonstrations;
-                         # the authors
+                         # closest_states | closest_ends (as imitate.select, on the cluster's
+                         # demonstrations; the authors
   checkpoint_every: 0    # keep the best-true-return one, which needs the reward)
   holdout: 0.1
 
@@ -169,8 +169,9 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
                          # demonstrations) | closest_length (whose 10 deterministic episodes
                          # last as long as the weighted demonstrations on average) |
                          # closest_states (of those as long as theirs, within 1 %, whose 10
-                         # visit states closest to theirs, per-dim 1-Wasserstein); no reward,
-                         # no labels: oodil/adversarial/selection.py
+                         # visit states closest to theirs, per-dim 1-Wasserstein) |
+                         # closest_ends (whose 10 end in states closest to where theirs end);
+                         # no reward, no labels: oodil/adversarial/selection.py
   checkpoint_every: 0    # env steps between the checkpoints judged (select other than last)
   holdout: 0.1           # least_distinguishable: share of demonstration trajectories held out
 

@@ -57,6 +57,8 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
                         "imitate.checkpoint_every=187500"],
     "ppo_gail_states": ["imitate.algorithm=ppo_gail", "imitate.select=closest_states",
                         "imitate.checkpoint_every=187500"],
+    "ppo_gail_ends": ["imitate.algorithm=ppo_gail", "imitate.select=closest_ends",
+                      "imitate.checkpoint_every=187500"],
     "dac": ["imitate.algorithm=dac", LAST],
     "dac_128": ["imitate.algorithm=dac", "dac.generator.policy_hidden=[128,128]",
                 "dac.discriminator.hidden=[128,128]", LAST],

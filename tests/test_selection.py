@@ -245,7 +245,7 @@ def test_closest_length_keeps_the_checkpoint_whose_episodes_last_as_the_demos_do
         rule.checkpoints(s, s, None, None, total=40, seed=3)
 
 
-@pytest.mark.parametrize("rule", ["closest_length", "closest_states"])
+@pytest.mark.parametrize("rule", ["closest_length", "closest_states", "closest_ends"])
 def test_an_imitate_job_under_a_probing_rule_records_its_probes(tmp_path, rule):
     """A tiny Driving run through run_imitate_job: every checkpoint probed, the env steps
     of the probes recorded beside the choice."""
@@ -270,8 +270,9 @@ def test_an_imitate_job_under_a_probing_rule_records_its_probes(tmp_path, rule):
     result = run_imitate_job(job)
     selection = result.selection
     assert selection["rule"] == rule
-    if rule == "closest_states":
-        gaps = [c["state_gap"] for c in selection["checkpoints"]]
+    if rule in ("closest_states", "closest_ends"):
+        gaps = [c["state_gap" if rule == "closest_states" else "end_gap"]
+                for c in selection["checkpoints"]]
         assert all(g > 0 for g in gaps) and min(gaps) == gaps[[c["step"] for c in selection[
             "checkpoints"]].index(selection["kept_step"])]
     assert [c["step"] for c in selection["checkpoints"]] == [64, 128, 192]
@@ -360,3 +361,34 @@ def test_closest_states_keeps_only_checkpoints_as_long_as_the_demos():
     assert [row["episode_length"] for row in scores] == [6.0, 3.0, 6.0]
     assert scores[1]["state_gap"] < scores[2]["state_gap"] < scores[0]["state_gap"]
     assert ckpt.steps[kept] == 30 and [row["length_gap"] for row in scores] == [0, 0.5, 0]
+
+
+def test_closest_ends_keeps_the_checkpoint_that_ends_where_the_weighted_demos_end():
+    """Demonstrations hold 3 until their last state: 7 in those of weight 1, 5 in the three
+    times as many of weight 0. Checkpoints acting 0 (paid most), 3 (the demonstrations'
+    states all along but their end), 5 (the unweighted majority's end) and 7: the one
+    ending at 7 is kept, probed on selection seeds only; closest_states keeps the one at 3."""
+    from oodil.adversarial.selection import SELECT_SEED, ClosestEnds, selection_rule
+
+    one = np.array([3.0] * 5)
+    s = np.concatenate([np.r_[one, 7.0]] * 10 + [np.r_[one, 5.0]] * 30)[:, None]
+    w = np.r_[np.ones(60), np.zeros(180)]
+    traj = np.repeat(np.arange(40), 6)
+    rule = selection_rule("closest_ends", 10)
+    assert rule == ClosestEnds(10) and rule.held_out(traj, 0) is None
+    kept, scores = {}, {}
+    for name in ("closest_ends", "closest_states"):
+        seeds: list = []
+        _, ckpt = selection_rule(name, 10).checkpoints(
+            s, s, w, None, total=40, seed=4, traj=traj,
+            make_env=lambda n, seeds=seeds: _StateEnv(n, seeds))
+        for step, action in ((10, 0), (20, 3), (30, 5), (40, 7)):
+            ckpt.record(step, _ConstantPolicy(action), s, s)
+        index, scores[name] = ckpt.choose()
+        kept[name] = float(ckpt.states[index]["length"])
+        assert set(seeds) == {SELECT_SEED + 4000}
+    assert kept == {"closest_ends": 7.0, "closest_states": 3.0}
+    end_gaps = [row["end_gap"] for row in scores["closest_ends"]]
+    assert end_gaps[3] == 0.0 < end_gaps[2] < end_gaps[1] < end_gaps[0]
+    with pytest.raises(ValueError, match="trajectory and the target"):
+        rule.checkpoints(s, s, w, None, total=40, seed=4, traj=traj)

@@ -20,6 +20,14 @@ the later checkpoint). Where every checkpoint lasts the time limit it decides wh
 cannot, and it tells a policy that stands still for the demonstrations' length from one that
 moves as they do.
 
+``closest_ends`` probes the same way and keeps the checkpoint whose episodes end where the
+demonstrations end: the same distance as ``closest_states``' between the state before each
+probe episode's last step and the state before each demonstration trajectory's last
+transition (drawn ∝ the trajectory's weight), in the standard deviations of all the
+demonstrations' states (ties: the later checkpoint). Where the task is to bring the world to
+a state (a box at a goal) it tells an episode that ends there from one that stops, drops the
+box or runs out of time, whatever its length.
+
 ``least_distinguishable`` keeps the checkpoint whose own rollouts a fresh classifier tells
 apart least well from held-out demonstrations (a classifier two-sample test):
 
@@ -72,11 +80,19 @@ def features(s: np.ndarray, s_next: np.ndarray) -> np.ndarray:
     return np.concatenate([s, s_next - s], axis=1).astype(np.float64)
 
 
+@dataclass(frozen=True)
+class Probe:
+    """What the deterministic episodes of one checkpoint showed, the reward unread."""
+
+    lengths: np.ndarray  # (episodes,) steps until each ended, terminated or truncated
+    visited: np.ndarray  # (n, d) every state visited before an episode's last step
+    ends: np.ndarray  # (episodes, d) each episode's state before its last step
+
+
 def probe_episodes(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
-                   episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(steps until each of ``episodes`` episodes ends, terminated or truncated; every state
-    they visited before their last step) of one copy of a vector env each, seeded with
-    ``seed``, driven by ``act``; the reward is never read."""
+                   episodes: int, seed: int) -> Probe:
+    """``episodes`` episodes of one copy of a vector env each, seeded with ``seed``, driven
+    by ``act``; the reward is never read."""
     from contextlib import closing
 
     env = make_env(episodes)
@@ -85,12 +101,14 @@ def probe_episodes(act: Callable[[np.ndarray], np.ndarray], make_env: MakeEnv,
         lengths = np.zeros(episodes, dtype=np.int64)
         running = np.ones(episodes, dtype=bool)
         visited = []
+        ends = np.array(obs, dtype=np.float64, copy=True)
         while running.any():
             visited.append(np.asarray(obs)[running])
+            ends[running] = np.asarray(obs)[running]
             obs, _, terminated, truncated, _ = env.step(act(obs))
             lengths[running] += 1
             running &= ~(np.asarray(terminated) | np.asarray(truncated))
-    return lengths, np.concatenate(visited)
+    return Probe(lengths, np.concatenate(visited), ends)
 
 
 @dataclass(frozen=True)
@@ -103,14 +121,29 @@ class StateGap:
     std: np.ndarray  # (d,)
 
     @classmethod
-    def of(cls, s: np.ndarray, weights: np.ndarray | None, seed: int) -> StateGap:
+    def of(cls, s: np.ndarray, weights: np.ndarray | None, seed: int,
+           std: np.ndarray | None = None) -> StateGap:
+        """Against states ``s`` drawn ∝ ``weights``, in ``std`` (default: the draw's)."""
         w = np.ones(len(s)) if weights is None else np.asarray(weights, dtype=np.float64)
         if not w.sum() > 0:
             raise ValueError("closest_states: every demonstration weighs 0")
         rng = np.random.default_rng(seed)
         demo = np.asarray(s, dtype=np.float64)[rng.choice(len(w), size=STATE_SAMPLE,
                                                           p=w / w.sum())]
-        return cls(demo, np.maximum(demo.std(axis=0), 1e-6))
+        return cls(demo, np.maximum(demo.std(axis=0) if std is None else std, 1e-6))
+
+    @classmethod
+    def of_ends(cls, s: np.ndarray, weights: np.ndarray | None, traj: np.ndarray,
+                seed: int) -> StateGap:
+        """Against the state before each trajectory's last transition, drawn ∝ the
+        trajectory's mean weight, in the standard deviations of all of ``s`` drawn ∝
+        ``weights`` (an end state's own spread can be nil in a dimension)."""
+        w = np.ones(len(s)) if weights is None else np.asarray(weights, dtype=np.float64)
+        _, index, lengths = np.unique(traj, return_inverse=True, return_counts=True)
+        last = np.flatnonzero(np.r_[index[1:] != index[:-1], True])  # each run's last row
+        traj_w = np.bincount(index, weights=w) / lengths
+        return cls.of(np.asarray(s)[last], traj_w[index[last]], seed,
+                      std=cls.of(s, w, seed).std)
 
     def __call__(self, states: np.ndarray) -> float:
         from scipy.stats import wasserstein_distance
@@ -163,8 +196,8 @@ class Checkpoints:
     keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
     discriminators: list[dict] = field(default_factory=list)
     rule: str = "least_distinguishable"  # the selection rule's name, for the record
-    probe: Callable[[Callable[[np.ndarray], np.ndarray]], tuple[np.ndarray, np.ndarray]
-                    ] | None = None  # act -> (episode lengths, visited states): closest_*
+    probe: Callable[[Callable[[np.ndarray], np.ndarray]], Probe
+                    ] | None = None  # act -> its deterministic episodes: closest_*
     reference_length: float = 0.0  # the demonstrations' weighted mean length
     length_cap: int = 0  # the longest demonstration's length: longer episodes count as it
     # (0: uncapped)
@@ -172,6 +205,8 @@ class Checkpoints:
     probe_steps: int = 0  # env steps the probes cost
     state_gap: StateGap | None = None  # closest_states: the probes' states are judged by it
     gaps: list[float] = field(default_factory=list)  # per checkpoint: its state gap
+    end_gap: StateGap | None = None  # closest_ends: the probes' end states are judged by it
+    end_gaps: list[float] = field(default_factory=list)  # per checkpoint: its end gap
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
@@ -224,24 +259,34 @@ class Checkpoints:
             idx = rng.choice(len(s), size=min(SAMPLE, len(s)), replace=False)
             self.samples.append(features(s[idx], s_next[idx]))
         if self.probe is not None:
-            lengths, states = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
+            probe = self.probe(lambda o: policy.predict(o, deterministic=True)[0])
+            lengths = probe.lengths
             capped = np.minimum(lengths, self.length_cap) if self.length_cap else lengths
             self.lengths.append(float(capped.mean()))
             self.probe_steps += int(lengths.sum())
             if self.state_gap is not None:
-                self.gaps.append(self.state_gap(states))
+                self.gaps.append(self.state_gap(probe.visited))
+            if self.end_gap is not None:
+                self.end_gaps.append(self.end_gap(probe.ends))
         while self.next_step <= step:
             self.next_step += self.every
 
     def choose(self) -> tuple[int, list[dict]]:
         """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint;
         with a ``probe``: [{step, episode_length, length_gap}]; with a ``state_gap``:
-        [{step, episode_length, length_gap, state_gap}])."""
+        [{step, episode_length, length_gap, state_gap}]; with an ``end_gap``: [{step,
+        episode_length, length_gap, end_gap}])."""
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
         if self.probe is not None:
             gaps = [abs(n - self.reference_length) / self.reference_length
                     for n in self.lengths]
+            if self.end_gap is not None:
+                best = min(range(len(gaps)), key=lambda i: (self.end_gaps[i], -i))
+                return best, [{"step": step, "episode_length": round(n, 1),
+                               "length_gap": round(length_gap, 4), "end_gap": round(gap, 4)}
+                              for step, n, length_gap, gap in zip(
+                                  self.steps, self.lengths, gaps, self.end_gaps, strict=True)]
             if self.state_gap is not None:
                 tied = [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE]
                 best = min(tied, key=lambda i: (self.gaps[i], -i))
@@ -339,20 +384,25 @@ class ClosestLength:
 def _probing_checkpoints(rule: str, every: int, total: int, seed: int,
                          keep_discriminator: bool, weights: np.ndarray | None,
                          traj: np.ndarray | None, make_env: MakeEnv | None,
-                         states: np.ndarray | None = None) -> Checkpoints:
+                         states: np.ndarray | None = None, judge: str = "length"
+                         ) -> Checkpoints:
     """The closest_* rules' checkpoints: probed on the target, judged against the weighted
-    demonstrations' mean length (and, given their ``states``, against those)."""
+    demonstrations' mean length, or (``judge`` states / ends, given their ``states``)
+    against their states or end states."""
     if traj is None or make_env is None:
         raise ValueError(f"{rule} needs each transition's trajectory and the target")
     reference, cap = demonstration_length(traj, weights)
     return Checkpoints(None, every, total, seed, keep_discriminator=keep_discriminator,
                        rule=rule, probe=_probe(make_env, seed), reference_length=reference,
                        length_cap=cap,
-                       state_gap=None if states is None else StateGap.of(states, weights, seed))
+                       state_gap=(StateGap.of(states, weights, seed)
+                                  if judge == "states" and states is not None else None),
+                       end_gap=(StateGap.of_ends(states, weights, traj, seed)
+                                if judge == "ends" and states is not None else None))
 
 
 def _probe(make_env: MakeEnv, seed: int
-           ) -> Callable[[Callable[[np.ndarray], np.ndarray]], tuple[np.ndarray, np.ndarray]]:
+           ) -> Callable[[Callable[[np.ndarray], np.ndarray]], Probe]:
     """The closest_* rules' probe of one run: ``LENGTH_EPISODES`` deterministic episodes on
     the run's selection seeds."""
     return lambda act: probe_episodes(act, make_env, LENGTH_EPISODES, SELECT_SEED + 1000 * seed)
@@ -381,13 +431,42 @@ class ClosestStates:
                     make_env: MakeEnv | None = None
                     ) -> tuple[np.ndarray | None, Checkpoints]:
         return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
-                                             keep_discriminator, weights, traj, make_env, s)
+                                             keep_discriminator, weights, traj, make_env, s,
+                                             judge="states")
 
 
-Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates
+@dataclass(frozen=True)
+class ClosestEnds:
+    """``select: closest_ends``: a checkpoint every ``checkpoint_every`` env steps, the one
+    whose deterministic episodes end in states closest to the demonstrations' end states kept
+    (``StateGap.of_ends``); the probes need each transition's trajectory (``traj``) and the
+    target (``make_env``)."""
+
+    checkpoint_every: int
+    name: ClassVar[str] = "closest_ends"
+
+    @classmethod
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestEnds:
+        return cls(checkpoint_every)
+
+    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
+        return None
+
+    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
+                    held: np.ndarray | None, total: int, seed: int,
+                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
+                    make_env: MakeEnv | None = None
+                    ) -> tuple[np.ndarray | None, Checkpoints]:
+        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
+                                             keep_discriminator, weights, traj, make_env, s,
+                                             judge="ends")
+
+
+Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates | ClosestEnds
 KEEP_LAST = KeepLast()  # the default rule
 RULES: dict[str, type[Selection]] = {
-    rule.name: rule for rule in (KeepLast, LeastDistinguishable, ClosestLength, ClosestStates)}
+    rule.name: rule for rule in (KeepLast, LeastDistinguishable, ClosestLength, ClosestStates,
+                                 ClosestEnds)}
 
 
 def selection_rule(name: str, checkpoint_every: int = 0, holdout: float = 0.1) -> Selection:

@@ -470,7 +470,7 @@ class TransferSettings:
 
 
 SELECT_RULES = ("last", "least_distinguishable", "closest_length",  # adversarial/selection.py
-                "closest_states")
+                "closest_states", "closest_ends")
 
 
 @dataclass(frozen=True)

@@ -111,8 +111,9 @@ def transfer_jobs(demos: Demonstrations, method: str, traj_cluster: np.ndarray, 
     (``selection_rule``): with
     least_distinguishable, a cluster of 2 or more trajectories holds a share out and keeps the
     D_k of its least distinguishable checkpoint (a cluster of one keeps its last); with
-    closest_length (closest_states), every cluster keeps the D_k of its checkpoint whose
-    episodes last as long as (visit states closest to) its demonstrations'."""
+    closest_length (closest_states, closest_ends), every cluster keeps the D_k of its
+    checkpoint whose episodes last as long as (visit states closest to, end closest to) its
+    demonstrations'."""
     traj_cluster = np.asarray(traj_cluster)
     rows, traj = demos.transition_index()
     trans_cluster = traj_cluster[traj]
