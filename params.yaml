@@ -73,6 +73,7 @@ gail:
   disc_updates: 8
   disc_batch: 1024
   disc_grad_penalty: 0.0
+  standardise_by: all
 dac:
   generator:
     n_envs: 4

@@ -93,6 +93,9 @@ gail:                    # weighted state-only GAIL: SB3 PPO + discriminator D(s
   disc_updates: 16       # discriminator steps per rollout
   disc_batch: 1024       # demonstration and policy transitions per discriminator step
   disc_grad_penalty: 0.0 # weight of a gradient penalty on the discriminator (DAC uses 10)
+  standardise_by: all    # what D's input (and, with normalise_obs, the policy's) is
+                         # standardised by: all: every demonstration transition alike |
+                         # weighted: the demonstrations as drawn ∝ weight (weight 0: nothing)
 
 dac:                     # the off-policy imitator (imitate/transfer.algorithm: dac): SB3 SAC +
                          # D(s, s'), rewards relabelled from the current D (oodil/adversarial/dac.py)

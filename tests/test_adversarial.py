@@ -318,3 +318,53 @@ def test_gail_closes_the_copies_it_trained_in_also_when_training_fails(fails):
     else:
         train_gail(make, demo, demo + 0.1, None, cfg, 64, seed=0)
     assert len(made) == 1 and made[0].closed
+
+
+def test_standardising_by_weight_ignores_what_weighs_nothing():
+    """A far cluster of weight 0 moves the plain statistics but not the weighted ones, which
+    equal those of the rows that weigh; D's input follows whichever the setting names."""
+    from oodil.adversarial.adversary import adversary_for
+    from oodil.config.settings import DiscriminatorConfig
+    from oodil.data.standardise import mean_and_std
+
+    rng = np.random.default_rng(0)
+    near, far = rng.normal(0, 1, (500, 3)), rng.normal(50, 10, (1500, 3))
+    s = np.concatenate([near, far]).astype(np.float32)
+    w = np.r_[np.ones(500), np.zeros(1500)]
+    mean, std = mean_and_std(s, w)
+    np.testing.assert_allclose(mean, near.mean(0), rtol=1e-5)
+    np.testing.assert_allclose(std, near.std(0), rtol=1e-4)
+    assert (mean_and_std(s)[0] > 30).all()
+    halves = mean_and_std(s, np.r_[np.full(500, 3.0), np.ones(1500)])[0]  # 3 x 500 = 1500
+    np.testing.assert_allclose(halves, (near.mean(0) + far.mean(0)) / 2, rtol=1e-4)
+    with pytest.raises(ValueError, match="weighs 0"):
+        mean_and_std(s, np.zeros(2000))
+    cfg = DiscriminatorConfig(hidden=(8,), terminal="end")
+    weighted = adversary_for(s, s, cfg, "gail.terminal", weights=w)
+    plain = adversary_for(s, s, cfg, "gail.terminal")
+    np.testing.assert_allclose(weighted.mean.numpy()[:3], near.mean(0), rtol=1e-4)
+    np.testing.assert_allclose(weighted.std.numpy()[:3], near.std(0), rtol=1e-3)
+    assert (plain.mean.numpy() > 30).all()
+
+
+def test_gail_standardises_by_weight_only_when_told(monkeypatch):
+    """gail.standardise_by: weighted hands the sampling weights to D's scaling; all (the
+    default) hands none; another value is refused."""
+    import oodil.adversarial.gail as gail
+
+    seen = []
+
+    def spy(*args, **kwargs):
+        seen.append(args[6] if len(args) > 6 else kwargs.get("weights"))
+        raise RuntimeError("stop")
+
+    monkeypatch.setattr(gail, "adversary_for", spy)
+    s = np.zeros((4, 6), np.float32)
+    w = np.array([1.0, 0.0, 2.0, 0.0])
+    for by in ("all", "weighted"):
+        with pytest.raises(RuntimeError, match="stop"):
+            train_gail(lambda n: DrivingVectorEnv(n), s, s, w, GAILConfig(standardise_by=by),
+                       64, seed=0)
+    assert seen[0] is None and np.array_equal(seen[1], w)
+    with pytest.raises(Exception, match="standardise_by"):
+        GAILConfig(standardise_by="cluster")

@@ -84,15 +84,17 @@ def with_absorbing_ends(s: torch.Tensor, s_next: torch.Tensor, ends: torch.Tenso
 
 def adversary_for(demo_s: np.ndarray, demo_next: np.ndarray, cfg: DiscriminatorConfig,
                   where: str, init: TransitionDiscriminator | None = None,
-                  scaling: tuple[np.ndarray, np.ndarray] | None = None
-                  ) -> TransitionDiscriminator:
+                  scaling: tuple[np.ndarray, np.ndarray] | None = None,
+                  weights: np.ndarray | None = None) -> TransitionDiscriminator:
     """A new discriminator whose input is standardised by ``scaling`` (mean, std; None: the
-    statistics of the demonstrations' s and s'), or ``init`` to train on, which must agree
-    with ``cfg.terminal`` (the setting ``where`` names) on absorbing states."""
+    statistics of the demonstrations' s and s', as drawn ∝ ``weights`` where given), or
+    ``init`` to train on, which must agree with ``cfg.terminal`` (the setting ``where``
+    names) on absorbing states."""
     absorbing = cfg.terminal == "absorbing"
     if init is None:
         both = np.concatenate([demo_s, demo_next]).astype(np.float32)
-        mean, std = mean_and_std(both) if scaling is None else scaling
+        both_w = None if weights is None else np.concatenate([weights, weights])
+        mean, std = mean_and_std(both, both_w) if scaling is None else scaling
         return TransitionDiscriminator(np.shape(demo_s)[1], cfg.hidden, mean, std,
                                        absorbing=absorbing)
     if init.absorbing != absorbing:

@@ -136,8 +136,10 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     demo = DemoBatches(demo_s, demo_next, weights, demo_terminal, absorbing, rng)
+    by_weight = (None if cfg.standardise_by == "all" or weights is None
+                 else np.asarray(weights, dtype=np.float64))
     disc = adversary_for(demo_s, demo_next, cfg.discriminator, "gail.terminal",
-                         init_discriminator, disc_scaling)
+                         init_discriminator, disc_scaling, by_weight)
     reward = AdversarialReward(disc, cfg.discriminator, cfg.gamma)
     venv = ImitationVecEnv(make_env(cfg.n_envs), reward.transition,
                            bootstrap_terminal=cfg.terminal == "bootstrap",
@@ -145,7 +147,8 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     venv.seed(seed)
     learner_env = (VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
                    if cfg.normalise_reward else venv)
-    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32)))
+    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32),
+                                                      by_weight))
                      if cfg.normalise_obs else {})
     if init_policy is None:
         model = make_ppo(cfg, learner_env, seed, policy_kwargs)

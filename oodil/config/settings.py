@@ -19,6 +19,7 @@ from oodil.data.limits import read_yaml_file
 
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
+STANDARDISE_BY = ("all", "weighted")  # gail.standardise_by (adversarial/gail.py)
 REWARD_FORMS = ("positive", "logit")  # the policy's reward read from D (discriminator.py)
 EXECUTOR_KINDS = ("local", "ray")
 # transfer.score: how D_k becomes a weight (oodil/weighting/transferability.py)
@@ -270,6 +271,9 @@ class GAILConfig:
     disc_grad_penalty: float = 0.0  # weight of the gradient penalty (DAC: 10); 0 = none
     normalise_reward: bool = True  # PPO sees returns scaled by their running std (VecNormalize)
     normalise_obs: bool = False  # the policy sees states standardised by the demos' statistics
+    standardise_by: str = "all"  # the statistics D's input (and, with normalise_obs, the
+    # policy's) are standardised by: all: every demonstration transition alike; weighted: the
+    # demonstrations as drawn ∝ weight (a transition of weight 0 counts for nothing)
     reward: str = "positive"  # positive: -log D (>= 0); logit: log(1 - D) - log D
     reward_clip: float = 10.0  # rewards are clipped to [-reward_clip, reward_clip]
     terminal: str = "end"  # end: a terminated episode's return stops there; bootstrap: every
@@ -280,6 +284,7 @@ class GAILConfig:
     def __post_init__(self) -> None:
         check_choice("gail.terminal", self.terminal, TERMINAL_MODES)
         check_choice("gail.reward", self.reward, REWARD_FORMS)
+        check_choice("gail.standardise_by", self.standardise_by, STANDARDISE_BY)
 
     @property
     def discriminator(self) -> DiscriminatorConfig:

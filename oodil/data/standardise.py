@@ -14,6 +14,16 @@ def safe_std(x: np.ndarray) -> np.ndarray:
     return std
 
 
-def mean_and_std(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(mean, safe_std) over rows, in the dtype of ``x``."""
-    return x.mean(axis=0), safe_std(x)
+def mean_and_std(x: np.ndarray, weights: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, safe_std) over rows, in the dtype of ``x``; with ``weights`` (one per row, not
+    all 0), of the rows as drawn ∝ weight, so a row of weight 0 counts for nothing."""
+    if weights is None:
+        return x.mean(axis=0), safe_std(x)
+    w = np.asarray(weights, dtype=np.float64)
+    if not w.sum() > 0:
+        raise ValueError("standardising by weight: every row weighs 0")
+    mean = np.average(x, axis=0, weights=w)
+    std = np.sqrt(np.average((x - mean) ** 2, axis=0, weights=w))
+    std[std < MIN_STD] = 1.0
+    return mean.astype(x.dtype), std.astype(x.dtype)
