@@ -151,7 +151,7 @@ def test_the_pipeline_keeps_the_chosen_checkpoint_and_says_which(tmp_path):
                                  .read_text())
         selection = description["selection"]
         steps = [c["step"] for c in selection["checkpoints"]]
-        assert steps == [512, 1024, 2048, 3072, 4096]  # the first rollout, every 1024, the last
+        assert steps == [1024, 2048, 3072, 4096]  # every 1024 (never the untrained first)
         assert selection["kept_step"] in steps
         kept = evaluation["methods"][method]["per_seed"][0]
         assert kept["kept_step"] == selection["kept_step"]
@@ -392,3 +392,16 @@ def test_closest_ends_keeps_the_checkpoint_that_ends_where_the_weighted_demos_en
     assert end_gaps[3] == 0.0 < end_gaps[2] < end_gaps[1] < end_gaps[0]
     with pytest.raises(ValueError, match="trajectory and the target"):
         rule.checkpoints(s, s, w, None, total=40, seed=4, traj=traj)
+
+
+def test_the_untrained_policy_is_never_a_checkpoint_but_a_fine_tuned_start_is():
+    """The first checkpoint comes after ``every`` env steps (on Panda's validation pool the
+    untrained policy, which leaves the box where every demonstration starts, was kept at
+    success 0); a fine-tuned run's starting policy, already trained, is a candidate."""
+    from oodil.adversarial.selection import Checkpoints
+
+    fresh = Checkpoints(None, every=100, total=300, seed=0)
+    assert not fresh.due(64) and fresh.due(128)
+    tuned = Checkpoints(None, every=100, total=300, seed=0)
+    tuned.begin_at(5000)
+    assert tuned.due(5064) and tuned.total == 5300

@@ -3,9 +3,10 @@
 ``imitate.select: last`` keeps the policy at the end of training. ``closest_length`` keeps
 the checkpoint whose deterministic episodes last as long as the demonstrations do:
 
-- every ``checkpoint_every`` env steps (and at the last rollout) the deterministic policy plays
-  ``LENGTH_EPISODES`` episodes in the target on selection seeds that no evaluation uses, and
-  their mean length (each capped at the longest demonstration's) is recorded, with the env
+- every ``checkpoint_every`` env steps from the first ``checkpoint_every`` on (so the untrained
+  policy is never a candidate; a fine-tuned run's starting policy is) and at the last rollout,
+  the deterministic policy plays ``LENGTH_EPISODES`` episodes in the target on selection seeds
+  that no evaluation uses, and their mean length (each capped at the longest demonstration's) is recorded, with the env
   steps it cost; the reward is never read;
 - the kept checkpoint is the one whose mean length is closest to the demonstrations' mean
   trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
@@ -32,8 +33,8 @@ box or runs out of time, whatever its length.
 apart least well from held-out demonstrations (a classifier two-sample test):
 
 - a share ``holdout`` of the demonstration trajectories is held out of the GAIL's batches;
-- every ``checkpoint_every`` env steps (and at the last rollout) the policy's parameters and a
-  sample of the rollout they just collected (the training rollout: no extra env steps) are kept;
+- at the same checkpoints the policy's parameters and a sample of the rollout they just
+  collected (the training rollout: no extra env steps) are kept;
 - at the end, per checkpoint, a gradient-boosted classifier is fitted on half of (held-out
   demonstrations drawn ∝ the method's weights, the checkpoint's transitions), features (s,
   s' − s), and its ROC-AUC on the other half is the checkpoint's score; the lowest score wins
@@ -192,7 +193,7 @@ class Checkpoints:
     steps: list[int] = field(default_factory=list)
     states: list[dict] = field(default_factory=list)
     samples: list[np.ndarray] = field(default_factory=list)
-    next_step: int = 0
+    next_step: int | None = None  # the next checkpoint's step (None: ``every``)
     keep_discriminator: bool = False  # also keep the discriminator of each checkpoint
     discriminators: list[dict] = field(default_factory=list)
     rule: str = "least_distinguishable"  # the selection rule's name, for the record
@@ -231,6 +232,10 @@ class Checkpoints:
         checkpoints = cls.from_holdout(s[held], s_next[held], w[held], every, total, seed,
                                        keep_discriminator)
         return np.where(held, 0.0, w), checkpoints
+
+    def __post_init__(self) -> None:
+        if self.next_step is None:  # the first checkpoint comes after ``every`` env steps:
+            self.next_step = self.every  # the untrained policy is never a candidate
 
     def due(self, step: int) -> bool:
         return step >= self.next_step or step >= self.total
