@@ -6,8 +6,8 @@ the checkpoint whose deterministic episodes last as long as the demonstrations d
 - every ``checkpoint_every`` env steps from the first ``checkpoint_every`` on (so the untrained
   policy is never a candidate; a fine-tuned run's starting policy is) and at the last rollout,
   the deterministic policy plays ``LENGTH_EPISODES`` episodes in the target on selection seeds
-  that no evaluation uses, and their mean length (each capped at the longest demonstration's) is recorded, with the env
-  steps it cost; the reward is never read;
+  that no evaluation uses, and their mean length (each capped at the longest demonstration's)
+  is recorded, with the env steps it cost; the reward is never read;
 - the kept checkpoint is the one whose mean length is closest to the demonstrations' mean
   trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
   Nothing is held out: the discriminator never learns from lengths.
