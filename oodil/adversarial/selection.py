@@ -204,10 +204,9 @@ class Checkpoints:
     # (0: uncapped)
     lengths: list[float] = field(default_factory=list)  # per checkpoint: mean capped length
     probe_steps: int = 0  # env steps the probes cost
-    state_gap: StateGap | None = None  # closest_states: the probes' states are judged by it
-    gaps: list[float] = field(default_factory=list)  # per checkpoint: its state gap
-    end_gap: StateGap | None = None  # closest_ends: the probes' end states are judged by it
-    end_gaps: list[float] = field(default_factory=list)  # per checkpoint: its end gap
+    judge: str = "length"  # what the probes are judged by: length | states | ends
+    state_gap: StateGap | None = None  # states / ends: judges the probes' visited / end states
+    gaps: list[float] = field(default_factory=list)  # per checkpoint: its state (end) gap
 
     @classmethod
     def from_holdout(cls, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray,
@@ -270,39 +269,30 @@ class Checkpoints:
             self.lengths.append(float(capped.mean()))
             self.probe_steps += int(lengths.sum())
             if self.state_gap is not None:
-                self.gaps.append(self.state_gap(probe.visited))
-            if self.end_gap is not None:
-                self.end_gaps.append(self.end_gap(probe.ends))
+                self.gaps.append(self.state_gap(probe.ends if self.judge == "ends"
+                                                else probe.visited))
         while self.next_step <= step:
             self.next_step += self.every
 
     def choose(self) -> tuple[int, list[dict]]:
         """(index of the kept checkpoint, [{step, distinguishability}] per checkpoint;
-        with a ``probe``: [{step, episode_length, length_gap}]; with a ``state_gap``:
-        [{step, episode_length, length_gap, state_gap}]; with an ``end_gap``: [{step,
-        episode_length, length_gap, end_gap}])."""
+        with a ``probe``: [{step, episode_length, length_gap}], and ``state_gap`` (judged by
+        states) or ``end_gap`` (by ends) in each row)."""
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
         if self.probe is not None:
             gaps = [abs(n - self.reference_length) / self.reference_length
                     for n in self.lengths]
-            if self.end_gap is not None:
-                best = min(range(len(gaps)), key=lambda i: (self.end_gaps[i], -i))
-                return best, [{"step": step, "episode_length": round(n, 1),
-                               "length_gap": round(length_gap, 4), "end_gap": round(gap, 4)}
-                              for step, n, length_gap, gap in zip(
-                                  self.steps, self.lengths, gaps, self.end_gaps, strict=True)]
-            if self.state_gap is not None:
-                tied = [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE]
-                best = min(tied, key=lambda i: (self.gaps[i], -i))
-                return best, [{"step": step, "episode_length": round(n, 1),
-                               "length_gap": round(length_gap, 4), "state_gap": round(gap, 4)}
-                              for step, n, length_gap, gap in zip(self.steps, self.lengths,
-                                                                  gaps, self.gaps, strict=True)]
-            best = min(range(len(gaps)), key=lambda i: (gaps[i], -i))
-            return best, [{"step": step, "episode_length": round(n, 1),
-                           "length_gap": round(gap, 4)}
-                          for step, n, gap in zip(self.steps, self.lengths, gaps, strict=True)]
+            rows = [{"step": step, "episode_length": round(n, 1), "length_gap": round(gap, 4)}
+                    for step, n, gap in zip(self.steps, self.lengths, gaps, strict=True)]
+            if self.judge == "length":
+                return min(range(len(gaps)), key=lambda i: (gaps[i], -i)), rows
+            candidates = (range(len(gaps)) if self.judge == "ends" else  # states: among ties
+                          [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE])
+            column = "end_gap" if self.judge == "ends" else "state_gap"
+            for row, gap in zip(rows, self.gaps, strict=True):
+                row[column] = round(gap, 4)
+            return min(candidates, key=lambda i: (self.gaps[i], -i)), rows
         scores = [two_sample_auc(self.demo, sample, self.seed) for sample in self.samples]
         best = min(range(len(scores)), key=lambda i: (scores[i], -i))
         return best, [{"step": step, "distinguishability": round(score, 4)}
@@ -362,16 +352,17 @@ class LeastDistinguishable:
 
 
 @dataclass(frozen=True)
-class ClosestLength:
-    """``select: closest_length``: a checkpoint every ``checkpoint_every`` env steps, the one
-    whose deterministic episodes' mean length is closest to the demonstrations' kept; its
-    probes need the trajectory of each transition (``traj``) and the target (``make_env``)."""
+class _ProbingRule:
+    """The closest_* rules: a checkpoint every ``checkpoint_every`` env steps, probed on the
+    target and judged by ``judge`` against the weighted demonstrations (``Checkpoints``);
+    the probes need each transition's trajectory (``traj``) and the target (``make_env``)."""
 
     checkpoint_every: int
-    name: ClassVar[str] = "closest_length"
+    name: ClassVar[str]
+    judge: ClassVar[str]  # length | states | ends
 
     @classmethod
-    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestLength:
+    def from_settings(cls, checkpoint_every: int, holdout: float) -> _ProbingRule:
         return cls(checkpoint_every)
 
     def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
@@ -382,28 +373,46 @@ class ClosestLength:
                     keep_discriminator: bool = False, traj: np.ndarray | None = None,
                     make_env: MakeEnv | None = None
                     ) -> tuple[np.ndarray | None, Checkpoints]:
-        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
-                                             keep_discriminator, weights, traj, make_env)
+        if traj is None or make_env is None:
+            raise ValueError(f"{self.name} needs each transition's trajectory and the target")
+        reference, cap = demonstration_length(traj, weights)
+        state_gap = None
+        if self.judge == "states":
+            state_gap = StateGap.of(s, weights, seed)
+        elif self.judge == "ends":
+            state_gap = StateGap.of_ends(s, weights, traj, seed)
+        return weights, Checkpoints(
+            None, self.checkpoint_every, total, seed, keep_discriminator=keep_discriminator,
+            rule=self.name, probe=_probe(make_env, seed), reference_length=reference,
+            length_cap=cap, judge=self.judge, state_gap=state_gap)
 
 
-def _probing_checkpoints(rule: str, every: int, total: int, seed: int,
-                         keep_discriminator: bool, weights: np.ndarray | None,
-                         traj: np.ndarray | None, make_env: MakeEnv | None,
-                         states: np.ndarray | None = None, judge: str = "length"
-                         ) -> Checkpoints:
-    """The closest_* rules' checkpoints: probed on the target, judged against the weighted
-    demonstrations' mean length, or (``judge`` states / ends, given their ``states``)
-    against their states or end states."""
-    if traj is None or make_env is None:
-        raise ValueError(f"{rule} needs each transition's trajectory and the target")
-    reference, cap = demonstration_length(traj, weights)
-    return Checkpoints(None, every, total, seed, keep_discriminator=keep_discriminator,
-                       rule=rule, probe=_probe(make_env, seed), reference_length=reference,
-                       length_cap=cap,
-                       state_gap=(StateGap.of(states, weights, seed)
-                                  if judge == "states" and states is not None else None),
-                       end_gap=(StateGap.of_ends(states, weights, traj, seed)
-                                if judge == "ends" and states is not None else None))
+@dataclass(frozen=True)
+class ClosestLength(_ProbingRule):
+    """``select: closest_length``: the checkpoint whose deterministic episodes' mean length is
+    closest to the demonstrations' kept."""
+
+    name: ClassVar[str] = "closest_length"
+    judge: ClassVar[str] = "length"
+
+
+@dataclass(frozen=True)
+class ClosestStates(_ProbingRule):
+    """``select: closest_states``: of the checkpoints whose deterministic episodes last as
+    long as the demonstrations (within ``LENGTH_TIE``), the one whose states lie closest to
+    theirs (``StateGap``) kept."""
+
+    name: ClassVar[str] = "closest_states"
+    judge: ClassVar[str] = "states"
+
+
+@dataclass(frozen=True)
+class ClosestEnds(_ProbingRule):
+    """``select: closest_ends``: the checkpoint whose deterministic episodes end in states
+    closest to the demonstrations' end states (``StateGap.of_ends``) kept."""
+
+    name: ClassVar[str] = "closest_ends"
+    judge: ClassVar[str] = "ends"
 
 
 def _probe(make_env: MakeEnv, seed: int
@@ -411,60 +420,6 @@ def _probe(make_env: MakeEnv, seed: int
     """The closest_* rules' probe of one run: ``LENGTH_EPISODES`` deterministic episodes on
     the run's selection seeds."""
     return lambda act: probe_episodes(act, make_env, LENGTH_EPISODES, SELECT_SEED + 1000 * seed)
-
-
-@dataclass(frozen=True)
-class ClosestStates:
-    """``select: closest_states``: a checkpoint every ``checkpoint_every`` env steps; of those
-    whose deterministic episodes last as long as the demonstrations (within ``LENGTH_TIE``),
-    the one whose states lie closest to theirs (``StateGap``) kept; the probes need each
-    transition's trajectory (``traj``) and the target (``make_env``)."""
-
-    checkpoint_every: int
-    name: ClassVar[str] = "closest_states"
-
-    @classmethod
-    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestStates:
-        return cls(checkpoint_every)
-
-    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
-        return None
-
-    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
-                    held: np.ndarray | None, total: int, seed: int,
-                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
-                    make_env: MakeEnv | None = None
-                    ) -> tuple[np.ndarray | None, Checkpoints]:
-        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
-                                             keep_discriminator, weights, traj, make_env, s,
-                                             judge="states")
-
-
-@dataclass(frozen=True)
-class ClosestEnds:
-    """``select: closest_ends``: a checkpoint every ``checkpoint_every`` env steps, the one
-    whose deterministic episodes end in states closest to the demonstrations' end states kept
-    (``StateGap.of_ends``); the probes need each transition's trajectory (``traj``) and the
-    target (``make_env``)."""
-
-    checkpoint_every: int
-    name: ClassVar[str] = "closest_ends"
-
-    @classmethod
-    def from_settings(cls, checkpoint_every: int, holdout: float) -> ClosestEnds:
-        return cls(checkpoint_every)
-
-    def held_out(self, traj: np.ndarray, seed: int) -> np.ndarray | None:
-        return None
-
-    def checkpoints(self, s: np.ndarray, s_next: np.ndarray, weights: np.ndarray | None,
-                    held: np.ndarray | None, total: int, seed: int,
-                    keep_discriminator: bool = False, traj: np.ndarray | None = None,
-                    make_env: MakeEnv | None = None
-                    ) -> tuple[np.ndarray | None, Checkpoints]:
-        return weights, _probing_checkpoints(self.name, self.checkpoint_every, total, seed,
-                                             keep_discriminator, weights, traj, make_env, s,
-                                             judge="ends")
 
 
 Selection = KeepLast | LeastDistinguishable | ClosestLength | ClosestStates | ClosestEnds
