@@ -100,6 +100,7 @@ dac:
     reward: logit
     reward_clip: 10.0
     terminal: absorbing
+    standardise_by: all
 transfer:
   steps: 300000
   algorithm: ppo_gail

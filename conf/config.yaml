@@ -120,6 +120,8 @@ dac:                     # the off-policy imitator (imitate/transfer.algorithm: 
     reward: logit        # log(1 - D) - log D (DAC) | positive: -log D
     reward_clip: 10.0
     terminal: absorbing  # end | bootstrap | absorbing, as gail.terminal
+    standardise_by: all  # all | weighted, as gail.standardise_by (and the generator's input
+                         # with normalise_obs)
 
 transfer:                # one GAIL per cluster in the target env (§4.2)
   steps: 600000          # env steps per cluster (the authors: 15000 x 2000 = 3e7)

@@ -368,3 +368,27 @@ def test_gail_standardises_by_weight_only_when_told(monkeypatch):
     assert seen[0] is None and np.array_equal(seen[1], w)
     with pytest.raises(Exception, match="standardise_by"):
         GAILConfig(standardise_by="cluster")
+
+
+def test_dac_standardises_by_weight_only_when_told(monkeypatch):
+    """dac.discriminator.standardise_by does for DAC's D what gail.standardise_by does for
+    PPO-GAIL's."""
+    import oodil.adversarial.dac as dac
+    from oodil.config.settings import DACConfig, DiscriminatorConfig
+
+    seen = []
+
+    def spy(*args, **kwargs):
+        seen.append(args[6] if len(args) > 6 else kwargs.get("weights"))
+        raise RuntimeError("stop")
+
+    monkeypatch.setattr(dac, "adversary_for", spy)
+    s = np.zeros((4, 6), np.float32)
+    w = np.array([1.0, 0.0, 2.0, 0.0])
+    for by in ("all", "weighted"):
+        cfg = DACConfig(discriminator=DiscriminatorConfig(terminal="end", standardise_by=by))
+        with pytest.raises(RuntimeError, match="stop"):
+            dac.train_dac(lambda n: DrivingVectorEnv(n), s, s, w, cfg, 64, seed=0)
+    assert seen[0] is None and np.array_equal(seen[1], w)
+    with pytest.raises(Exception, match="standardise_by"):
+        DiscriminatorConfig(standardise_by="cluster")

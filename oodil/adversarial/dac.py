@@ -46,7 +46,7 @@ from oodil.adversarial.gail import EnvFactory, standardised_input
 from oodil.adversarial.selection import SAMPLE, Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import DACConfig, SACConfig
-from oodil.data.standardise import mean_and_std
+from oodil.data.standardise import counted_by, mean_and_std
 from oodil.runtime.progress import silence_sb3
 
 Relabel = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]  # s, s', terminated
@@ -192,13 +192,15 @@ def train_dac(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     demo = DemoBatches(demo_s, demo_next, weights, demo_terminal, absorbing, rng)
+    by_weight = counted_by(dis.standardise_by, weights)
     disc = adversary_for(demo_s, demo_next, dis, "dac.discriminator.terminal",
-                         init_discriminator, disc_scaling)
+                         init_discriminator, disc_scaling, by_weight)
     relabel = relabelling(AdversarialReward(disc, dis, gen.gamma), absorbing)
     venv = ImitationVecEnv(make_env(gen.n_envs), None,
                            bootstrap_terminal=dis.terminal == "bootstrap", record=False)
     venv.seed(seed)
-    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32)))
+    policy_kwargs = (standardised_input(*mean_and_std(np.asarray(demo_s, dtype=np.float32),
+                                                      by_weight))
                      if gen.normalise_obs else {})
     model = (make_sac(gen, venv, seed, policy_kwargs) if init_policy is None
              else continue_sac(init_policy, gen, venv))

@@ -34,7 +34,7 @@ from oodil.adversarial.discriminator import TransitionDiscriminator
 from oodil.adversarial.selection import Checkpoints
 from oodil.adversarial.vec_env import ImitationVecEnv
 from oodil.config.settings import GAILConfig
-from oodil.data.standardise import mean_and_std
+from oodil.data.standardise import counted_by, mean_and_std
 from oodil.runtime.model_files import register_policy_class
 from oodil.runtime.progress import silence_sb3
 
@@ -136,8 +136,7 @@ def train_gail(make_env: EnvFactory, demo_s: np.ndarray, demo_next: np.ndarray,
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     demo = DemoBatches(demo_s, demo_next, weights, demo_terminal, absorbing, rng)
-    by_weight = (None if cfg.standardise_by == "all" or weights is None
-                 else np.asarray(weights, dtype=np.float64))
+    by_weight = counted_by(cfg.standardise_by, weights)
     disc = adversary_for(demo_s, demo_next, cfg.discriminator, "gail.terminal",
                          init_discriminator, disc_scaling, by_weight)
     reward = AdversarialReward(disc, cfg.discriminator, cfg.gamma)

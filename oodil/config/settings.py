@@ -19,7 +19,7 @@ from oodil.data.limits import read_yaml_file
 
 T = TypeVar("T")
 TERMINAL_MODES = ("end", "bootstrap", "absorbing")
-STANDARDISE_BY = ("all", "weighted")  # gail.standardise_by (adversarial/gail.py)
+STANDARDISE_BY = ("all", "weighted")  # gail/dac.discriminator.standardise_by (data/standardise.py)
 REWARD_FORMS = ("positive", "logit")  # the policy's reward read from D (discriminator.py)
 EXECUTOR_KINDS = ("local", "ray")
 # transfer.score: how D_k becomes a weight (oodil/weighting/transferability.py)
@@ -292,7 +292,8 @@ class GAILConfig:
         return DiscriminatorConfig(hidden=self.disc_hidden, lr=self.disc_lr,
                                    updates=self.disc_updates, batch=self.disc_batch,
                                    grad_penalty=self.disc_grad_penalty, reward=self.reward,
-                                   reward_clip=self.reward_clip, terminal=self.terminal)
+                                   reward_clip=self.reward_clip, terminal=self.terminal,
+                                   standardise_by=self.standardise_by)
 
     @classmethod
     def from_params(cls, p: dict, overrides: dict | None = None,
@@ -322,9 +323,12 @@ class DiscriminatorConfig:
     reward: str = "logit"  # positive: -log D (>= 0); logit: log(1 - D) - log D
     reward_clip: float = 10.0
     terminal: str = "absorbing"  # end | bootstrap | absorbing (``gail.terminal``)
+    standardise_by: str = "all"  # all | weighted (``gail.standardise_by``); with
+    # dac.generator.normalise_obs the generator's input follows it too
 
     def __post_init__(self) -> None:
         check_choice("dac.discriminator.terminal", self.terminal, TERMINAL_MODES)
+        check_choice("dac.discriminator.standardise_by", self.standardise_by, STANDARDISE_BY)
         check_choice("dac.discriminator.reward", self.reward, REWARD_FORMS)
         require_at_least_one("dac.discriminator", self, "updates", "batch")
 

@@ -27,3 +27,11 @@ def mean_and_std(x: np.ndarray, weights: np.ndarray | None = None
     std = np.sqrt(np.average((x - mean) ** 2, axis=0, weights=w))
     std[std < MIN_STD] = 1.0
     return mean.astype(x.dtype), std.astype(x.dtype)
+
+
+def counted_by(rule: str, weights: np.ndarray | None) -> np.ndarray | None:
+    """The weights a network's input statistics count demonstration rows by under ``rule``
+    (``standardise_by``): all: None, every row alike; weighted: the sampling weights."""
+    if rule == "all" or weights is None:
+        return None
+    return np.asarray(weights, dtype=np.float64)
