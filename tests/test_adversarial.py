@@ -347,48 +347,39 @@ def test_standardising_by_weight_ignores_what_weighs_nothing():
     assert (plain.mean.numpy() > 30).all()
 
 
-def test_gail_standardises_by_weight_only_when_told(monkeypatch):
-    """gail.standardise_by: weighted hands the sampling weights to D's scaling; all (the
-    default) hands none; another value is refused."""
-    import oodil.adversarial.gail as gail
-
-    seen = []
-
-    def spy(*args, **kwargs):
-        seen.append(args[6] if len(args) > 6 else kwargs.get("weights"))
-        raise RuntimeError("stop")
-
-    monkeypatch.setattr(gail, "adversary_for", spy)
-    s = np.zeros((4, 6), np.float32)
-    w = np.array([1.0, 0.0, 2.0, 0.0])
-    for by in ("all", "weighted"):
-        with pytest.raises(RuntimeError, match="stop"):
-            train_gail(lambda n: DrivingVectorEnv(n), s, s, w, GAILConfig(standardise_by=by),
-                       64, seed=0)
-    assert seen[0] is None and np.array_equal(seen[1], w)
-    with pytest.raises(Exception, match="standardise_by"):
-        GAILConfig(standardise_by="cluster")
+def _gail_standardised_by(by: str):
+    return GAILConfig(standardise_by=by)
 
 
-def test_dac_standardises_by_weight_only_when_told(monkeypatch):
-    """dac.discriminator.standardise_by does for DAC's D what gail.standardise_by does for
-    PPO-GAIL's."""
-    import oodil.adversarial.dac as dac
+def _dac_standardised_by(by: str):
     from oodil.config.settings import DACConfig, DiscriminatorConfig
 
+    return DACConfig(discriminator=DiscriminatorConfig(terminal="end", standardise_by=by))
+
+
+@pytest.mark.parametrize("module, trainer, settings", [
+    ("oodil.adversarial.gail", "train_gail", _gail_standardised_by),
+    ("oodil.adversarial.dac", "train_dac", _dac_standardised_by)])
+def test_trainers_standardise_by_weight_only_when_told(monkeypatch, module, trainer, settings):
+    """standardise_by: weighted hands the sampling weights to D's scaling (gail.standardise_by
+    for PPO-GAIL, dac.discriminator.standardise_by for DAC); all (the default) hands none;
+    another value is refused."""
+    import importlib
+
+    trainers = importlib.import_module(module)
     seen = []
 
     def spy(*args, **kwargs):
         seen.append(args[6] if len(args) > 6 else kwargs.get("weights"))
         raise RuntimeError("stop")
 
-    monkeypatch.setattr(dac, "adversary_for", spy)
+    monkeypatch.setattr(trainers, "adversary_for", spy)
     s = np.zeros((4, 6), np.float32)
     w = np.array([1.0, 0.0, 2.0, 0.0])
     for by in ("all", "weighted"):
-        cfg = DACConfig(discriminator=DiscriminatorConfig(terminal="end", standardise_by=by))
         with pytest.raises(RuntimeError, match="stop"):
-            dac.train_dac(lambda n: DrivingVectorEnv(n), s, s, w, cfg, 64, seed=0)
+            getattr(trainers, trainer)(lambda n: DrivingVectorEnv(n), s, s, w, settings(by),
+                                       64, seed=0)
     assert seen[0] is None and np.array_equal(seen[1], w)
     with pytest.raises(Exception, match="standardise_by"):
-        DiscriminatorConfig(standardise_by="cluster")
+        settings("cluster")
