@@ -189,6 +189,31 @@ def test_a_curve_plot_without_curves_is_drawn_without_a_warning(tmp_path):
     assert (tmp_path / "curves.png").stat().st_size > 1_000
 
 
+def test_the_sampling_column_shows_where_the_batches_went_over_the_runs(tmp_path):
+    """ESS share, second-half mass and mass on `transferable` are each the runs' mean; a run
+    written before the transferable mass was recorded leaves that figure out, not a zero."""
+    from oodil.reporting.tables import to_markdown
+
+    def sampling(ess: float, half: float, transferable: float | None) -> dict:
+        out = {"ess_trajectories": ess * 100, "trajectories": 100, "mass_second_half": half}
+        return out if transferable is None else {**out, "mass_transferable": transferable}
+
+    for name, batches in {"new": [(0.10, 0.50, 0.40), (0.20, 0.40, 0.60)],
+                          "old": [(0.10, 0.50, None), (0.20, 0.40, 0.60)]}.items():
+        for i, (ess, half, mass) in enumerate(batches):
+            folder = tmp_path / name / f"r{i}"
+            folder.mkdir(parents=True)
+            (folder / "evaluate.json").write_text(json.dumps(_evaluate(
+                [10, 10, 250, 250], {"ours": [1000.0 + i]})))
+            (folder / "transfer.json").write_text(json.dumps(
+                {"ours": {"roc_auc": 0.9, "sampling": sampling(ess, half, mass)}}))
+    new = to_markdown(table_rows(runs_from_paths([tmp_path / "new"]), ROLES, reps=200), "ours")
+    assert "mass on 2nd halves, mass on `transferable` |" in new
+    assert "| 0.15, 0.45, 0.50 |" in new
+    old = to_markdown(table_rows(runs_from_paths([tmp_path / "old"]), ROLES, reps=200), "ours")
+    assert "mass on `transferable`" not in old and "| 0.15, 0.45 |" in old
+
+
 def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
     from oodil.reporting.document import render_document
 

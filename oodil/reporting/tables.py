@@ -38,7 +38,7 @@ SCORE_PARTS = ("mean", "std", "iqm", "ci_low", "ci_high", "poi", "poi_low", "poi
 FIELDS = ["scenario", "composition", "method", "n",
           *(f"{name}_{part}" for name in SCORES for part in SCORE_PARTS),
           "roc_auc", "weight_env_steps", "final_env_steps", "final_seeds", "run_seconds",
-          "ess_share", "second_half", "paper_mean", "paper_std"]
+          "ess_share", "second_half", "transferable_mass", "paper_mean", "paper_std"]
 
 
 @dataclass(frozen=True)
@@ -183,6 +183,9 @@ def table_rows(runs: list[Run], comparison: Comparison, reps: int = 50_000) -> l
                      "second_half": round(float(np.mean([s["mass_second_half"]
                                                          for s in sampling])), 3)
                      if sampling else None,
+                     "transferable_mass": round(float(np.mean(
+                         [s["mass_transferable"] for s in sampling])), 3)
+                     if sampling and all("mass_transferable" in s for s in sampling) else None,
                      "paper_mean": None if paper is None else paper[0],
                      "paper_std": None if paper is None else paper[1]})
     return sorted(rows, key=lambda r: (r["scenario"], _comp_key(r["composition"]), r["method"]))
@@ -227,8 +230,9 @@ def to_markdown(rows: list[dict], proposed: str, level: int = 2) -> str:
     and success (IQM [95 % CI] and mean ± std over replicates), the probability that it
     improves on the method, the weights' ROC-AUC against ``transferable`` at the env steps
     they cost, where the runs carry them the sampling diagnostics (effective sample size as a
-    share of the trajectories, mass on trajectories' second halves), and the paper's
-    return."""
+    share of the trajectories, mass on trajectories' second halves and, from the labels, on
+    the `transferable` ones: the share of demonstration batches that the target can follow),
+    and the paper's return."""
     out = io.StringIO()
     for scenario, comp in dict.fromkeys((r["scenario"], r["composition"]) for r in rows):
         mine = sorted((r for r in rows if (r["scenario"], r["composition"]) == (scenario, comp)),
@@ -243,7 +247,9 @@ def to_markdown(rows: list[dict], proposed: str, level: int = 2) -> str:
         if success:
             head += [f"P({proposed} > method): success"]
         head += ["ROC-AUC @ env steps of the weights"]
-        head += ["ESS / trajectories, mass on 2nd halves"] if sampling else []
+        transferable = any(r.get("transferable_mass") is not None for r in mine)
+        head += ["ESS / trajectories, mass on 2nd halves"
+                 + (", mass on `transferable`" if transferable else "")] if sampling else []
         head += ["paper"] if paper else []
         out.write(f"{'#' * level} {scenario}, composition {comp}\n\n| " + " | ".join(head) + " |\n|"
                   + "---|" * len(head) + "\n")
@@ -256,8 +262,7 @@ def to_markdown(rows: list[dict], proposed: str, level: int = 2) -> str:
                 cells.append(poi_text(r, "success"))
             cells.append(weights_text(r))
             if sampling:
-                cells.append("" if r.get("ess_share") is None
-                             else f"{r['ess_share']:.2f}, {r['second_half']:.2f}")
+                cells.append(sampling_text(r))
             if paper:
                 cells.append("" if r["paper_mean"] is None
                              else f"{r['paper_mean']:.0f} ± {r['paper_std']:.0f}")
@@ -283,6 +288,15 @@ def poi_text(r: dict, name: str) -> str:
     if r[f"{name}_poi"] is None:
         return ""
     return f"{r[f'{name}_poi']:.2f} [{r[f'{name}_poi_low']:.2f}, {r[f'{name}_poi_high']:.2f}]"
+
+
+def sampling_text(r: dict) -> str:
+    """"ESS share, second-half mass[, mass on transferable]" of a row, or empty."""
+    if r.get("ess_share") is None:
+        return ""
+    parts = [r["ess_share"], r["second_half"]]
+    parts += [] if r.get("transferable_mass") is None else [r["transferable_mass"]]
+    return ", ".join(f"{x:.2f}" for x in parts)
 
 
 def weights_text(r: dict) -> str:
