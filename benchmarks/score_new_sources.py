@@ -7,7 +7,8 @@ adapting rank them?
 Run from a trained default (Driving) pipeline. Generates about ``--steps`` transitions from three
 groups: **unseen dynamics** (two speeds no source drives, 2 and 3, and an obstacle layout no source
 has, at the target's speed), **the pool's own sources** (new samples, other seeds) and **a new
-demonstrator** (the pure-pursuit rule on the pool's own dynamics). Scores them with the trained
+demonstrator** (the pure-pursuit rule on the pool's own dynamics; the own sources' new samples
+come from each source's own rule, controller and noise). Scores them with the trained
 models and the pool's novelty score (``oodil.weighting.scoring``, ``oodil.weighting.novelty``) and
 prints, per source, the share flagged ``far`` and the mean weight; whether >= 90 % of each
 unseen-dynamics source and <= 5 % of each own source are flagged; the ROC-AUC of trajectory weights
@@ -49,7 +50,8 @@ def new_sources(params: dict, steps: int) -> dict[str, tuple[str, DrivingSource]
                                                                 steps // 3 // len(UNSEEN)))
     for s in pool:
         out[s.name] = ("pool's own source", DrivingSource(s.name, s.dynamics,
-                                                          steps // 3 // len(pool)))
+                                                          steps // 3 // len(pool),
+                                                          s.demonstrator))
         name = f"{s.name}_pursuit"
         out[name] = ("new demonstrator", DrivingSource(name, s.dynamics,
                                                        steps // 3 // len(pool), PURSUIT))
