@@ -120,8 +120,9 @@ def signals_job(args: tuple) -> dict:
                                                seed, keep_discriminator=True)
     held_traj = np.unique(traj[held])
     lengths = np.bincount(traj, minlength=len(demos.offsets))[held_traj]
-    traj_w = np.array([w[traj == t][0] for t in held_traj])
-    demo_length = float((lengths * traj_w).sum() / traj_w.sum())
+    traj_w = (np.bincount(traj, weights=w, minlength=len(demos.offsets))
+              / np.maximum(np.bincount(traj, minlength=len(demos.offsets)), 1))[held_traj]
+    demo_length = float((lengths * traj_w).sum() / traj_w.sum())  # closest_length's reference
     start = time.perf_counter()
     result = imitator_for(settings, "imitate").train(
         env.make, s, s_next, train_w, steps, seed,
@@ -160,7 +161,10 @@ def signals_job(args: tuple) -> dict:
             "state_gap_det": round(gap, 4), "state_w1_det": round(w1, 4),
             "log_std_mean": None if log_std is None else round(float(log_std.mean()), 3)})
     return {"weights": weighting, "seed": seed, "holdout": holdout,
-            "train_seconds": round(seconds, 1), "demo_length": demo_length, "points": points}
+            "train_seconds": round(seconds, 1), "demo_length": demo_length,
+            "trajectories": {"length": lengths.tolist(),
+                             "mean_weight": [round(float(x), 6) for x in traj_w]},
+            "points": points}
 
 
 def main() -> None:
@@ -168,7 +172,8 @@ def main() -> None:
     parser.add_argument("--scenario", default="hopper")
     parser.add_argument("--demos", required=True, help="a validation pool with `transferable`")
     parser.add_argument("--weights", nargs="+", default=["oracle"],
-                        choices=["oracle", "naive_gail"])
+                        help="oracle, naive_gail or a transfer stage's weights file (*.parquet) "
+                             "of the same pool")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--steps", type=int, default=3_000_000)
     parser.add_argument("--checkpoints", type=int, default=16)

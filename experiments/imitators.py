@@ -35,10 +35,10 @@ from driving_bands import band_success  # experiments/driving_bands.py
 from oodil.adversarial.selection import selection_rule
 from oodil.config.compose import compose
 from oodil.config.settings import Settings
-from oodil.data import read_demos
+from oodil.data import read_demos, read_weights
 from oodil.imitators import imitator_for, load_policy
 from oodil.policy.evaluation import evaluate_policy
-from oodil.policy.imitation import ImitateJob, run_imitate_job
+from oodil.policy.imitation import ImitateJob, aligned_transitions, run_imitate_job
 from oodil.reporting.tables import format_table
 from oodil.runtime.parallel import run_jobs
 from oodil.scenarios import target_env
@@ -71,7 +71,8 @@ ARMS = {  # name -> overrides on the scenario's composed settings; ppo_gail_dac_
 @dataclass(frozen=True)
 class ValidationRun:
     """A scenario's composed settings and target, and a validation pool's transitions with
-    one method's weights: ``oracle`` (the ``transferable`` label) or ``naive_gail`` (all 1)."""
+    one method's weights: ``oracle`` (the ``transferable`` label), ``naive_gail`` (all 1) or
+    a weights file (``*.parquet``: a transfer stage's, on the same pool)."""
 
     settings: Settings
     env: object
@@ -88,8 +89,11 @@ def validation_run(scenario: str, overrides: list[str], weighting: str,
     demos = read_demos(demos_path)
     s, s_next = demos.transitions()
     _, traj = demos.transition_index()
-    w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
-         else np.ones(len(s)))
+    if weighting.endswith(".parquet"):
+        w = aligned_transitions(demos, read_weights(weighting))[2]
+    else:
+        w = (demos.transferable[traj].astype(np.float64) if weighting == "oracle"
+             else np.ones(len(s)))
     return ValidationRun(Settings.from_params(params), target_env(params), demos, s, s_next,
                          traj, w)
 
