@@ -172,7 +172,8 @@ imitate:                 # final GAIL with demonstrations sampled ∝ weight (Eq
   select: last           # the policy kept: last | least_distinguishable (the checkpoint whose
                          # own rollouts a fresh classifier tells apart least well from held-out
                          # demonstrations) | closest_length (whose 10 deterministic episodes
-                         # last as long as the weighted demonstrations on average) |
+                         # last as long as the demonstrations on average, each trajectory
+                         # weighed by its mean weight squared) |
                          # closest_states (of those as long as theirs, within 1 %, whose 10
                          # visit states closest to theirs, per-dim 1-Wasserstein) |
                          # closest_ends (whose 10 end in states closest to where theirs end);

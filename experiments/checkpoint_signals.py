@@ -39,6 +39,7 @@ from imitators import validation_run  # experiments/imitators.py: the same pools
 
 from oodil.adversarial.selection import (
     Checkpoints,
+    demonstration_length,
     features,
     selection_rule,
     two_sample_auc,
@@ -122,7 +123,7 @@ def signals_job(args: tuple) -> dict:
     lengths = np.bincount(traj, minlength=len(demos.offsets))[held_traj]
     traj_w = (np.bincount(traj, weights=w, minlength=len(demos.offsets))
               / np.maximum(np.bincount(traj, minlength=len(demos.offsets)), 1))[held_traj]
-    demo_length = float((lengths * traj_w).sum() / traj_w.sum())  # closest_length's reference
+    demo_length = demonstration_length(traj[held], w[held])[0]  # closest_length's reference
     start = time.perf_counter()
     result = imitator_for(settings, "imitate").train(
         env.make, s, s_next, train_w, steps, seed,

@@ -7,7 +7,9 @@
 # each of ours, naive_gail, fmdp and oracle. Fresh seeds: 0 and 1 chose settings, 2-4 ran the
 # 1M grid and 5-7 the full grid (hopper_table2*.yaml, kept as the record of those runs).
 # Frozen 2026-12-24 before its first run. Longest first: two runs side by side take the
-# compositions in this order.
+# compositions in this order. On 2026-12-25 closest_length's reference changed (each
+# trajectory weighed by its mean weight squared; docs/protocol.md): the ours and fmdp runs
+# made before it are in results/sweeps/hopper_table2_frozen_first_reference/, and run again.
 scenario: hopper
 compositions:
   "1:1:50:50": [hopper.trajectories.gravity_2=500, hopper.trajectories.gravity_1=500]

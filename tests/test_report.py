@@ -235,6 +235,20 @@ def test_a_baselines_grid_is_timed_apart_and_merged_into_its_cells(tmp_path):
     assert len(rows) == 1 and "3400 [3300, 3500]" in rows[0]  # oracle beside ours, one row
 
 
+def test_a_summary_line_without_the_proposed_method_counts_replicates_not_folders(tmp_path):
+    """Split runs (one method per folder): n is the number of runs of a role, not of folders."""
+    from oodil.reporting.document import render_document
+
+    for i, (g, o) in enumerate([(1000, 3300), (1200, 3500), (900, 3400)]):
+        for method, value in (("naive_gail", g), ("oracle", o)):
+            _write_run(tmp_path / "split" / f"hopper_{method}_seed{i}" / "metrics",
+                       _evaluate([10, 10, 250, 250], {method: [value]}), {method: 0.5})
+    summary = render_document(f"<!-- oodil summary {tmp_path / 'split'} -->\n"
+                              "<!-- end oodil report -->\n", tmp_path / "docs", ROLES)
+    row = next(line for line in summary.splitlines() if line.startswith("| hopper"))
+    assert row.startswith("| hopper 1:1:25:25 | 3 | return | – | 1033 [900, 1200] | 3400 [")
+
+
 def test_mixed_results_are_called_within_noise():
     from oodil.reporting.document import verdict
 

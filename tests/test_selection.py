@@ -209,13 +209,19 @@ class _ConstantPolicy(torch.nn.Module):
         return np.full((len(obs), 1), float(self.length.detach())), None
 
 
-def test_demonstration_length_weighs_each_trajectory_by_its_mean_weight():
+def test_demonstration_length_weighs_each_trajectory_by_its_mean_weight_squared():
+    """0/1 and equal weights give the plain mean length of the trajectories kept; graded ones
+    lean to the most trusted (a trajectory's weight is its transitions' mean)."""
     from oodil.adversarial.selection import demonstration_length
 
     traj = np.repeat([0, 1, 2], [10, 30, 20])
     assert demonstration_length(traj, None) == (20.0, 30)
-    w = np.concatenate([np.ones(10), np.zeros(30), np.full(20, 3.0)])
-    assert demonstration_length(traj, w) == ((10 * 1 + 20 * 3) / 4, 20)  # 30 weighs 0
+    assert demonstration_length(traj, np.full(60, 1e-200))[0] == pytest.approx(20.0)  # scale-free
+    labels = np.concatenate([np.ones(10), np.zeros(30), np.ones(20)])
+    assert demonstration_length(traj, labels) == (15.0, 20)  # 30 weighs 0
+    w = np.concatenate([np.ones(10), np.zeros(30), np.r_[np.full(10, 2.0), np.full(10, 4.0)]])
+    # mean weights 1, 0, 3: (10 * 1 + 20 * 9) / (1 + 9), not (10 * 1 + 20 * 3) / 4 = 17.5
+    assert demonstration_length(traj, w) == (pytest.approx(19.0), 20)
     with pytest.raises(ValueError, match="weighs 0"):
         demonstration_length(traj, np.zeros(60))
 

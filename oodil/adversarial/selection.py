@@ -9,7 +9,9 @@ the checkpoint whose deterministic episodes last as long as the demonstrations d
   that no evaluation uses, and their mean length (each capped at the longest demonstration's)
   is recorded, with the env steps it cost; the reward is never read;
 - the kept checkpoint is the one whose mean length is closest to the demonstrations' mean
-  trajectory length, each trajectory weighed by its mean weight (ties: the later checkpoint).
+  trajectory length, each trajectory weighed by the square of its mean weight (ties: the later
+  checkpoint): for 0/1 and equal weights the plain mean of the trajectories kept, and under
+  graded weights nearest the ones trusted most (docs/protocol.md, the length reference).
   Nothing is held out: the discriminator never learns from lengths.
 
 ``closest_states`` probes the same way and, among the checkpoints whose mean length is within
@@ -155,15 +157,16 @@ class StateGap:
 
 
 def demonstration_length(traj: np.ndarray, weights: np.ndarray | None) -> tuple[float, int]:
-    """(mean trajectory length in transitions, each trajectory weighed by its mean transition
-    weight; the longest weighed trajectory's length), from one trajectory index per
-    transition."""
+    """(mean trajectory length in transitions, each trajectory weighed by the square of its
+    mean transition weight; the longest weighed trajectory's length), from one trajectory index
+    per transition."""
     _, index, lengths = np.unique(traj, return_inverse=True, return_counts=True)
     w = np.ones(len(traj)) if weights is None else np.asarray(weights, dtype=np.float64)
     traj_w = np.bincount(index, weights=w) / lengths
     if not traj_w.sum() > 0:
         raise ValueError("closest_length: every demonstration weighs 0")
-    return float((lengths * traj_w).sum() / traj_w.sum()), int(lengths[traj_w > 0].max())
+    square = (traj_w / traj_w.max()) ** 2  # scaled first: tiny weights do not underflow
+    return float((lengths * square).sum() / square.sum()), int(lengths[traj_w > 0].max())
 
 
 def two_sample_auc(demo: np.ndarray, policy: np.ndarray, seed: int) -> float:

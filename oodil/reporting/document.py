@@ -109,7 +109,8 @@ def render_block(paths: list[str], figures_dir: Path, comparison: Comparison,
 
 def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[str]:
     """One line per (scenario, composition) over the runs under all of ``paths``: n
-    (replicates of the proposed method), the headline score's IQM [95 % CI] of the proposed
+    (replicates of the proposed method; without it, of the role with most), the headline
+    score's IQM [95 % CI] of the proposed
     method, the baseline and the upper bound, the verdict on the proposed method against the
     baseline, and the paper's result."""
     proposed, baseline, upper = comparison.proposed, comparison.baseline, comparison.upper_bound
@@ -130,7 +131,9 @@ def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[
         label = f"{cell[0]} {cell[1]}"
         if budgets[cell[:2]] > 1:  # one composition at two budgets: a line each, named
             label += f" ({final_budget_text(cell[2])} final)"
-        cells = [label, str(len(mine) if ours is None else len(ours)), score]
+        counted = [values for values in columns if values is not None]
+        n = len(ours) if ours is not None else max(map(len, counted), default=len(mine))
+        cells = [label, str(n), score]  # replicates: one method's runs, not all the folders
         cells += ["–" if values is None else iqm_text(values, score, reps)
                   for values in columns]
         if ours is None or naive is None:
