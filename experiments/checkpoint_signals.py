@@ -119,10 +119,8 @@ def signals_job(args: tuple) -> dict:
         held, train_w = np.ones(len(s), dtype=bool), w
         checkpoints = Checkpoints.from_holdout(s, s_next, w, steps // n_checkpoints, steps,
                                                seed, keep_discriminator=True)
-    held_traj = np.unique(traj[held])
-    lengths = np.bincount(traj, minlength=len(demos.offsets))[held_traj]
-    traj_w = (np.bincount(traj, weights=w, minlength=len(demos.offsets))
-              / np.maximum(np.bincount(traj, minlength=len(demos.offsets)), 1))[held_traj]
+    _, index, lengths = np.unique(traj[held], return_inverse=True, return_counts=True)
+    traj_w = np.bincount(index, weights=w[held]) / lengths  # each held trajectory's mean weight
     demo_length = demonstration_length(traj[held], w[held])[0]  # closest_length's reference
     start = time.perf_counter()
     result = imitator_for(settings, "imitate").train(

@@ -6,11 +6,12 @@ Reads a `checkpoint_signals.py` result (its runs' checkpoints: the deterministic
 selection seeds, the true return on evaluation seeds; and each run's trajectories: length and
 mean weight) and prints, per run, the checkpoint each candidate keeps and its true return:
 
-- ``weight``: the frozen reference, Σ L·w / Σ w over trajectories (w: a trajectory's mean
-  weight), as `oodil.adversarial.selection.demonstration_length` computes it;
+- ``weight``: the reference frozen until 2026-12-25, Σ L·w / Σ w over trajectories (w: a
+  trajectory's mean weight);
 - ``weight_squared``: Σ L·w² / Σ w², the same for 0/1 and uniform weights (so `oracle` and
-  `naive_gail` keep what they keep today) and nearer the trajectories the weights trust most
-  where they are graded;
+  `naive_gail` keep what they kept) and nearer the trajectories the weights trust most where
+  they are graded; chosen 2026-12-25, and what
+  `oodil.adversarial.selection.demonstration_length` computes since;
 - ``mass``: Σ L·m / Σ m with m = w·L, the length as the demonstration batches see it;
 - ``last``: the last checkpoint.
 
