@@ -18,42 +18,31 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from length_reference import kept_index, references  # experiments/length_reference.py
 
 from oodil.adversarial.selection import demonstration_length
 from oodil.data.demos import read_demos
 from oodil.weighting.methods.fixed import METHODS
 
 
-def reference_before_the_change(traj: np.ndarray, weights: np.ndarray) -> float:
-    """The frozen rule of 2026-12-24: Σ L·w / Σ w over trajectories, w = mean weight."""
-    _, index, lengths = np.unique(traj, return_inverse=True, return_counts=True)
-    traj_w = np.bincount(index, weights=weights) / lengths
-    return float((lengths * traj_w).sum() / traj_w.sum())
-
-
-def kept_index(lengths: list[float], reference: float) -> int:
-    """``Checkpoints.choose`` for ``closest_length``: the smallest gap, ties to the later."""
-    gaps = [abs(n - reference) / reference for n in lengths]
-    return min(range(len(gaps)), key=lambda i: (gaps[i], -i))
-
-
 def replay(run: Path, demos_path: Path) -> dict:
     (name,) = yaml.safe_load((run / "params.yaml").read_text())["methods"]
     method = next(m for m in METHODS if m.name == name)
     demos = read_demos(demos_path)
+    trajectory_weights = method.weight(demos)
     _, traj = demos.transition_index()
-    weights = method.weight(demos)[traj].astype(np.float64)
-    old = reference_before_the_change(traj, weights)
-    new, _ = demonstration_length(traj, weights)
-    per_seed = json.loads((run / "metrics" / "evaluate.json").read_text())
-    per_seed = per_seed["methods"][method.name]["per_seed"][0]
+    transitions = demos.lengths - 1  # closest_length counts a trajectory's transitions
+    old = references(transitions, trajectory_weights)["weight"]  # the rule of 2026-12-24
+    new, _ = demonstration_length(traj, trajectory_weights[traj].astype(np.float64))
+    evaluated = json.loads((run / "metrics" / "evaluate.json").read_text())
+    (per_seed,) = evaluated["methods"][method.name]["per_seed"]
     rows = per_seed["checkpoints"]
-    lengths = [row["episode_length"] for row in rows]
+    lengths = np.array([row["episode_length"] for row in rows])
     recorded_gap_error = max(abs(abs(n - old) / old - row["length_gap"])
                              for n, row in zip(lengths, rows, strict=True))
     return {"run": run.name, "method": method.name, "reference_before": old,
             "reference_now": new, "bit_identical": old == new,
-            "recorded_gaps_match_the_old_reference": recorded_gap_error < 1e-3,
+            "recorded_gaps_match_the_old_reference": bool(recorded_gap_error < 1e-3),
             "kept_step_recorded": per_seed["kept_step"],
             "kept_step_now": rows[kept_index(lengths, new)]["step"]}
 
