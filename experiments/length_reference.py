@@ -15,8 +15,8 @@ mean weight) and prints, per run, the checkpoint each candidate keeps and its tr
 - ``mass``: Σ L·m / Σ m with m = w·L, the length as the demonstration batches see it;
 - ``last``: the last checkpoint.
 
-Ties go to the later checkpoint, as in the rule. The true return is read for judging only: run
-it on a validation pool.
+The choice is the rule's own (`oodil.adversarial.selection`). The true return is read for
+judging only: run it on a validation pool.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from oodil.adversarial.selection import length_gaps, lowest_later
 from oodil.reporting.tables import format_table
 
 
@@ -39,12 +40,11 @@ def references(lengths: np.ndarray, weights: np.ndarray) -> dict[str, float]:
 
 
 def kept_index(lengths: np.ndarray, reference: float | None) -> int:
-    """The checkpoint whose length is closest to ``reference`` (the later one on a tie); the
-    last where ``reference`` is None."""
+    """The checkpoint `closest_length` keeps for ``reference`` (its own rule); the last where
+    ``reference`` is None."""
     if reference is None:
         return len(lengths) - 1
-    gaps = np.abs(lengths - reference)
-    return int(np.flatnonzero(gaps == gaps.min())[-1])
+    return lowest_later(length_gaps(lengths, reference))
 
 
 def main() -> None:

@@ -10,6 +10,8 @@ from oodil.adversarial.selection import (
     Checkpoints,
     LeastDistinguishable,
     holdout_mask,
+    length_gaps,
+    lowest_later,
     two_sample_auc,
 )
 from oodil.config.settings import GAILConfig, ImitateSettings
@@ -224,6 +226,13 @@ def test_demonstration_length_weighs_each_trajectory_by_its_mean_weight_squared(
     assert demonstration_length(traj, w) == (pytest.approx(19.0), 20)
     with pytest.raises(ValueError, match="weighs 0"):
         demonstration_length(traj, np.zeros(60))
+
+
+def test_every_rule_keeps_the_lowest_score_and_the_later_checkpoint_on_a_tie():
+    assert lowest_later([0.3, 0.1, 0.2, 0.1]) == 3
+    assert lowest_later([0.3, 0.1, 0.2, 0.1], candidates=[0, 2]) == 2
+    assert length_gaps([5, 12, 18], 12.0) == [7 / 12, 0.0, 0.5]
+    assert lowest_later(length_gaps([5, 14, 10], 12.0)) == 2  # 10 and 14 tie: the later
 
 
 def test_closest_length_keeps_the_checkpoint_whose_episodes_last_as_the_demos_do():

@@ -52,7 +52,7 @@ checkpoint, which needs the reward).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -65,6 +65,18 @@ STATE_SAMPLE = 16384  # demonstration states drawn ∝ weight for closest_states
 LENGTH_TIE = 0.01  # closest_states: length gaps within this of the smallest count as a tie
 SELECT_SEED = 2_000_000_000  # their first seed, + 1000 per run seed: no evaluation's seeds
 MakeEnv = Callable[[int], object]  # n -> a vector env of n copies of the target
+
+
+def lowest_later(scores: Sequence[float], candidates: Iterable[int] | None = None) -> int:
+    """The index of the lowest score among ``candidates`` (every index where None); ties go to
+    the later checkpoint."""
+    indices = range(len(scores)) if candidates is None else candidates
+    return min(indices, key=lambda i: (scores[i], -i))
+
+
+def length_gaps(lengths: Sequence[float], reference: float) -> list[float]:
+    """Each checkpoint's mean episode length's distance to ``reference``, as a share of it."""
+    return [abs(float(n) - reference) / reference for n in lengths]
 
 
 def holdout_mask(traj: np.ndarray, share: float, seed: int) -> np.ndarray:
@@ -284,22 +296,21 @@ class Checkpoints:
         if not self.steps:
             raise ValueError("no checkpoint was recorded")
         if self.probe is not None:
-            gaps = [abs(n - self.reference_length) / self.reference_length
-                    for n in self.lengths]
+            gaps = length_gaps(self.lengths, self.reference_length)
             rows = [{"step": step, "episode_length": round(n, 1), "length_gap": round(gap, 4)}
                     for step, n, gap in zip(self.steps, self.lengths, gaps, strict=True)]
             if self.judge == "length":
-                return min(range(len(gaps)), key=lambda i: (gaps[i], -i)), rows
-            candidates = (range(len(gaps)) if self.judge == "ends" else  # states: among ties
+                return lowest_later(gaps), rows
+            candidates = (None if self.judge == "ends" else  # states: among the length ties
                           [i for i, gap in enumerate(gaps) if gap <= min(gaps) + LENGTH_TIE])
             column = "end_gap" if self.judge == "ends" else "state_gap"
             for row, gap in zip(rows, self.gaps, strict=True):
                 row[column] = round(gap, 4)
-            return min(candidates, key=lambda i: (self.gaps[i], -i)), rows
+            return lowest_later(self.gaps, candidates), rows
         scores = [two_sample_auc(self.demo, sample, self.seed) for sample in self.samples]
-        best = min(range(len(scores)), key=lambda i: (scores[i], -i))
-        return best, [{"step": step, "distinguishability": round(score, 4)}
-                      for step, score in zip(self.steps, scores, strict=True)]
+        rows = [{"step": step, "distinguishability": round(score, 4)}
+                for step, score in zip(self.steps, scores, strict=True)]
+        return lowest_later(scores), rows
 
 
 @dataclass(frozen=True)

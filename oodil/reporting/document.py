@@ -110,9 +110,8 @@ def render_block(paths: list[str], figures_dir: Path, comparison: Comparison,
 def render_summary(paths: list[str], comparison: Comparison, reps: int) -> list[str]:
     """One line per (scenario, composition) over the runs under all of ``paths``: n
     (replicates of the proposed method; without it, of the role with most), the headline
-    score's IQM [95 % CI] of the proposed
-    method, the baseline and the upper bound, the verdict on the proposed method against the
-    baseline, and the paper's result."""
+    score's IQM [95 % CI] of the proposed method, the baseline and the upper bound, the
+    verdict on the proposed method against the baseline, and the paper's result."""
     proposed, baseline, upper = comparison.proposed, comparison.baseline, comparison.upper_bound
     head = ["scenario, composition", "n", "score", f"`{proposed}`", f"`{baseline}`",
             f"`{upper}`", f"P({proposed} > {baseline})", "the paper"]
