@@ -13,10 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
-from oodil.data.atomic import atomic_path
-from oodil.data.demos import FORMAT_VERSION, DataError, Problem, open_parquet
+from oodil.data.atomic import write_parquet
+from oodil.data.demos import FORMAT_VERSION, DataError, missing_columns, open_parquet
 
 ASSIGNMENTS_SCHEMA = pa.schema([
     ("traj_id", pa.int64()), ("cluster", pa.int32()), ("distance", pa.float32()),
@@ -53,17 +52,16 @@ class Assignments:
 
 
 def write_assignments(path: str | os.PathLike, assignments: Assignments) -> None:
-    with atomic_path(path) as tmp:
-        pq.write_table(assignments.to_table(), tmp, compression="zstd")
+    write_parquet(path, assignments.to_table())
 
 
 def read_assignments(path: str | os.PathLike) -> Assignments:
     table, problems = open_parquet(Path(path))
     if table is None:
         raise DataError(path, problems)
-    missing = [c for c in ("traj_id", "cluster") if c not in table.column_names]
+    missing = missing_columns(table, ("traj_id", "cluster"))
     if missing:
-        raise DataError(path, [Problem(c, "required column is missing") for c in missing])
+        raise DataError(path, missing)
     n = table.num_rows
 
     def col(name: str, default: object, dtype: type) -> np.ndarray:

@@ -81,6 +81,14 @@ def write_json(path: str | os.PathLike, obj: Any) -> None:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
+def write_parquet(path: str | os.PathLike, table: Any) -> None:
+    """Write an Arrow table as zstd-compressed Parquet, atomically."""
+    import pyarrow.parquet as pq
+
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
+
+
 def save_figure(fig: Any, path: str | os.PathLike, dpi: int = 110) -> None:
     """Lay a matplotlib figure out, save it atomically (format taken from the final name) and
     release it: every figure ends this way."""

@@ -18,7 +18,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from oodil.data.atomic import atomic_path
+from oodil.data.atomic import write_parquet
 from oodil.data.limits import (
     FileKindError,
     LimitError,
@@ -242,8 +242,7 @@ def write_demos(path: str | os.PathLike, demos: Demonstrations) -> None:
     order = np.argsort(demos.traj_id, kind="stable")
     if not np.array_equal(order, np.arange(len(order))):
         demos = demos.select(order)
-    with atomic_path(path) as tmp:
-        pq.write_table(demos.to_table(), tmp, compression="zstd")
+    write_parquet(path, demos.to_table())
 
 
 def _first_tid(tids: np.ndarray, bad_rows: np.ndarray) -> int:
@@ -322,6 +321,12 @@ def _decoded_nbytes(column: pa.Array) -> int:
     return column.nbytes
 
 
+def missing_columns(table: pa.Table, required: tuple[str, ...]) -> list[Problem]:
+    """A problem for each of the ``required`` columns that ``table`` lacks."""
+    return [Problem(c, "required column is missing") for c in required
+            if c not in table.column_names]
+
+
 def open_parquet(path: Path) -> tuple[pa.Table | None, list[Problem]]:
     if not path.exists():
         return None, [Problem("<file>", f"no such file: {path}")]
@@ -346,9 +351,9 @@ def validate_table(table: pa.Table, obs_dim: int | None = None,
     problems: list[Problem] = []
     if table.num_rows == 0:
         return [Problem("<file>", "the file has no rows")], None
-    missing = [c for c in REQUIRED if c not in table.column_names]
+    missing = missing_columns(table, REQUIRED)
     if missing:
-        return [Problem(c, "required column is missing") for c in missing], None
+        return missing, None
 
     def is_int(t: pa.DataType) -> bool:
         return pa.types.is_integer(t)

@@ -13,10 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
-from oodil.data.atomic import atomic_path
-from oodil.data.demos import FORMAT_VERSION, DataError, Demonstrations, Problem, open_parquet
+from oodil.data.atomic import write_parquet
+from oodil.data.demos import (
+    FORMAT_VERSION,
+    DataError,
+    Demonstrations,
+    Problem,
+    missing_columns,
+    open_parquet,
+)
 
 WEIGHTS_SCHEMA = pa.schema([
     ("traj_id", pa.int64()), ("t", pa.int32()), ("cluster", pa.int32()),
@@ -79,11 +85,9 @@ class Weights:
 def write_weights(path: str | os.PathLike, weights: Weights,
                   trajectory_path: str | os.PathLike | None = None) -> None:
     """Write the per-transition file (and optionally the per-trajectory view), atomically."""
-    with atomic_path(path) as tmp:
-        pq.write_table(weights.to_table(), tmp, compression="zstd")
+    write_parquet(path, weights.to_table())
     if trajectory_path is not None:
-        with atomic_path(trajectory_path) as tmp:
-            pq.write_table(weights.trajectory_view(), tmp, compression="zstd")
+        write_parquet(trajectory_path, weights.trajectory_view())
 
 
 def read_weights(path: str | os.PathLike) -> Weights:
@@ -93,9 +97,9 @@ def read_weights(path: str | os.PathLike) -> Weights:
         raise DataError(path, problems)
     if table.num_rows == 0:
         raise DataError(path, [Problem("<file>", "the file has no rows")])
-    missing = [c for c in ("traj_id", "t", "cluster", "weight") if c not in table.column_names]
+    missing = missing_columns(table, ("traj_id", "t", "cluster", "weight"))
     if missing:
-        raise DataError(path, [Problem(c, "required column is missing") for c in missing])
+        raise DataError(path, missing)
     tids = table["traj_id"].to_numpy().astype(np.int64)
     weight = table["weight"].to_numpy(zero_copy_only=False).astype(np.float32)
     bad = ~np.isfinite(weight) | (weight < 0)

@@ -25,12 +25,11 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
 from oodil.adversarial.discriminator import TransitionDiscriminator, load_discriminator
 from oodil.clustering import ClusterModel
 from oodil.config.settings import check_transfer_score
-from oodil.data.atomic import atomic_path
+from oodil.data.atomic import write_parquet
 from oodil.data.demos import Demonstrations
 from oodil.data.limits import read_json_file
 from oodil.data.weights import Weights, write_weights
@@ -67,8 +66,7 @@ class Scored:
         path = Path(path)
         traj_path = path.with_name(path.stem + "_trajectories.parquet")
         write_weights(path, self.weights)
-        with atomic_path(traj_path) as tmp:
-            pq.write_table(self.trajectory_table(), tmp, compression="zstd")
+        write_parquet(traj_path, self.trajectory_table())
         return traj_path
 
     def source_summary(self, demos: Demonstrations) -> list[dict]:
